@@ -1,0 +1,12 @@
+# Source me: the venv (rclpy, our interface packages) and loopback-only DDS defaults.
+# shellcheck shell=bash
+_mb_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+# shellcheck disable=SC1091
+. "$_mb_root/.venv/bin/activate"
+export MULTIBOT_ROOT="$_mb_root"
+export PATH="$_mb_root/target/release:$PATH"
+export RMW_IMPLEMENTATION=${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}
+# DDS stays on this machine unless the user opts in (rclpy side; the Rust nodes read it too).
+export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
+export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-0}
+unset _mb_root
