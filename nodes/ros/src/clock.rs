@@ -1,0 +1,146 @@
+//! The node clock: wall time, or the simulator's `/clock` when `use_sim_time` is true.
+//! Algorithms never read it: nodes pass the time in.
+
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
+
+use multibot_msgs::builtin_interfaces::Time;
+use tokio::sync::watch;
+
+/// Shared handle to the node's notion of "now".
+#[derive(Clone)]
+pub struct Clock {
+    sim: Option<watch::Receiver<Option<Time>>>,
+}
+
+/// Feeds `/clock` messages into a sim-time [`Clock`].
+pub struct SimClockFeed {
+    tx: watch::Sender<Option<Time>>,
+}
+
+impl SimClockFeed {
+    /// Sets the simulated time. Time going backwards (a simulator reset) is accepted.
+    pub fn set(&self, t: Time) {
+        self.tx.send_replace(Some(t));
+    }
+}
+
+fn wall_now() -> Time {
+    let d = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .unwrap_or_default();
+    Time::from_nanos(d.as_nanos().min(i64::MAX as u128) as i64)
+}
+
+impl Clock {
+    /// A wall clock.
+    pub fn wall() -> Clock {
+        Clock { sim: None }
+    }
+
+    /// A sim-time clock and the feed that advances it.
+    pub fn simulated() -> (Clock, SimClockFeed) {
+        let (tx, rx) = watch::channel(None);
+        (Clock { sim: Some(rx) }, SimClockFeed { tx })
+    }
+
+    /// Whether this clock follows `/clock`.
+    pub fn is_simulated(&self) -> bool {
+        self.sim.is_some()
+    }
+
+    /// Now. A sim clock that has not received `/clock` yet reads zero, as in rclcpp.
+    pub fn now(&self) -> Time {
+        match &self.sim {
+            None => wall_now(),
+            Some(rx) => rx.borrow().clone().unwrap_or_default(),
+        }
+    }
+
+    /// Sleeps until the clock reads at least `t`.
+    pub async fn sleep_until(&self, t: Time) {
+        match &self.sim {
+            None => {
+                let now = wall_now().as_nanos();
+                let wait = t.as_nanos().saturating_sub(now).max(0) as u64;
+                tokio::time::sleep(Duration::from_nanos(wait)).await;
+            }
+            Some(rx) => {
+                let mut rx = rx.clone();
+                let _ = rx
+                    .wait_for(|now| now.as_ref().is_some_and(|n| n.as_nanos() >= t.as_nanos()))
+                    .await;
+            }
+        }
+    }
+
+    /// Sleeps for `d` of this clock's time.
+    pub async fn sleep(&self, d: Duration) {
+        let t = Time::from_nanos(self.now().as_nanos() + d.as_nanos() as i64);
+        self.sleep_until(t).await;
+    }
+
+    /// A fixed-rate ticker on this clock (sim time or wall time); it does not try to catch
+    /// up missed ticks after a stall or a time jump.
+    pub fn interval(&self, period: Duration) -> Interval {
+        Interval {
+            clock: self.clone(),
+            period: period.as_nanos() as i64,
+            next: None,
+        }
+    }
+}
+
+/// See [`Clock::interval`].
+pub struct Interval {
+    clock: Clock,
+    period: i64,
+    next: Option<i64>,
+}
+
+impl Interval {
+    /// Waits for the next tick and returns the clock time.
+    pub async fn tick(&mut self) -> Time {
+        let now = self.clock.now().as_nanos();
+        let target = match self.next {
+            // After a jump back (reset) or a long stall, restart from now.
+            Some(n) if n >= now - self.period && n <= now + self.period => n,
+            Some(_) | None => now,
+        };
+        self.clock.sleep_until(Time::from_nanos(target)).await;
+        self.next = Some(target + self.period);
+        self.clock.now()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[tokio::test]
+    async fn sim_clock_follows_the_feed() {
+        let (clock, feed) = Clock::simulated();
+        assert_eq!(clock.now(), Time::default());
+        feed.set(Time { sec: 5, nanosec: 0 });
+        assert_eq!(clock.now().sec, 5);
+        let c2 = clock.clone();
+        let waiter = tokio::spawn(async move { c2.sleep_until(Time { sec: 7, nanosec: 0 }).await });
+        tokio::task::yield_now().await;
+        feed.set(Time { sec: 6, nanosec: 0 });
+        tokio::task::yield_now().await;
+        assert!(!waiter.is_finished());
+        feed.set(Time { sec: 7, nanosec: 1 });
+        tokio::time::timeout(Duration::from_secs(1), waiter)
+            .await
+            .unwrap()
+            .unwrap();
+    }
+
+    #[tokio::test]
+    async fn wall_interval_ticks() {
+        let clock = Clock::wall();
+        let mut iv = clock.interval(Duration::from_millis(5));
+        let a = iv.tick().await.as_nanos();
+        let b = iv.tick().await.as_nanos();
+        assert!(b - a >= 4_000_000, "{}", b - a);
+    }
+}

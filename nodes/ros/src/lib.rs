@@ -1,0 +1,30 @@
+//! ROS 2 glue shared by every multibot node (the only layer that knows ros2-client and tokio,
+//! together with the node binaries).
+//!
+//! * [`context`]: the DDS participant, loopback-only by default, on `ROS_DOMAIN_ID`.
+//! * [`args`]: the standard `--ros-args` command line.
+//! * [`params`]: typed configs declared as real ROS parameters (params files, `-p`,
+//!   validation on start-up and on every set through the parameter services).
+//! * [`names`]: namespaces, `~`, remapping.
+//! * [`qos`]: the contract's QoS presets.
+//! * [`tf`]: `/tf` and `/tf_static` broadcasters.
+//! * [`clock`]: wall or sim time (`use_sim_time` follows `/clock`).
+//! * [`logging`]: stderr and `/rosout`.
+//! * [`node`]: [`RosNode`] and [`run`], the `main` of every node (clean shutdown on
+//!   SIGINT/SIGTERM).
+
+pub mod args;
+pub mod clock;
+pub mod context;
+pub mod error;
+pub mod logging;
+pub mod names;
+pub mod node;
+pub mod params;
+pub mod qos;
+pub mod tf;
+
+pub use clock::Clock;
+pub use error::GlueError;
+pub use node::{run, RosNode, Subscriber};
+pub use params::{require, ArrayKind, Invalid, NoConfig, NodeConfig};

@@ -1,0 +1,607 @@
+//! Parameters: a node's typed config struct declared as real ROS parameters.
+//!
+//! A node describes its parameters once, as a serde config struct with a documented
+//! `Default` and a `validate()` ([`NodeConfig`]). This module flattens it to ROS parameters
+//! (nested structs become dotted names, `laser.range_max`), overlays `--params-file` YAML
+//! and `-p` overrides (types checked, integers widened to doubles), rebuilds the struct and
+//! validates it. The same check guards every later change through the ROS parameter
+//! services, so `ros2 param set` and rclpy's parameter client get a reason naming the
+//! parameter when a value is refused.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+use serde_json::Value as Json;
+
+use crate::error::GlueError;
+
+/// A ROS parameter value (ros2-client's, which the parameter services speak).
+pub type ParamValue = ros2_client::ParameterValue;
+
+/// Name of the parameter that selects sim time; declared for every node.
+pub const USE_SIM_TIME: &str = "use_sim_time";
+
+/// A reason a configuration is invalid, naming the parameter.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Invalid {
+    /// The parameter (dotted name).
+    pub param: String,
+    /// Why its value is refused.
+    pub reason: String,
+}
+
+impl std::error::Error for Invalid {}
+
+impl std::fmt::Display for Invalid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "parameter '{}': {}", self.param, self.reason)
+    }
+}
+
+/// `Err(Invalid)` unless `ok`.
+pub fn require(ok: bool, param: &str, reason: impl Into<String>) -> Result<(), Invalid> {
+    if ok {
+        Ok(())
+    } else {
+        Err(Invalid {
+            param: param.to_string(),
+            reason: reason.into(),
+        })
+    }
+}
+
+/// Element type of an array parameter whose default is empty (serde cannot tell it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ArrayKind {
+    Bool,
+    Integer,
+    Double,
+    String,
+}
+
+/// A node's configuration: every field is a ROS parameter.
+///
+/// Implementors use `#[serde(default, deny_unknown_fields)]` and document each default.
+pub trait NodeConfig:
+    Serialize + DeserializeOwned + Default + Clone + Send + Sync + 'static
+{
+    /// Rejects impossible values, naming the parameter.
+    fn validate(&self) -> Result<(), Invalid>;
+    /// Element types of array parameters whose default is empty.
+    fn array_kinds() -> Vec<(&'static str, ArrayKind)> {
+        Vec::new()
+    }
+}
+
+/// A node without parameters of its own (it still has `use_sim_time`).
+#[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoConfig {}
+
+impl NodeConfig for NoConfig {
+    fn validate(&self) -> Result<(), Invalid> {
+        Ok(())
+    }
+}
+
+/// The ROS type name of a value, for messages.
+pub fn type_name(v: &ParamValue) -> &'static str {
+    match v {
+        ParamValue::NotSet => "not set",
+        ParamValue::Boolean(_) => "bool",
+        ParamValue::Integer(_) => "integer",
+        ParamValue::Double(_) => "double",
+        ParamValue::String(_) => "string",
+        ParamValue::ByteArray(_) => "byte array",
+        ParamValue::BooleanArray(_) => "bool array",
+        ParamValue::IntegerArray(_) => "integer array",
+        ParamValue::DoubleArray(_) => "double array",
+        ParamValue::StringArray(_) => "string array",
+    }
+}
+
+fn is_empty_array(v: &ParamValue) -> bool {
+    match v {
+        ParamValue::ByteArray(a) => a.is_empty(),
+        ParamValue::BooleanArray(a) => a.is_empty(),
+        ParamValue::IntegerArray(a) => a.is_empty(),
+        ParamValue::DoubleArray(a) => a.is_empty(),
+        ParamValue::StringArray(a) => a.is_empty(),
+        _ => false,
+    }
+}
+
+/// Converts `given` to the declared type of `declared`, as far as ROS users expect
+/// (an integer where a double is declared; an empty list for any array).
+pub fn coerce(name: &str, declared: &ParamValue, given: ParamValue) -> Result<ParamValue, Invalid> {
+    use ParamValue as P;
+    let bad = |g: &ParamValue| Invalid {
+        param: name.to_string(),
+        reason: format!("must be {}, got {}", type_name(declared), type_name(g)),
+    };
+    Ok(match (declared, given) {
+        (P::Double(_), P::Integer(i)) => P::Double(i as f64),
+        (P::DoubleArray(_), P::IntegerArray(a)) => {
+            P::DoubleArray(a.into_iter().map(|i| i as f64).collect())
+        }
+        (d, g)
+            if is_empty_array(&g)
+                && matches!(
+                    d,
+                    P::BooleanArray(_)
+                        | P::IntegerArray(_)
+                        | P::DoubleArray(_)
+                        | P::StringArray(_)
+                        | P::ByteArray(_)
+                ) =>
+        {
+            match d {
+                P::BooleanArray(_) => P::BooleanArray(vec![]),
+                P::IntegerArray(_) => P::IntegerArray(vec![]),
+                P::DoubleArray(_) => P::DoubleArray(vec![]),
+                P::StringArray(_) => P::StringArray(vec![]),
+                _ => P::ByteArray(vec![]),
+            }
+        }
+        (d, g) if std::mem::discriminant(d) == std::mem::discriminant(&g) => g,
+        (_, g) => return Err(bad(&g)),
+    })
+}
+
+/// A YAML value as a parameter value (rcl's rules: one type per list).
+pub fn from_yaml(v: &serde_norway::Value) -> Result<ParamValue, String> {
+    use serde_norway::Value as Y;
+    Ok(match v {
+        Y::Bool(b) => ParamValue::Boolean(*b),
+        Y::Number(n) if n.is_i64() => ParamValue::Integer(n.as_i64().unwrap()),
+        Y::Number(n) if n.is_u64() => return Err(format!("integer {n} is out of range")),
+        Y::Number(n) => ParamValue::Double(n.as_f64().unwrap_or(f64::NAN)),
+        Y::String(s) => ParamValue::String(s.clone()),
+        Y::Sequence(items) => {
+            if items.iter().all(|i| matches!(i, Y::Bool(_))) && !items.is_empty() {
+                ParamValue::BooleanArray(items.iter().map(|i| i.as_bool().unwrap()).collect())
+            } else if items.iter().all(|i| i.is_i64()) {
+                ParamValue::IntegerArray(items.iter().map(|i| i.as_i64().unwrap()).collect())
+            } else if items.iter().all(|i| i.is_number()) {
+                ParamValue::DoubleArray(items.iter().map(|i| i.as_f64().unwrap()).collect())
+            } else if items.iter().all(|i| i.is_string()) {
+                ParamValue::StringArray(
+                    items
+                        .iter()
+                        .map(|i| i.as_str().unwrap().to_string())
+                        .collect(),
+                )
+            } else {
+                return Err("a list must hold values of one type".into());
+            }
+        }
+        Y::Null => return Err("no value".into()),
+        Y::Mapping(_) => return Err("a mapping is not a parameter value".into()),
+        Y::Tagged(t) => return from_yaml(&t.value),
+    })
+}
+
+/// A `-p name:=value` value: YAML syntax, as rcl parses it (`3`, `2.5`, `true`, `[1, 2]`, `abc`).
+pub fn parse_cli_value(raw: &str) -> Result<ParamValue, String> {
+    let y: serde_norway::Value = serde_norway::from_str(raw)
+        .unwrap_or_else(|_| serde_norway::Value::String(raw.to_string()));
+    match y {
+        serde_norway::Value::Null => Ok(ParamValue::String(raw.to_string())),
+        other => from_yaml(&other),
+    }
+}
+
+fn json_to_param(name: &str, v: &Json, hint: Option<ArrayKind>) -> ParamValue {
+    match v {
+        Json::Bool(b) => ParamValue::Boolean(*b),
+        Json::Number(n) if n.is_i64() => ParamValue::Integer(n.as_i64().unwrap()),
+        Json::Number(n) if n.is_u64() => {
+            ParamValue::Integer(n.as_u64().unwrap().min(i64::MAX as u64) as i64)
+        }
+        Json::Number(n) => ParamValue::Double(n.as_f64().unwrap()),
+        Json::String(s) => ParamValue::String(s.clone()),
+        Json::Array(a) if a.is_empty() => match hint {
+            Some(ArrayKind::Bool) => ParamValue::BooleanArray(vec![]),
+            Some(ArrayKind::Integer) => ParamValue::IntegerArray(vec![]),
+            Some(ArrayKind::Double) => ParamValue::DoubleArray(vec![]),
+            Some(ArrayKind::String) => ParamValue::StringArray(vec![]),
+            None => panic!("bug: empty array parameter '{name}' needs NodeConfig::array_kinds"),
+        },
+        Json::Array(a) => match &a[0] {
+            Json::Bool(_) => {
+                ParamValue::BooleanArray(a.iter().map(|x| x.as_bool().unwrap_or(false)).collect())
+            }
+            Json::Number(n) if n.is_i64() || n.is_u64() => {
+                ParamValue::IntegerArray(a.iter().map(|x| x.as_i64().unwrap_or(0)).collect())
+            }
+            Json::Number(_) => {
+                ParamValue::DoubleArray(a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect())
+            }
+            Json::String(_) => ParamValue::StringArray(
+                a.iter()
+                    .map(|x| x.as_str().unwrap_or("").to_string())
+                    .collect(),
+            ),
+            _ => panic!("bug: parameter '{name}' is a list of non-scalars"),
+        },
+        Json::Null => {
+            panic!("bug: parameter '{name}' has no value (Option fields are not parameters)")
+        }
+        Json::Object(_) => unreachable!("objects are flattened"),
+    }
+}
+
+fn param_to_json(v: &ParamValue) -> Json {
+    match v {
+        ParamValue::NotSet => Json::Null,
+        ParamValue::Boolean(b) => Json::from(*b),
+        ParamValue::Integer(i) => Json::from(*i),
+        ParamValue::Double(d) => serde_json::Number::from_f64(*d)
+            .map(Json::Number)
+            .unwrap_or(Json::Null),
+        ParamValue::String(s) => Json::from(s.clone()),
+        ParamValue::ByteArray(a) => Json::from(a.clone()),
+        ParamValue::BooleanArray(a) => Json::from(a.clone()),
+        ParamValue::IntegerArray(a) => Json::from(a.clone()),
+        ParamValue::DoubleArray(a) => Json::Array(
+            a.iter()
+                .map(|d| {
+                    serde_json::Number::from_f64(*d)
+                        .map(Json::Number)
+                        .unwrap_or(Json::Null)
+                })
+                .collect(),
+        ),
+        ParamValue::StringArray(a) => Json::from(a.clone()),
+    }
+}
+
+/// A config struct as flat ROS parameters (dotted names, sorted).
+pub fn flatten<C: NodeConfig>(config: &C) -> BTreeMap<String, ParamValue> {
+    let hints: BTreeMap<&str, ArrayKind> = C::array_kinds().into_iter().collect();
+    let mut out = BTreeMap::new();
+    fn walk(
+        prefix: &str,
+        v: &Json,
+        hints: &BTreeMap<&str, ArrayKind>,
+        out: &mut BTreeMap<String, ParamValue>,
+    ) {
+        match v {
+            Json::Object(m) => {
+                for (k, v) in m {
+                    let name = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    walk(&name, v, hints, out);
+                }
+            }
+            _ => {
+                out.insert(
+                    prefix.to_string(),
+                    json_to_param(prefix, v, hints.get(prefix).copied()),
+                );
+            }
+        }
+    }
+    let json = serde_json::to_value(config).expect("bug: a NodeConfig must serialize");
+    walk("", &json, &hints, &mut out);
+    out
+}
+
+/// Rebuilds and validates a config from flat parameters (extra names, e.g. `use_sim_time`,
+/// are ignored).
+pub fn unflatten<C: NodeConfig>(params: &BTreeMap<String, ParamValue>) -> Result<C, Invalid> {
+    let declared = flatten(&C::default());
+    let mut root = serde_json::Map::new();
+    for name in declared.keys() {
+        let Some(v) = params.get(name) else { continue };
+        let mut node = &mut root;
+        let parts: Vec<&str> = name.split('.').collect();
+        for p in &parts[..parts.len() - 1] {
+            node = node
+                .entry(p.to_string())
+                .or_insert_with(|| Json::Object(Default::default()))
+                .as_object_mut()
+                .expect("bug: a parameter name is both a value and a prefix");
+        }
+        let j = param_to_json(v);
+        if j.is_null() {
+            return Err(Invalid {
+                param: name.clone(),
+                reason: "must be a finite number".into(),
+            });
+        }
+        node.insert(parts[parts.len() - 1].to_string(), j);
+    }
+    let config: C = serde_json::from_value(Json::Object(root)).map_err(|e| Invalid {
+        param: "(config)".into(),
+        reason: e.to_string(),
+    })?;
+    config.validate()?;
+    Ok(config)
+}
+
+/// One parameter assignment from a params file, with whether it came from a wildcard section.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FileParam {
+    pub name: String,
+    pub value: ParamValue,
+    pub wildcard: bool,
+}
+
+/// Does a params-file node key (`/robot1/sim`, `sim`, `/**`, `/**/sim`, `/*/sim`) match the
+/// fully qualified node name (`/robot1/sim`)?
+pub fn node_pattern_matches(pattern: &str, fqn: &str) -> bool {
+    fn m(p: &[&str], n: &[&str]) -> bool {
+        match (p.first(), n.first()) {
+            (None, None) => true,
+            (Some(&"**"), _) => m(&p[1..], n) || (!n.is_empty() && m(p, &n[1..])),
+            (Some(&"*"), Some(_)) => m(&p[1..], &n[1..]),
+            (Some(a), Some(b)) if a == b => m(&p[1..], &n[1..]),
+            _ => false,
+        }
+    }
+    let split = |s: &str| -> Vec<String> {
+        s.split('/')
+            .filter(|x| !x.is_empty())
+            .map(String::from)
+            .collect()
+    };
+    let p = split(pattern);
+    let n = split(fqn);
+    let p: Vec<&str> = p.iter().map(String::as_str).collect();
+    let n: Vec<&str> = n.iter().map(String::as_str).collect();
+    m(&p, &n)
+}
+
+/// The assignments of a params file that apply to node `fqn`: wildcard sections first, then
+/// exact ones (so the exact section wins), each in file order.
+pub fn load_params_file(path: &Path, fqn: &str) -> Result<Vec<FileParam>, GlueError> {
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        GlueError::Params(format!("cannot read params file {}: {e}", path.display()))
+    })?;
+    parse_params_yaml(&text, fqn)
+        .map_err(|e| GlueError::Params(format!("params file {}: {e}", path.display())))
+}
+
+/// [`load_params_file`] on a string.
+pub fn parse_params_yaml(text: &str, fqn: &str) -> Result<Vec<FileParam>, String> {
+    use serde_norway::Value as Y;
+    let doc: Y = serde_norway::from_str(text).map_err(|e| e.to_string())?;
+    let mut sections: Vec<(String, &serde_norway::Mapping)> = Vec::new();
+    fn find<'a>(
+        path: &str,
+        v: &'a Y,
+        out: &mut Vec<(String, &'a serde_norway::Mapping)>,
+    ) -> Result<(), String> {
+        let Y::Mapping(m) = v else {
+            return Err(format!(
+                "'{path}' must be a mapping with a ros__parameters key"
+            ));
+        };
+        for (k, v) in m {
+            let k = k.as_str().ok_or("keys must be strings")?;
+            if k == "ros__parameters" {
+                let Y::Mapping(params) = v else {
+                    return Err(format!("{path}: ros__parameters must be a mapping"));
+                };
+                out.push((
+                    if path.is_empty() {
+                        "/".into()
+                    } else {
+                        path.to_string()
+                    },
+                    params,
+                ));
+            } else {
+                let p = format!("{}/{}", path.trim_end_matches('/'), k.trim_matches('/'));
+                find(&p, v, out)?;
+            }
+        }
+        Ok(())
+    }
+    if !matches!(doc, Y::Null) {
+        find("", &doc, &mut sections)?;
+    }
+    let mut wild = Vec::new();
+    let mut exact = Vec::new();
+    for (pattern, params) in sections {
+        if !node_pattern_matches(&pattern, fqn) {
+            continue;
+        }
+        let wildcard = pattern.contains('*');
+        let mut flat = Vec::new();
+        fn flat_params(
+            prefix: &str,
+            m: &serde_norway::Mapping,
+            out: &mut Vec<(String, ParamValue)>,
+        ) -> Result<(), String> {
+            for (k, v) in m {
+                let k = match k {
+                    serde_norway::Value::String(s) => s.clone(),
+                    other => serde_norway::to_string(other)
+                        .unwrap_or_default()
+                        .trim()
+                        .to_string(),
+                };
+                let name = if prefix.is_empty() {
+                    k
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                match v {
+                    serde_norway::Value::Mapping(sub) => flat_params(&name, sub, out)?,
+                    _ => out.push((
+                        name.clone(),
+                        from_yaml(v).map_err(|e| format!("parameter '{name}': {e}"))?,
+                    )),
+                }
+            }
+            Ok(())
+        }
+        flat_params("", params, &mut flat)?;
+        let target = if wildcard { &mut wild } else { &mut exact };
+        target.extend(flat.into_iter().map(|(name, value)| FileParam {
+            name,
+            value,
+            wildcard,
+        }));
+    }
+    wild.extend(exact);
+    Ok(wild)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde::Deserialize;
+
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(default, deny_unknown_fields)]
+    struct Laser {
+        beams: u32,
+        range_max: f64,
+    }
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(default, deny_unknown_fields)]
+    struct Cfg {
+        rate_hz: f64,
+        frame: String,
+        enabled: bool,
+        laser: Laser,
+        gains: Vec<f64>,
+        names: Vec<String>,
+    }
+    impl Default for Laser {
+        fn default() -> Self {
+            Laser {
+                beams: 1080,
+                range_max: 10.0,
+            }
+        }
+    }
+    impl Default for Cfg {
+        fn default() -> Self {
+            Cfg {
+                rate_hz: 10.0,
+                frame: "map".into(),
+                enabled: true,
+                laser: Laser::default(),
+                gains: vec![1.0, 2.0],
+                names: vec![],
+            }
+        }
+    }
+    impl NodeConfig for Cfg {
+        fn validate(&self) -> Result<(), Invalid> {
+            require(self.rate_hz > 0.0, "rate_hz", "must be > 0")?;
+            require(self.laser.beams >= 2, "laser.beams", "must be at least 2")
+        }
+        fn array_kinds() -> Vec<(&'static str, ArrayKind)> {
+            vec![("names", ArrayKind::String)]
+        }
+    }
+
+    #[test]
+    fn flatten_and_back() {
+        let flat = flatten(&Cfg::default());
+        assert_eq!(flat["laser.beams"], ParamValue::Integer(1080));
+        assert_eq!(flat["rate_hz"], ParamValue::Double(10.0));
+        assert_eq!(flat["names"], ParamValue::StringArray(vec![]));
+        assert_eq!(unflatten::<Cfg>(&flat).unwrap(), Cfg::default());
+        let mut bad = flat.clone();
+        bad.insert("laser.beams".into(), ParamValue::Integer(1));
+        assert_eq!(unflatten::<Cfg>(&bad).unwrap_err().param, "laser.beams");
+        bad.insert("laser.beams".into(), ParamValue::Integer(-5));
+        assert!(unflatten::<Cfg>(&bad).is_err());
+    }
+
+    #[test]
+    fn coercion_rules() {
+        let d = ParamValue::Double(1.0);
+        assert_eq!(
+            coerce("x", &d, ParamValue::Integer(3)).unwrap(),
+            ParamValue::Double(3.0)
+        );
+        let e = coerce("x", &d, ParamValue::String("a".into())).unwrap_err();
+        assert_eq!(e.to_string(), "parameter 'x': must be double, got string");
+        assert!(coerce("x", &ParamValue::Integer(1), ParamValue::Double(1.5)).is_err());
+        let arr = ParamValue::StringArray(vec![]);
+        assert_eq!(
+            coerce("n", &arr, ParamValue::IntegerArray(vec![])).unwrap(),
+            arr
+        );
+    }
+
+    #[test]
+    fn cli_values_parse_as_yaml() {
+        assert_eq!(parse_cli_value("3").unwrap(), ParamValue::Integer(3));
+        assert_eq!(parse_cli_value("2.5").unwrap(), ParamValue::Double(2.5));
+        assert_eq!(parse_cli_value("true").unwrap(), ParamValue::Boolean(true));
+        assert_eq!(
+            parse_cli_value("abc").unwrap(),
+            ParamValue::String("abc".into())
+        );
+        assert_eq!(
+            parse_cli_value("[1, 2.5]").unwrap(),
+            ParamValue::DoubleArray(vec![1.0, 2.5])
+        );
+        assert_eq!(
+            parse_cli_value("['a', 'b']").unwrap(),
+            ParamValue::StringArray(vec!["a".into(), "b".into()])
+        );
+        assert!(parse_cli_value("[1, 'a']").is_err());
+    }
+
+    #[test]
+    fn node_patterns() {
+        assert!(node_pattern_matches("/**", "/robot1/sim"));
+        assert!(node_pattern_matches("/**", "/sim"));
+        assert!(node_pattern_matches("/**/sim", "/robot1/sim"));
+        assert!(node_pattern_matches("/**/sim", "/sim"));
+        assert!(node_pattern_matches("/*/sim", "/robot1/sim"));
+        assert!(!node_pattern_matches("/*/sim", "/sim"));
+        assert!(node_pattern_matches("sim", "/sim"));
+        assert!(node_pattern_matches("/robot1/sim", "/robot1/sim"));
+        assert!(!node_pattern_matches("/robot2/sim", "/robot1/sim"));
+    }
+
+    #[test]
+    fn params_file_sections_and_precedence() {
+        let yaml = r#"
+/robot1/sim:
+  ros__parameters:
+    rate_hz: 20
+    laser:
+      beams: 360
+/**:
+  ros__parameters:
+    use_sim_time: true
+    rate_hz: 5.0
+robot1:
+  other:
+    ros__parameters:
+      rate_hz: 1.0
+"#;
+        let got = parse_params_yaml(yaml, "/robot1/sim").unwrap();
+        let names: Vec<(&str, bool)> = got.iter().map(|p| (p.name.as_str(), p.wildcard)).collect();
+        assert_eq!(
+            names,
+            vec![
+                ("use_sim_time", true),
+                ("rate_hz", true),
+                ("rate_hz", false),
+                ("laser.beams", false)
+            ]
+        );
+        assert_eq!(got[2].value, ParamValue::Integer(20));
+        let other = parse_params_yaml(yaml, "/robot1/other").unwrap();
+        assert_eq!(other.last().unwrap().value, ParamValue::Double(1.0));
+        assert!(parse_params_yaml("a: 3", "/x").is_err());
+        assert!(parse_params_yaml("/x:\n  ros__parameters:\n    p: [1, a]\n", "/x").is_err());
+    }
+}
