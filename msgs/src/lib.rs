@@ -51,7 +51,15 @@ pub trait RosType {
 
 /// A ROS message type mirrored in Rust.
 pub trait RosMessage:
-    ros2_client::Message + RosType + Clone + Default + std::fmt::Debug + PartialEq + 'static
+    ros2_client::Message
+    + RosType
+    + Clone
+    + Default
+    + std::fmt::Debug
+    + PartialEq
+    + Send
+    + Sync
+    + 'static
 {
     /// ROS package, e.g. `geometry_msgs`.
     const PACKAGE: &'static str;
@@ -72,9 +80,9 @@ pub trait RosMessage:
 /// A ROS service type mirrored in Rust.
 pub trait RosService: 'static {
     /// Request message.
-    type Request: ros2_client::Message + Clone + std::fmt::Debug + Default + 'static;
+    type Request: ros2_client::Message + Clone + std::fmt::Debug + Default + Send + Sync + 'static;
     /// Response message.
-    type Response: ros2_client::Message + Clone + std::fmt::Debug + Default + 'static;
+    type Response: ros2_client::Message + Clone + std::fmt::Debug + Default + Send + Sync + 'static;
     /// ROS package, e.g. `std_srvs`.
     const PACKAGE: &'static str;
     /// Service name inside the package, e.g. `Trigger`.

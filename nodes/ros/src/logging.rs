@@ -1,6 +1,7 @@
 //! Logging: the `log` crate to stderr (`[LEVEL] [time] [node]: message`, as rclcpp prints)
-//! and to `/rosout` (ROS tools and rclpy see our logs). DDS-internal crates are kept at warn
-//! unless `--log-level debug`.
+//! and to `/rosout` (ROS tools and rclpy see our logs). DDS-internal crates (RustDDS,
+//! ros2-client) only print errors unless `--log-level debug`: their warnings are per-packet
+//! chatter (e.g. "No locators for RtpsReaderProxy" on every loopback-only discovery round).
 
 use std::io::Write;
 use std::sync::{Mutex, OnceLock};
@@ -29,7 +30,7 @@ fn is_internal(target: &str) -> bool {
 impl log::Log for Logger {
     fn enabled(&self, meta: &log::Metadata) -> bool {
         let limit = if is_internal(meta.target()) && self.level < log::LevelFilter::Debug {
-            log::LevelFilter::Warn.min(self.level)
+            log::LevelFilter::Error.min(self.level)
         } else {
             self.level
         };

@@ -1,0 +1,108 @@
+"""Fixtures for the system tests: each test gets its own ROS domain on loopback, an rclpy
+context in it, and a launcher for the Rust node binaries (stopped with SIGINT afterwards)."""
+import itertools
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+
+ROOT = Path(__file__).resolve().parent.parent
+PROFILE = os.environ.get("MULTIBOT_PROFILE", "release")
+BIN = ROOT / "target" / PROFILE
+
+# Domains 1..100, offset by the process id so that two test runs on one machine rarely meet.
+_domains = itertools.count((os.getpid() * 17) % 100)
+
+
+def next_domain():
+    return 1 + next(_domains) % 100
+
+
+def binary(name):
+    path = BIN / name
+    if not path.exists():
+        pytest.fail(f"{path} is missing: run launch_scripts/setup.sh (or cargo build --release)")
+    return str(path)
+
+
+class Ros:
+    """An rclpy node in the test's own domain, with helpers that spin while waiting."""
+
+    def __init__(self, domain):
+        self.domain = domain
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node(f"test_{os.getpid()}_{domain}", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.procs = []
+
+    def env(self, **extra):
+        env = dict(os.environ)
+        env.update(ROS_DOMAIN_ID=str(self.domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+        env.update({k: str(v) for k, v in extra.items()})
+        return env
+
+    def spin(self, seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=min(0.05, max(0.0, end - time.monotonic())))
+
+    def wait_for(self, predicate, timeout=15.0, what="condition"):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            value = predicate()
+            if value:
+                return value
+            self.executor.spin_once(timeout_sec=0.05)
+        raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+    def start(self, name, *args, env=None):
+        """Starts a node binary; its stderr is kept for assertions."""
+        log = open(Path(os.environ.get("PYTEST_TMP", "/tmp")) / f"{name}-{self.domain}-{len(self.procs)}.log", "w+")
+        p = subprocess.Popen([binary(name), *args], env=self.env(**(env or {})), stdout=log,
+                             stderr=subprocess.STDOUT, start_new_session=True)
+        p.log = log
+        self.procs.append(p)
+        return p
+
+    def wait_node(self, name, namespace="/", timeout=20.0):
+        return self.wait_for(lambda: (name, namespace) in self.node.get_node_names_and_namespaces(),
+                             timeout, f"node {namespace} {name}")
+
+    def stop(self, p, sig=signal.SIGINT, timeout=10.0):
+        if p.poll() is None:
+            p.send_signal(sig)
+            try:
+                p.wait(timeout)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+        return p.returncode
+
+    def close(self):
+        for p in self.procs:
+            self.stop(p)
+            p.log.close()
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
+
+
+def output(p):
+    p.log.flush()
+    p.log.seek(0)
+    return p.log.read()
+
+
+@pytest.fixture
+def ros(tmp_path, monkeypatch):
+    monkeypatch.setenv("PYTEST_TMP", str(tmp_path))
+    r = Ros(next_domain())
+    yield r
+    r.close()
