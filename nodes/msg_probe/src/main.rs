@@ -9,6 +9,9 @@
 //! For every service type it serves `probe/srv/pkg_Name`, answering with the request as JSON
 //! in the response's `message` field and `success = true`.
 //!
+//! It also publishes its clock reading (`builtin_interfaces/Time`) on `probe/now` every
+//! 0.1 s of node time, so tests can see sim time (`use_sim_time`) at work.
+//!
 //! `--describe` prints every mirror's fields as JSON (compared with rclpy's view) and exits.
 
 mod sample;
@@ -16,6 +19,7 @@ mod sample;
 use std::process::ExitCode;
 use std::time::Duration;
 
+use multibot_msgs::builtin_interfaces::Time;
 use multibot_msgs::registry;
 use multibot_msgs::{RosMessage, RosService};
 use multibot_ros::{qos, require, Invalid, NodeConfig, RosNode};
@@ -185,11 +189,19 @@ fn main() -> ExitCode {
             registry::messages().len(),
             registry::services().len()
         );
+        let now_pub = node.publisher::<Time>("probe/now", qos::reliable(10))?;
+        let clock = node.clock();
+        let mut tick = clock.interval(Duration::from_millis(100));
         let mut updates = node.config_updates();
-        while updates.changed().await.is_ok() {
-            log::info!("config now {:?}", *updates.borrow());
+        loop {
+            tokio::select! {
+                t = tick.tick() => { let _ = now_pub.publish(t); }
+                changed = updates.changed() => {
+                    if changed.is_err() { break; }
+                    log::info!("config now {:?}", *updates.borrow());
+                }
+            }
         }
-        std::future::pending::<()>().await;
         Ok::<(), anyhow::Error>(())
     })
 }

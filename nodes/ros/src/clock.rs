@@ -1,6 +1,8 @@
 //! The node clock: wall time, or the simulator's `/clock` when `use_sim_time` is true.
 //! Algorithms never read it: nodes pass the time in.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use multibot_msgs::builtin_interfaces::Time;
@@ -9,18 +11,31 @@ use tokio::sync::watch;
 /// Shared handle to the node's notion of "now".
 #[derive(Clone)]
 pub struct Clock {
-    sim: Option<watch::Receiver<Option<Time>>>,
+    use_sim: Arc<AtomicBool>,
+    sim: watch::Receiver<Option<Time>>,
 }
 
-/// Feeds `/clock` messages into a sim-time [`Clock`].
+/// Feeds `/clock` messages and `use_sim_time` changes into a [`Clock`].
 pub struct SimClockFeed {
     tx: watch::Sender<Option<Time>>,
+    use_sim: Arc<AtomicBool>,
 }
 
 impl SimClockFeed {
     /// Sets the simulated time. Time going backwards (a simulator reset) is accepted.
     pub fn set(&self, t: Time) {
         self.tx.send_replace(Some(t));
+    }
+    /// Switches between sim time and wall time (`use_sim_time` set at run time).
+    pub fn set_use_sim_time(&self, on: bool) {
+        if self.use_sim.swap(on, Ordering::SeqCst) != on {
+            log::info!(
+                "clock: now using {} time",
+                if on { "simulation" } else { "wall" }
+            );
+        }
+        // Wake sleepers so they re-evaluate against the other time base.
+        self.tx.send_modify(|_| {});
     }
 }
 
@@ -32,43 +47,64 @@ fn wall_now() -> Time {
 }
 
 impl Clock {
+    /// A clock and the feed that drives it; `use_sim_time` selects the time base.
+    pub fn new(use_sim_time: bool) -> (Clock, SimClockFeed) {
+        let (tx, rx) = watch::channel(None);
+        let use_sim = Arc::new(AtomicBool::new(use_sim_time));
+        (
+            Clock {
+                use_sim: Arc::clone(&use_sim),
+                sim: rx,
+            },
+            SimClockFeed { tx, use_sim },
+        )
+    }
+
     /// A wall clock.
     pub fn wall() -> Clock {
-        Clock { sim: None }
+        Self::new(false).0
     }
 
     /// A sim-time clock and the feed that advances it.
     pub fn simulated() -> (Clock, SimClockFeed) {
-        let (tx, rx) = watch::channel(None);
-        (Clock { sim: Some(rx) }, SimClockFeed { tx })
+        Self::new(true)
     }
 
     /// Whether this clock follows `/clock`.
     pub fn is_simulated(&self) -> bool {
-        self.sim.is_some()
+        self.use_sim.load(Ordering::SeqCst)
     }
 
     /// Now. A sim clock that has not received `/clock` yet reads zero, as in rclcpp.
     pub fn now(&self) -> Time {
-        match &self.sim {
-            None => wall_now(),
-            Some(rx) => rx.borrow().clone().unwrap_or_default(),
+        if self.is_simulated() {
+            self.sim.borrow().clone().unwrap_or_default()
+        } else {
+            wall_now()
         }
     }
 
-    /// Sleeps until the clock reads at least `t`.
+    /// Sleeps until the clock reads at least `t` (re-evaluated if the time base switches).
     pub async fn sleep_until(&self, t: Time) {
-        match &self.sim {
-            None => {
+        loop {
+            if !self.is_simulated() {
                 let now = wall_now().as_nanos();
                 let wait = t.as_nanos().saturating_sub(now).max(0) as u64;
                 tokio::time::sleep(Duration::from_nanos(wait)).await;
+                if !self.is_simulated() {
+                    return;
+                }
             }
-            Some(rx) => {
-                let mut rx = rx.clone();
-                let _ = rx
-                    .wait_for(|now| now.as_ref().is_some_and(|n| n.as_nanos() >= t.as_nanos()))
-                    .await;
+            let mut rx = self.sim.clone();
+            let use_sim = Arc::clone(&self.use_sim);
+            let _ = rx
+                .wait_for(|now| {
+                    !use_sim.load(Ordering::SeqCst)
+                        || now.as_ref().is_some_and(|n| n.as_nanos() >= t.as_nanos())
+                })
+                .await;
+            if self.is_simulated() {
+                return;
             }
         }
     }

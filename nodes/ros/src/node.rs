@@ -28,7 +28,8 @@ use crate::tf::{StaticTfBroadcaster, TfBroadcaster};
 
 /// A running ROS 2 node: DDS context, resolved names, declared parameters, clock.
 pub struct RosNode<C: NodeConfig> {
-    node: Node,
+    node: Arc<Mutex<Node>>,
+    fqn: String,
     name: String,
     namespace: String,
     remaps: Vec<Remap>,
@@ -119,20 +120,6 @@ impl<C: NodeConfig> RosNode<C> {
         }
         let check_state = Arc::clone(&current);
         options = options.parameter_validator(Box::new(move |pname, value| {
-            if pname == USE_SIM_TIME {
-                let now = check_state
-                    .lock()
-                    .unwrap_or_else(|p| p.into_inner())
-                    .get(USE_SIM_TIME)
-                    .cloned();
-                return if now.as_ref() == Some(value) {
-                    Ok(())
-                } else {
-                    Err(format!(
-                        "parameter '{USE_SIM_TIME}': can only be set at start-up"
-                    ))
-                };
-            }
             let mut candidate = check_state
                 .lock()
                 .unwrap_or_else(|p| p.into_inner())
@@ -175,7 +162,8 @@ impl<C: NodeConfig> RosNode<C> {
         }
 
         let mut this = RosNode {
-            node,
+            node: Arc::new(Mutex::new(node)),
+            fqn: fqn.clone(),
             name,
             namespace,
             remaps: args.remaps.clone(),
@@ -184,19 +172,39 @@ impl<C: NodeConfig> RosNode<C> {
             clock: Clock::wall(),
             tasks: Vec::new(),
         };
-        if use_sim_time {
-            let (clock, feed) = Clock::simulated();
-            let mut sub = this.subscription::<ClockMsg>("/clock", qos::clock())?;
-            tasks.push(tokio::spawn(async move {
-                loop {
-                    let m = sub.recv().await;
-                    feed.set(m.clock);
+        // As rclcpp's TimeSource: follow /clock, and watch our own parameter events so that
+        // `use_sim_time` set at run time switches the time base.
+        let (clock, feed) = Clock::new(use_sim_time);
+        let feed = Arc::new(feed);
+        let mut clock_sub = this.subscription::<ClockMsg>("/clock", qos::clock())?;
+        let clock_feed = Arc::clone(&feed);
+        tasks.push(tokio::spawn(async move {
+            loop {
+                let m = clock_sub.recv().await;
+                clock_feed.set(m.clock);
+            }
+        }));
+        // ros2-client keeps `use_sim_time` itself (our validator never sees it) and RustDDS
+        // does not deliver a participant's /parameter_events to itself, so poll the store.
+        let weak = Arc::downgrade(&this.node);
+        tasks.push(tokio::spawn(async move {
+            let mut every = tokio::time::interval(Duration::from_millis(100));
+            loop {
+                every.tick().await;
+                let Some(node) = weak.upgrade() else { return };
+                let v = node
+                    .lock()
+                    .unwrap_or_else(|p| p.into_inner())
+                    .get_parameter(USE_SIM_TIME);
+                drop(node);
+                if let Some(ParamValue::Boolean(on)) = v {
+                    feed.set_use_sim_time(on);
                 }
-            }));
-            this.clock = clock;
-        }
+            }
+        }));
+        this.clock = clock;
         this.tasks = tasks;
-        log::debug!("node {fqn} started (domain {})", this.node.domain_id());
+        log::debug!("node {fqn} started (domain {})", this.lock().domain_id());
         Ok(this)
     }
 
@@ -210,7 +218,7 @@ impl<C: NodeConfig> RosNode<C> {
     }
     /// Fully qualified node name.
     pub fn fully_qualified_name(&self) -> String {
-        self.node.fully_qualified_name()
+        self.fqn.clone()
     }
     /// Non-ROS command-line arguments.
     pub fn app_args(&self) -> &[String] {
@@ -228,9 +236,9 @@ impl<C: NodeConfig> RosNode<C> {
     pub fn clock(&self) -> Clock {
         self.clock.clone()
     }
-    /// The underlying ros2-client node.
-    pub fn inner(&mut self) -> &mut Node {
-        &mut self.node
+    /// The underlying ros2-client node (locked; do not hold the guard across an await).
+    pub fn lock(&self) -> std::sync::MutexGuard<'_, Node> {
+        self.node.lock().unwrap_or_else(|p| p.into_inner())
     }
 
     /// Resolves a topic or service name (namespace, `~`, remapping) to its full name.
@@ -248,7 +256,7 @@ impl<C: NodeConfig> RosNode<C> {
             name: full.clone(),
             reason: format!("{e:?}"),
         })?;
-        let topic = self.node.create_topic(&n, M::type_name(), qos)?;
+        let topic = self.lock().create_topic(&n, M::type_name(), qos)?;
         Ok((full, topic))
     }
 
@@ -259,7 +267,7 @@ impl<C: NodeConfig> RosNode<C> {
         qos: QosProfile,
     ) -> Result<Publisher<M>, GlueError> {
         let (_, topic) = self.topic::<M>(name, &qos)?;
-        Ok(self.node.create_publisher(&topic, Some(qos))?)
+        Ok(self.lock().create_publisher(&topic, Some(qos))?)
     }
 
     /// A subscription on `name` with an explicit QoS; undecodable messages are logged and dropped.
@@ -269,7 +277,7 @@ impl<C: NodeConfig> RosNode<C> {
         qos: QosProfile,
     ) -> Result<Subscriber<M>, GlueError> {
         let (full, topic) = self.topic::<M>(name, &qos)?;
-        let inner = self.node.create_subscription(&topic, Some(qos))?;
+        let inner = self.lock().create_subscription(&topic, Some(qos))?;
         Ok(Subscriber {
             inner,
             topic: full,
@@ -302,7 +310,7 @@ impl<C: NodeConfig> RosNode<C> {
             name: full.clone(),
             reason: format!("{e:?}"),
         })?;
-        Ok(self.node.create_server(
+        Ok(self.lock().create_server(
             ServiceMapping::Enhanced,
             &n,
             &S::type_name(),
@@ -321,7 +329,7 @@ impl<C: NodeConfig> RosNode<C> {
             name: full.clone(),
             reason: format!("{e:?}"),
         })?;
-        Ok(self.node.create_client(
+        Ok(self.lock().create_client(
             ServiceMapping::Enhanced,
             &n,
             &S::type_name(),

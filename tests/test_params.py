@@ -1,0 +1,122 @@
+"""rclpy lists, gets and sets a Rust node's parameters through the ROS parameter services;
+invalid values are refused with a reason naming the parameter; bad start-up values, unknown
+parameters and unreadable params files stop the node with a clear error and a non-zero exit."""
+import pytest
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters, SetParametersAtomically
+
+from conftest import output
+
+NODE = "/cfg/msg_probe"
+
+
+def call(ros, srv, name, req):
+    client = ros.node.create_client(srv, f"{NODE}/{name}")
+    ros.wait_for(client.service_is_ready, what=name)
+    fut = client.call_async(req)
+    ros.wait_for(fut.done, timeout=10, what=f"{name} response")
+    return fut.result()
+
+
+def get(ros, *names):
+    return call(ros, GetParameters, "get_parameters", GetParameters.Request(names=list(names))).values
+
+
+def set_one(ros, name, value):
+    return call(ros, SetParameters, "set_parameters",
+                SetParameters.Request(parameters=[Parameter(name=name, value=value)])).results[0]
+
+
+def double(v):
+    return ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=v)
+
+
+@pytest.fixture
+def cfg_probe(ros, tmp_path):
+    params = tmp_path / "probe.yaml"
+    params.write_text(
+        "/**:\n  ros__parameters:\n    label: from-wildcard\n    not_ours: 1\n"
+        "/cfg/msg_probe:\n  ros__parameters:\n    label: from-file\n    depth: 7\n    gain: 3.0\n")
+    p = ros.start("multibot_msg_probe", "--ros-args", "-r", "__ns:=/cfg", "--params-file", str(params),
+                  "-p", "gain:=2", "-p", "sample_period:=0.0")
+    ros.wait_node("msg_probe", "/cfg")
+    return p
+
+
+def test_list_and_get(ros, cfg_probe):
+    names = call(ros, ListParameters, "list_parameters", ListParameters.Request()).result.names
+    assert set(names) == {"depth", "gain", "label", "sample_period", "sample_seq_len", "use_sim_time"}
+    gain, label, depth, sim = get(ros, "gain", "label", "depth", "use_sim_time")
+    assert gain.type == ParameterType.PARAMETER_DOUBLE and gain.double_value == 2.0  # -p wins, int widened
+    assert label.string_value == "from-file"  # node section beats the wildcard
+    assert depth.type == ParameterType.PARAMETER_INTEGER and depth.integer_value == 7
+    assert sim.type == ParameterType.PARAMETER_BOOL and sim.bool_value is False
+
+
+def test_set_valid_and_refuse_invalid(ros, cfg_probe):
+    ok = set_one(ros, "gain", double(50.0))
+    assert ok.successful, ok.reason
+    assert get(ros, "gain")[0].double_value == 50.0
+    bad = set_one(ros, "gain", double(500.0))
+    assert not bad.successful and "gain" in bad.reason and "[0, 100]" in bad.reason
+    assert get(ros, "gain")[0].double_value == 50.0
+    wrong_type = set_one(ros, "gain", ParameterValue(type=ParameterType.PARAMETER_STRING, string_value="x"))
+    assert not wrong_type.successful and "gain" in wrong_type.reason
+    unknown = set_one(ros, "no_such_param", double(1.0))
+    assert not unknown.successful
+    sim = set_one(ros, "use_sim_time", ParameterValue(type=ParameterType.PARAMETER_STRING, string_value="yes"))
+    assert not sim.successful and "use_sim_time" in sim.reason
+    atomic = call(ros, SetParametersAtomically, "set_parameters_atomically", SetParametersAtomically.Request(
+        parameters=[Parameter(name="gain", value=double(10.0)),
+                    Parameter(name="depth", value=ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=0))]))
+    assert not atomic.result.successful and "depth" in atomic.result.reason
+    assert get(ros, "gain")[0].double_value == 50.0
+    assert cfg_probe.poll() is None  # still running
+    assert "parameter 'gain' set to" in output(cfg_probe)
+
+
+@pytest.mark.parametrize("args,expect", [
+    (["-p", "gain:=500.0"], "parameter 'gain': must be in [0, 100]"),
+    (["-p", "gain:=abc"], "parameter 'gain': must be double, got string"),
+    (["-p", "no_such:=1"], "unknown parameter 'no_such'"),
+    (["--params-file", "/nonexistent/p.yaml"], "cannot read params file /nonexistent/p.yaml"),
+    (["-r", "__ns:=/bad name"], "bad name"),
+    (["--bogus"], "unknown ROS argument '--bogus'"),
+])
+def test_bad_start_up_is_a_clear_error(ros, args, expect):
+    p = ros.start("multibot_msg_probe", "--ros-args", *args)
+    assert p.wait(20) == 2
+    assert expect in output(p)
+
+
+def test_bad_domain_id_is_a_clear_error(ros):
+    p = ros.start("multibot_msg_probe", env={"ROS_DOMAIN_ID": "999"})
+    assert p.wait(20) == 2
+    assert "ROS_DOMAIN_ID=999 is out of range" in output(p)
+
+
+def test_use_sim_time_follows_clock_and_can_be_switched(ros):
+    from builtin_interfaces.msg import Time
+    from rosgraph_msgs.msg import Clock
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from test_messages import reliable
+    ros.start("multibot_msg_probe", "--ros-args", "-r", "__ns:=/cfg", "-p", "use_sim_time:=true",
+              "-p", "sample_period:=0.0")
+    ros.wait_node("msg_probe", "/cfg")
+    got = []
+    ros.node.create_subscription(Time, "/cfg/probe/now", lambda m: got.append(m.sec + m.nanosec * 1e-9), reliable())
+    clock = ros.node.create_publisher(Clock, "/clock", QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+    ros.wait_for(lambda: clock.get_subscription_count() > 0, what="/clock subscriber")
+    ros.spin(1.0)
+    assert got == [], "a sim-time node must not tick before /clock arrives"
+    t = 100.0
+    for _ in range(60):  # 3 s of sim time in 0.6 s of wall time
+        t += 0.05
+        clock.publish(Clock(clock=Time(sec=int(t), nanosec=int(round((t % 1) * 1e9)) % 1_000_000_000)))
+        ros.spin(0.01)
+    ros.spin(0.3)
+    assert len(got) >= 20, got
+    assert all(100.0 <= x <= t + 1e-6 for x in got), got
+    res = set_one(ros, "use_sim_time", ParameterValue(type=ParameterType.PARAMETER_BOOL, bool_value=False))
+    assert res.successful, res.reason
+    ros.wait_for(lambda: got and got[-1] > 1e9, what="wall-clock readings after use_sim_time:=false")
