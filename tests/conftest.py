@@ -62,6 +62,21 @@ class Ros:
             self.executor.spin_once(timeout_sec=0.05)
         raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
+    def call(self, srv_type, name, request, tries=3):
+        """Calls a service, retrying: a request sent before the server has discovered this new
+        client's response reader gets an answer nobody receives (a DDS discovery race)."""
+        client = self.node.create_client(srv_type, name)
+        self.wait_for(client.service_is_ready, what=f"service {name}")
+        for _ in range(tries):
+            fut = client.call_async(request)
+            end = time.monotonic() + 3.0
+            while not fut.done() and time.monotonic() < end:
+                self.executor.spin_once(timeout_sec=0.05)
+            if fut.done():
+                return fut.result()
+            client.remove_pending_request(fut)
+        raise AssertionError(f"no response from {name} after {tries} tries")
+
     def start(self, name, *args, env=None):
         """Starts a node binary; its stderr is kept for assertions."""
         log = open(Path(os.environ.get("PYTEST_TMP", "/tmp")) / f"{name}-{self.domain}-{len(self.procs)}.log", "w+")

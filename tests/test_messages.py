@@ -147,11 +147,10 @@ def test_rust_samples_arrive_intact_in_rclpy(ros, probe):
 def test_every_service_answers(ros, probe):
     for full_name in SERVICES:
         cls = srv_class(full_name)
-        client = ros.node.create_client(cls, f"/rt/probe/srv/{full_name.replace('/', '_')}")
-        ros.wait_for(client.service_is_ready, what=f"service {full_name}")
         req = Filler(3).fill(cls.Request())
-        future = client.call_async(req)
-        ros.wait_for(future.done, timeout=10, what=f"response of {full_name}")
-        resp = future.result()
-        assert resp.success is True
-        assert json.loads(resp.message) == (to_plain(req) or {"structure_needs_at_least_one_member": 0})
+        resp = ros.call(cls, f"/rt/probe/srv/{full_name.replace('/', '_')}", req)
+        if not hasattr(resp, "success"):  # std_srvs/Empty: an answer is all there is
+            assert resp is not None
+            continue
+        assert resp.success is True, full_name
+        assert json.loads(resp.message) == (to_plain(req) or {"structure_needs_at_least_one_member": 0}), full_name

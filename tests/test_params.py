@@ -11,11 +11,7 @@ NODE = "/cfg/msg_probe"
 
 
 def call(ros, srv, name, req):
-    client = ros.node.create_client(srv, f"{NODE}/{name}")
-    ros.wait_for(client.service_is_ready, what=name)
-    fut = client.call_async(req)
-    ros.wait_for(fut.done, timeout=10, what=f"{name} response")
-    return fut.result()
+    return ros.call(srv, f"{NODE}/{name}", req)
 
 
 def get(ros, *names):

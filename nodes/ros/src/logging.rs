@@ -41,6 +41,18 @@ impl log::Log for Logger {
         if !self.enabled(record.metadata()) {
             return;
         }
+        // RustDDS reports at error level that it cannot leave the multicast groups it never
+        // joined on a loopback-only participant (on every shutdown): not an error for us.
+        if is_internal(record.target())
+            && self.level < log::LevelFilter::Debug
+            && record
+                .args()
+                .as_str()
+                .map_or_else(|| record.args().to_string(), str::to_string)
+                .starts_with("leave_multicast_group")
+        {
+            return;
+        }
         let state = self.state.lock().unwrap_or_else(|p| p.into_inner());
         let now = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)

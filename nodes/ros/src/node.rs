@@ -37,6 +37,7 @@ pub struct RosNode<C: NodeConfig> {
     config: watch::Receiver<C>,
     clock: Clock,
     tasks: Vec<JoinHandle<()>>,
+    spinner: Option<JoinHandle<()>>,
 }
 
 /// The initial parameter values: defaults, then params files (wildcard sections first), then
@@ -152,11 +153,14 @@ impl<C: NodeConfig> RosNode<C> {
             .new_node(node_name, options)
             .map_err(|e| GlueError::Dds(format!("cannot create node {fqn}: {e:?}")))?;
         let spinner = node.spinner()?;
-        let mut tasks = vec![tokio::spawn(async move {
+        // Not in `tasks`: it stops by itself when the node is dropped, and must outlive the
+        // node's own endpoints (it holds a context, keeping the participant alive for them).
+        let spinner = tokio::spawn(async move {
             if let Err(e) = spinner.spin().await {
                 log::error!("node spinner stopped: {e:?}");
             }
-        })];
+        });
+        let mut tasks = Vec::new();
         if args.rosout_logs {
             crate::logging::attach_rosout(node.logging_handle());
         }
@@ -171,6 +175,7 @@ impl<C: NodeConfig> RosNode<C> {
             config: config_rx,
             clock: Clock::wall(),
             tasks: Vec::new(),
+            spinner: Some(spinner),
         };
         // As rclcpp's TimeSource: follow /clock, and watch our own parameter events so that
         // `use_sim_time` set at run time switches the time base.
@@ -345,10 +350,26 @@ impl<C: NodeConfig> RosNode<C> {
 }
 
 impl<C: NodeConfig> Drop for RosNode<C> {
+    /// Stops the node's tasks, then drops the DDS node once their readers and writers are gone
+    /// (dropping the participant first makes RustDDS log an error for every endpoint).
     fn drop(&mut self) {
         crate::logging::detach_rosout();
-        for t in &self.tasks {
+        let tasks = std::mem::take(&mut self.tasks);
+        for t in &tasks {
             t.abort();
+        }
+        let node = Arc::clone(&self.node);
+        let spinner = self.spinner.take();
+        if let Ok(rt) = tokio::runtime::Handle::try_current() {
+            rt.spawn(async move {
+                for t in tasks {
+                    let _ = t.await;
+                }
+                drop(node); // tells the spinner to stop
+                if let Some(s) = spinner {
+                    let _ = s.await;
+                }
+            });
         }
     }
 }
@@ -466,7 +487,7 @@ where
         };
         // The node has been dropped with the body future; let the spinner see it and the
         // participant send its dispose messages.
-        tokio::time::sleep(Duration::from_millis(50)).await;
+        tokio::time::sleep(Duration::from_millis(100)).await;
         code
     });
     rt.shutdown_timeout(Duration::from_secs(2));

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Sets up what the tests need (idempotent: launch_scripts/setup.sh) and runs every test:
+# the Rust unit and integration tests, then the rclpy system tests in tests/ driving the real
+# node binaries over DDS (each test in its own ROS domain, loopback only).
+# Usage: launch_scripts/test.sh [pytest args...]
+set -euo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$ROOT"
+launch_scripts/setup.sh
+echo "[test] cargo test (release profile, sharing the setup build)"
+cargo test --workspace --release --quiet
+echo "[test] system tests (pytest + rclpy over DDS)"
+# shellcheck disable=SC1091
+. launch_scripts/env.sh
+python -m pytest -q "$@"

@@ -1,0 +1,94 @@
+"""Each test has its own ROS domain, and DDS traffic stays on loopback: a node is invisible
+from another domain, and (as root, where raw sockets can watch the other interfaces) not a
+single DDS datagram of the test's domain appears on any non-loopback interface."""
+import os
+import socket
+import struct
+import threading
+import time
+
+import pytest
+
+import rclpy
+from conftest import Ros, next_domain
+
+
+def test_domains_are_isolated(ros):
+    ros.start("multibot_msg_probe", "--ros-args", "-r", "__ns:=/iso", "-p", "sample_period:=0.0")
+    ros.wait_node("msg_probe", "/iso")
+    other = Ros(ros.domain % 100 + 1)
+    try:
+        other.spin(3.0)
+        assert ("msg_probe", "/iso") not in other.node.get_node_names_and_namespaces()
+    finally:
+        other.close()
+
+
+def non_loopback_interfaces():
+    """Interfaces that are up (IFF_UP), other than loopback."""
+    up = []
+    for _, name in socket.if_nameindex():
+        try:
+            flags = int(open(f"/sys/class/net/{name}/flags").read(), 16)
+        except OSError:
+            continue
+        if name != "lo" and flags & 0x1 and not flags & 0x8:  # IFF_UP, not IFF_LOOPBACK
+            up.append(name)
+    return up
+
+
+class Sniffer(threading.Thread):
+    """Counts UDP/IPv4 datagrams to or from the domain's RTPS ports on one interface."""
+
+    def __init__(self, iface, ports):
+        super().__init__(daemon=True)
+        self.sock = socket.socket(socket.AF_PACKET, socket.SOCK_RAW, socket.ntohs(0x0800))
+        self.sock.bind((iface, 0))
+        self.sock.settimeout(0.2)
+        self.ports = ports
+        self.hits = []
+        self.running = True
+
+    def run(self):
+        while self.running:
+            try:
+                frame = self.sock.recv(65535)
+            except socket.timeout:
+                continue
+            except OSError:  # interface went down
+                return
+            ip = frame[14:]
+            if len(ip) < 28 or ip[9] != 17:  # UDP only
+                continue
+            ihl = (ip[0] & 0x0F) * 4
+            sport, dport = struct.unpack("!HH", ip[ihl:ihl + 4])
+            if sport in self.ports or dport in self.ports or ip[16] == 239:
+                self.hits.append((socket.inet_ntoa(ip[12:16]), sport, socket.inet_ntoa(ip[16:20]), dport))
+
+    def stop(self):
+        self.running = False
+        self.join()
+        self.sock.close()
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="raw sockets need root")
+def test_no_dds_traffic_leaves_loopback(ros):
+    ifaces = non_loopback_interfaces()
+    if not ifaces:
+        pytest.skip("no non-loopback interface to watch")
+    base = 7400 + 250 * ros.domain
+    sniffers = [Sniffer(i, set(range(base, base + 250))) for i in ifaces]
+    for s in sniffers:
+        s.start()
+    try:
+        ros.start("multibot_msg_probe", "--ros-args", "-r", "__ns:=/lo", "-p", "sample_period:=0.2")
+        ros.wait_node("msg_probe", "/lo")
+        from std_msgs.msg import Header
+        got = []
+        ros.node.create_subscription(Header, "/lo/probe/sample/std_msgs_Header", got.append, 10)
+        ros.wait_for(lambda: len(got) >= 3, what="samples")
+    finally:
+        for s in sniffers:
+            s.stop()
+    leaks = [h for s in sniffers for h in s.hits]
+    assert leaks == [], f"DDS datagrams on {ifaces}: {leaks[:5]}"
