@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# The one entry point for benchmarks: `bench.sh` lists them, `bench.sh NAME [ARGS]` runs one
+# (after an idempotent setup). Figures are reported as ratios against a baseline measured in
+# the same run.
+set -euo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$ROOT"
+declare -A BENCHES=(
+  [dds]="message delivery and latency, Rust<->rclpy, Rust->Rust, beside rclpy->rclpy (bench/dds.py)"
+)
+if [ $# -eq 0 ]; then
+  echo "usage: launch_scripts/bench.sh NAME [ARGS]"
+  for b in "${!BENCHES[@]}"; do printf '  %-10s %s\n' "$b" "${BENCHES[$b]}"; done
+  exit 0
+fi
+name=$1; shift
+[ -n "${BENCHES[$name]:-}" ] || { echo "bench.sh: unknown benchmark '$name' (run bench.sh for the list)" >&2; exit 2; }
+launch_scripts/setup.sh >/dev/null
+# shellcheck disable=SC1091
+. launch_scripts/env.sh
+case "$name" in
+  dds) exec python launch_scripts/bench/dds.py "$@" ;;
+esac

@@ -1,0 +1,34 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!-- Fast DDS (rclpy's RMW) profile for multibot, loopback only (the default; env.sh selects it
+     when ROS_AUTOMATIC_DISCOVERY_RANGE is LOCALHOST or unset).
+     Why (README "DDS performance"): RustDDS sends a large sample as a burst of UDP datagrams;
+     with the kernel's default 208 KB socket receive buffer the burst of a 160 KB-1 MB map
+     overflows Fast DDS's receive socket (RcvbufErrors), the lost fragments wait for RustDDS's
+     next heartbeat (~1 s), and most maps arrive late or not at all. A 4 MB buffer (the
+     machine's net.core.rmem_max) holds a whole 1 MB map; advertising only 127.0.0.1 lets
+     RustDDS size its datagrams to the loopback MTU (64 KB) instead of Ethernet's 1500 B.
+     Shared memory stays on for rclpy-to-rclpy traffic. -->
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <transport_descriptors>
+    <transport_descriptor>
+      <transport_id>multibot_udp_loopback</transport_id>
+      <type>UDPv4</type>
+      <sendBufferSize>4194304</sendBufferSize>
+      <receiveBufferSize>4194304</receiveBufferSize>
+      <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+    </transport_descriptor>
+    <transport_descriptor>
+      <transport_id>multibot_shm</transport_id>
+      <type>SHM</type>
+    </transport_descriptor>
+  </transport_descriptors>
+  <participant profile_name="multibot_loopback" is_default_profile="true">
+    <rtps>
+      <userTransports>
+        <transport_id>multibot_shm</transport_id>
+        <transport_id>multibot_udp_loopback</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+</profiles>
