@@ -54,7 +54,11 @@ impl Default for Config {
 
 impl NodeConfig for Config {
     fn validate(&self) -> Result<(), Invalid> {
-        require(self.mode == "pub" || self.mode == "sub", "mode", "must be pub or sub")?;
+        require(
+            self.mode == "pub" || self.mode == "sub",
+            "mode",
+            "must be pub or sub",
+        )?;
         require(self.size >= 0, "size", "must be >= 0")?;
         require(self.rate > 0.0, "rate", "must be > 0 Hz")?;
         require(self.count >= 1, "count", "must be >= 1")?;
@@ -69,21 +73,31 @@ impl NodeConfig for Config {
 const GRID_OVERHEAD: usize = 104;
 
 fn wall_ns() -> i64 {
-    SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_nanos() as i64).unwrap_or(0)
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map(|d| d.as_nanos() as i64)
+        .unwrap_or(0)
 }
 
 async fn publish(mut node: RosNode<Config>, cfg: Config) -> anyhow::Result<()> {
-    let publisher = node.publisher::<OccupancyGrid>(&cfg.topic, qos::reliable(cfg.depth as usize))?;
+    let publisher =
+        node.publisher::<OccupancyGrid>(&cfg.topic, qos::reliable(cfg.depth as usize))?;
     let start = Instant::now();
     while publisher.get_subscription_count(&node.lock()) == 0 {
         if start.elapsed().as_secs_f64() > cfg.match_timeout {
-            anyhow::bail!("no subscriber on {} after {} s", cfg.topic, cfg.match_timeout);
+            anyhow::bail!(
+                "no subscriber on {} after {} s",
+                cfg.topic,
+                cfg.match_timeout
+            );
         }
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
     tokio::time::sleep(Duration::from_millis(500)).await; // let the reliable session settle
-    let mut grid = OccupancyGrid::default();
-    grid.data = vec![0; (cfg.size as usize).saturating_sub(GRID_OVERHEAD)];
+    let mut grid = OccupancyGrid {
+        data: vec![0; (cfg.size as usize).saturating_sub(GRID_OVERHEAD)],
+        ..Default::default()
+    };
     let mut every = tokio::time::interval(Duration::from_secs_f64(1.0 / cfg.rate));
     every.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Burst);
     let mut failed = 0;
@@ -95,17 +109,22 @@ async fn publish(mut node: RosNode<Config>, cfg: Config) -> anyhow::Result<()> {
             failed += 1;
         }
     }
-    println!("{}", serde_json::json!({"sent": cfg.count, "write_errors": failed}));
+    println!(
+        "{}",
+        serde_json::json!({"sent": cfg.count, "write_errors": failed})
+    );
     // Keep the writer alive so that repairs (retransmissions) can still be served.
     tokio::time::sleep(Duration::from_secs_f64(cfg.linger)).await;
     Ok(())
 }
 
 async fn subscribe(mut node: RosNode<Config>, cfg: Config) -> anyhow::Result<()> {
-    let mut sub = node.subscription::<OccupancyGrid>(&cfg.topic, qos::reliable(cfg.depth as usize))?;
+    let mut sub =
+        node.subscription::<OccupancyGrid>(&cfg.topic, qos::reliable(cfg.depth as usize))?;
     let mut latency_ms: BTreeMap<u32, f64> = BTreeMap::new();
     let mut duplicates = 0;
-    let first_deadline = Duration::from_secs_f64(cfg.match_timeout + cfg.count as f64 / cfg.rate + cfg.linger);
+    let first_deadline =
+        Duration::from_secs_f64(cfg.match_timeout + cfg.count as f64 / cfg.rate + cfg.linger);
     let mut deadline = tokio::time::Instant::now() + first_deadline;
     while latency_ms.len() < cfg.count as usize {
         let m = tokio::select! {
