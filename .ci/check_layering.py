@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Layering rule: algorithm libraries are ROS-free. Every workspace package outside nodes/
 (other than the message crate) must not depend, even transitively, on ros2-client, rustdds
-or tokio. Reads `cargo metadata`; exits 1 and names the offending path on a violation."""
+or tokio. Reads `cargo metadata`; exits 1 and names the offending path on a violation.
+`--self-test` checks the checker on a synthetic workspace with one violation."""
 import json
 import subprocess
 import sys
@@ -10,44 +11,78 @@ from pathlib import Path
 FORBIDDEN = {"ros2-client", "rustdds", "tokio"}
 ROS_SIDE = {"multibot-msgs"}  # the message mirrors implement ros2-client's Message trait
 
-meta = json.loads(subprocess.run(["cargo", "metadata", "--format-version", "1", "--locked"],
-                                 check=True, capture_output=True, text=True).stdout)
-root = Path(meta["workspace_root"])
-pkgs = {p["id"]: p for p in meta["packages"]}
-nodes = {n["id"]: n for n in meta["resolve"]["nodes"]}
+
+def check(meta):
+    """(checked package names, violation messages)."""
+    root = Path(meta["workspace_root"])
+    pkgs = {p["id"]: p for p in meta["packages"]}
+    nodes = {n["id"]: n for n in meta["resolve"]["nodes"]}
+
+    def normal_deps(pid):
+        for d in nodes[pid]["deps"]:
+            if any(k["kind"] in (None, "normal") for k in d["dep_kinds"]):
+                yield d["pkg"]
+
+    def path_to_forbidden(start):
+        stack, seen = [(start, [pkgs[start]["name"]])], {start}
+        while stack:
+            pid, path = stack.pop()
+            for dep in normal_deps(pid):
+                name = pkgs[dep]["name"]
+                if name in FORBIDDEN:
+                    return path + [name]
+                if dep not in seen:
+                    seen.add(dep)
+                    stack.append((dep, path + [name]))
+        return None
+
+    checked, bad = [], []
+    for pid in meta["workspace_members"]:
+        p = pkgs[pid]
+        rel = Path(p["manifest_path"]).parent.relative_to(root)
+        if rel.parts[:1] == ("nodes",) or p["name"] in ROS_SIDE:
+            continue
+        checked.append(p["name"])
+        chain = path_to_forbidden(pid)
+        if chain:
+            bad.append(f"{p['name']} ({rel}) depends on {chain[-1]}: {' -> '.join(chain)}")
+    return checked, bad
 
 
-def normal_deps(pid):
-    for d in nodes[pid]["deps"]:
-        if any(k["kind"] in (None, "normal") for k in d["dep_kinds"]):
-            yield d["pkg"]
+def self_test():
+    def pkg(name, path):
+        return {"id": name, "name": name, "manifest_path": f"/w/{path}/Cargo.toml"}
+
+    def dep(name, kind=None):
+        return {"pkg": name, "dep_kinds": [{"kind": kind}]}
+    meta = {
+        "workspace_root": "/w",
+        "workspace_members": ["algo", "clean", "node", "multibot-msgs"],
+        "packages": [pkg("algo", "algo"), pkg("clean", "clean"), pkg("node", "nodes/node"),
+                     pkg("multibot-msgs", "msgs"), pkg("helper", "x"), pkg("tokio", "x"), pkg("nalgebra", "x")],
+        "resolve": {"nodes": [
+            {"id": "algo", "deps": [dep("helper")]}, {"id": "helper", "deps": [dep("tokio")]},
+            {"id": "clean", "deps": [dep("nalgebra"), dep("tokio", "dev")]},
+            {"id": "node", "deps": [dep("tokio")]}, {"id": "multibot-msgs", "deps": [dep("tokio")]},
+            {"id": "tokio", "deps": []}, {"id": "nalgebra", "deps": []}]},
+    }
+    checked, bad = check(meta)
+    assert checked == ["algo", "clean"], checked
+    assert bad == ["algo (algo) depends on tokio: algo -> helper -> tokio"], bad
+    print("layering self-test: ok")
 
 
-def path_to_forbidden(start):
-    stack, seen = [(start, [pkgs[start]["name"]])], {start}
-    while stack:
-        pid, path = stack.pop()
-        for dep in normal_deps(pid):
-            name = pkgs[dep]["name"]
-            if name in FORBIDDEN:
-                return path + [name]
-            if dep not in seen:
-                seen.add(dep)
-                stack.append((dep, path + [name]))
-    return None
+def main():
+    if "--self-test" in sys.argv:
+        return self_test()
+    meta = json.loads(subprocess.run(["cargo", "metadata", "--format-version", "1", "--locked"],
+                                     check=True, capture_output=True, text=True).stdout)
+    checked, bad = check(meta)
+    print(f"layering: {len(checked)} ROS-free libraries checked: {', '.join(checked) or '(none yet)'}")
+    if bad:
+        print("layering violations:\n  " + "\n  ".join(bad))
+        sys.exit(1)
 
 
-checked, bad = [], []
-for pid in meta["workspace_members"]:
-    p = pkgs[pid]
-    rel = Path(p["manifest_path"]).parent.relative_to(root)
-    if rel.parts[:1] == ("nodes",) or p["name"] in ROS_SIDE:
-        continue
-    checked.append(p["name"])
-    chain = path_to_forbidden(pid)
-    if chain:
-        bad.append(f"{p['name']} ({rel}) depends on {chain[-1]}: {' -> '.join(chain)}")
-print(f"layering: {len(checked)} ROS-free libraries checked: {', '.join(checked) or '(none yet)'}")
-if bad:
-    print("layering violations:\n  " + "\n  ".join(bad))
-    sys.exit(1)
+if __name__ == "__main__":
+    main()

@@ -10,7 +10,9 @@
 //! in the response's `message` field and `success = true`.
 //!
 //! It also publishes its clock reading (`builtin_interfaces/Time`) on `probe/now` every
-//! 0.1 s of node time, so tests can see sim time (`use_sim_time`) at work.
+//! 0.1 s of node time, so tests can see sim time (`use_sim_time`) at work, with the same
+//! stamp a transform `<ns>/probe_odom -> <ns>/probe_base` on `/tf` (x = seconds since start),
+//! and once, latched, the static `<ns>/probe_base -> <ns>/probe_laser` on `/tf_static`.
 //!
 //! `--describe` prints every mirror's fields as JSON (compared with rclpy's view) and exits.
 
@@ -22,7 +24,9 @@ use std::time::Duration;
 use multibot_msgs::builtin_interfaces::Time;
 use multibot_msgs::registry;
 use multibot_msgs::{RosMessage, RosService};
+use multibot_ros::tf::transform_stamped;
 use multibot_ros::{qos, require, Invalid, NodeConfig, RosNode};
+use nalgebra::{Isometry2, Vector2};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
@@ -190,12 +194,24 @@ fn main() -> ExitCode {
             registry::services().len()
         );
         let now_pub = node.publisher::<Time>("probe/now", qos::reliable(10))?;
+        let prefix = node.namespace().trim_start_matches('/').to_string();
+        let frame = |f: &str| if prefix.is_empty() { f.to_string() } else { format!("{prefix}/{f}") };
+        let (odom, base, laser) = (frame("probe_odom"), frame("probe_base"), frame("probe_laser"));
+        let tf = node.tf_broadcaster()?;
+        let mut tf_static = node.static_tf_broadcaster()?;
         let clock = node.clock();
+        let mount = Isometry2::new(Vector2::new(0.1, 0.0), 0.0);
+        tf_static.send(vec![transform_stamped(clock.now(), &base, &laser, &mount)]);
+        let start = clock.now().as_secs_f64();
         let mut tick = clock.interval(Duration::from_millis(100));
         let mut updates = node.config_updates();
         loop {
             tokio::select! {
-                t = tick.tick() => { let _ = now_pub.publish(t); }
+                t = tick.tick() => {
+                    let _ = now_pub.publish(t.clone());
+                    let pose = Isometry2::new(Vector2::new(t.as_secs_f64() - start, 0.0), 0.5);
+                    tf.send(vec![transform_stamped(t, &odom, &base, &pose)]);
+                }
                 changed = updates.changed() => {
                     if changed.is_err() { break; }
                     log::info!("config now {:?}", *updates.borrow());
