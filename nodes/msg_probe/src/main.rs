@@ -195,8 +195,18 @@ fn main() -> ExitCode {
         );
         let now_pub = node.publisher::<Time>("probe/now", qos::reliable(10))?;
         let prefix = node.namespace().trim_start_matches('/').to_string();
-        let frame = |f: &str| if prefix.is_empty() { f.to_string() } else { format!("{prefix}/{f}") };
-        let (odom, base, laser) = (frame("probe_odom"), frame("probe_base"), frame("probe_laser"));
+        let frame = |f: &str| {
+            if prefix.is_empty() {
+                f.to_string()
+            } else {
+                format!("{prefix}/{f}")
+            }
+        };
+        let (odom, base, laser) = (
+            frame("probe_odom"),
+            frame("probe_base"),
+            frame("probe_laser"),
+        );
         let tf = node.tf_broadcaster()?;
         let mut tf_static = node.static_tf_broadcaster()?;
         let clock = node.clock();
