@@ -7,6 +7,8 @@ ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
 declare -A BENCHES=(
   [dds]="message delivery and latency, Rust<->rclpy, Rust->Rust, beside rclpy->rclpy (bench/dds.py)"
+  [raycast]="ray casting on the embedded worlds or --map FILE.yaml: fast caster beside plain DDA (raycast_worlds)"
+  [sim]="whole simulation: 8 robots with lasers in-process (sim_bench) and the node over DDS (bench/sim_dds.py)"
 )
 if [ $# -eq 0 ]; then
   echo "usage: launch_scripts/bench.sh NAME [ARGS]"
@@ -20,4 +22,6 @@ launch_scripts/setup.sh >/dev/null
 . launch_scripts/env.sh
 case "$name" in
   dds) exec python launch_scripts/bench/dds.py "$@" ;;
+  raycast) exec target/release/raycast_worlds "$@" ;;
+  sim) target/release/sim_bench "$@"; exec python launch_scripts/bench/sim_dds.py ;;
 esac

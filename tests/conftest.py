@@ -41,6 +41,7 @@ class Ros:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.procs = []
+        self.clients = {}
 
     def env(self, **extra):
         env = dict(os.environ)
@@ -65,7 +66,13 @@ class Ros:
     def call(self, srv_type, name, request, tries=3):
         """Calls a service, retrying: a request sent before the server has discovered this new
         client's response reader gets an answer nobody receives (a DDS discovery race)."""
-        client = self.node.create_client(srv_type, name)
+        # One client per service, kept: once a call has been answered, the server has
+        # matched this client's response reader, and later calls cannot lose their answer
+        # (non-idempotent services must be warmed up with a harmless call first).
+        key = (srv_type, name)
+        if key not in self.clients:
+            self.clients[key] = self.node.create_client(srv_type, name)
+        client = self.clients[key]
         self.wait_for(client.service_is_ready, what=f"service {name}")
         for _ in range(tries):
             fut = client.call_async(request)

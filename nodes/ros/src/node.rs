@@ -131,12 +131,18 @@ impl<C: NodeConfig> RosNode<C> {
                 .map_err(|e| e.to_string())
         }));
         let set_state = Arc::clone(&current);
+        // ros2-client runs the set action for every declared value at creation: log only
+        // the changes made afterwards.
+        let started = Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let started_in_action = Arc::clone(&started);
         options = options.parameter_set_action(Box::new(move |pname, value| {
             let mut all = set_state.lock().unwrap_or_else(|p| p.into_inner());
             all.insert(pname.to_string(), value.clone());
             match params::unflatten::<C>(&all) {
                 Ok(c) => {
-                    log::info!("parameter '{pname}' set to {value:?}");
+                    if started_in_action.load(std::sync::atomic::Ordering::SeqCst) {
+                        log::info!("parameter '{pname}' set to {value:?}");
+                    }
                     config_tx.send_replace(c);
                     Ok(())
                 }
@@ -152,6 +158,7 @@ impl<C: NodeConfig> RosNode<C> {
         let mut node = context
             .new_node(node_name, options)
             .map_err(|e| GlueError::Dds(format!("cannot create node {fqn}: {e:?}")))?;
+        started.store(true, std::sync::atomic::Ordering::SeqCst);
         let spinner = node.spinner()?;
         // Not in `tasks`: it stops by itself when the node is dropped, and must outlive the
         // node's own endpoints (it holds a context, keeping the participant alive for them).
@@ -481,7 +488,7 @@ where
         let code = tokio::select! {
             r = body(node) => match r {
                 Ok(()) => ExitCode::SUCCESS,
-                Err(e) => { log::error!("{e}"); ExitCode::from(1) }
+                Err(e) => { log::error!("{e:#}"); ExitCode::from(1) }
             },
             sig = shutdown_signal() => { log::info!("{sig}: shutting down {fqn}"); ExitCode::SUCCESS }
         };

@@ -1,0 +1,164 @@
+//! Parameters of the simulator node. Robots are configured by parallel arrays (ROS
+//! parameters are flat): `robots[i]` with `robot_x[i]`, `robot_y[i]`, `robot_yaw[i]`,
+//! `robot_drive[i]`, `high_level[i]`; empty pose arrays take the world's spawn poses.
+
+use multibot_ros::{require, ArrayKind, Invalid, NodeConfig};
+use serde::{Deserialize, Serialize};
+
+/// Simulator node configuration (every field is a ROS parameter).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    /// Embedded world: office, cave, lab or arena.
+    pub world: String,
+    /// A map_server YAML file; when set it replaces `world`.
+    pub world_file: String,
+    /// Seed of every random draw (noise, randomised parameters).
+    pub seed: i64,
+    /// Simulated seconds per wall-clock second; 0 = as fast as possible.
+    pub real_time_factor: f64,
+    /// Physics step (s); 0.01.
+    pub step: f64,
+    /// Robot names (namespaces).
+    pub robots: Vec<String>,
+    /// Start x of each robot (m); empty: the world's spawn poses.
+    pub robot_x: Vec<f64>,
+    /// Start y of each robot (m).
+    pub robot_y: Vec<f64>,
+    /// Start yaw of each robot (rad).
+    pub robot_yaw: Vec<f64>,
+    /// `kinematic` (cmd_vel) or `dynamic` (wheel_effort) per robot; empty: all kinematic.
+    pub robot_drive: Vec<String>,
+    /// Whether each robot is high-level (measures the others' range and bearing); empty:
+    /// none.
+    pub high_level: Vec<bool>,
+    /// `cmd_vel` is geometry_msgs/TwistStamped (true, the contract) or plain Twist.
+    pub cmd_vel_stamped: bool,
+    /// Laser scan rate (Hz).
+    pub laser_rate: f64,
+    /// Odometry, ground truth, joint states and tf rate (Hz).
+    pub odom_rate: f64,
+    /// Landmark bearing rate (Hz).
+    pub landmark_rate: f64,
+    /// Relative observation rate (Hz).
+    pub relative_rate: f64,
+    /// Per-run randomisation of the dynamic model's parameters (fraction, 0 = none).
+    pub randomize_wheels: f64,
+    /// Start paused (advance with the `/sim/step` service).
+    pub paused: bool,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            world: "office".into(),
+            world_file: String::new(),
+            seed: 1,
+            real_time_factor: 1.0,
+            step: 0.01,
+            robots: vec!["robot1".into()],
+            robot_x: vec![],
+            robot_y: vec![],
+            robot_yaw: vec![],
+            robot_drive: vec![],
+            high_level: vec![],
+            cmd_vel_stamped: true,
+            laser_rate: 10.0,
+            odom_rate: 50.0,
+            landmark_rate: 10.0,
+            relative_rate: 10.0,
+            randomize_wheels: 0.0,
+            paused: false,
+        }
+    }
+}
+
+impl NodeConfig for Config {
+    fn validate(&self) -> Result<(), Invalid> {
+        require(
+            self.real_time_factor >= 0.0 && self.real_time_factor.is_finite(),
+            "real_time_factor",
+            "must be >= 0 (0: as fast as possible)",
+        )?;
+        require(
+            self.step > 0.0 && self.step <= 0.1,
+            "step",
+            "must be in (0, 0.1] s",
+        )?;
+        require(
+            !self.robots.is_empty(),
+            "robots",
+            "needs at least one robot name",
+        )?;
+        let n = self.robots.len();
+        for (name, len) in [
+            ("robot_x", self.robot_x.len()),
+            ("robot_y", self.robot_y.len()),
+            ("robot_yaw", self.robot_yaw.len()),
+        ] {
+            require(
+                len == 0 || len == n,
+                name,
+                format!("must be empty or have one entry per robot ({n})"),
+            )?;
+        }
+        require(
+            (self.robot_x.is_empty() && self.robot_y.is_empty() && self.robot_yaw.is_empty())
+                || (!self.robot_x.is_empty() && !self.robot_y.is_empty()),
+            "robot_x",
+            "robot_x and robot_y must be given together",
+        )?;
+        require(
+            self.robot_drive.is_empty() || self.robot_drive.len() == n,
+            "robot_drive",
+            format!("must be empty or have {n} entries"),
+        )?;
+        require(
+            self.robot_drive
+                .iter()
+                .all(|d| d == "kinematic" || d == "dynamic"),
+            "robot_drive",
+            "entries must be kinematic or dynamic",
+        )?;
+        require(
+            self.high_level.is_empty() || self.high_level.len() == n,
+            "high_level",
+            format!("must be empty or have {n} entries"),
+        )?;
+        for (name, rate) in [
+            ("laser_rate", self.laser_rate),
+            ("odom_rate", self.odom_rate),
+            ("landmark_rate", self.landmark_rate),
+            ("relative_rate", self.relative_rate),
+        ] {
+            require(
+                rate > 0.0 && rate <= 1.0 / self.step + 1e-9,
+                name,
+                "must be in (0, 1/step] Hz",
+            )?;
+        }
+        require(
+            (0.0..0.9).contains(&self.randomize_wheels),
+            "randomize_wheels",
+            "must be in [0, 0.9)",
+        )?;
+        for r in &self.robots {
+            require(
+                !r.is_empty() && r.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'),
+                "robots",
+                format!("'{r}' is not a valid namespace name"),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn array_kinds() -> Vec<(&'static str, ArrayKind)> {
+        vec![
+            ("robot_x", ArrayKind::Double),
+            ("robot_y", ArrayKind::Double),
+            ("robot_yaw", ArrayKind::Double),
+            ("robot_drive", ArrayKind::String),
+            ("high_level", ArrayKind::Bool),
+        ]
+    }
+}

@@ -1,0 +1,401 @@
+//! `multibot_sim`: the simulator node. One process simulates the whole team and speaks ROS 2
+//! as the robots' drivers would (Stage's per-robot layout): for each robot `N` in the
+//! `robots` parameter, `/N/scan`, `/N/odom`, `/N/ground_truth`, `/N/joint_states`,
+//! `/N/landmarks`, `/N/relative` (high-level robots), subscriptions `/N/cmd_vel` (kinematic)
+//! or `/N/wheel_effort` (dynamic); tf `N/odom -> N/base_link` and the static
+//! `N/base_link -> N/laser`; `/clock`; `/sim/world` (latched ground-truth map); services
+//! `/sim/reset`, `/sim/teleport`, `/sim/pause`, `/sim/step`.
+
+mod config;
+mod convert;
+
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use multibot_msgs::builtin_interfaces::Time;
+use multibot_msgs::geometry_msgs::{Twist, TwistStamped};
+use multibot_msgs::multibot_msgs::{LandmarkBearings, RelativeObservations, Reset, Step, Teleport};
+use multibot_msgs::nav_msgs::{OccupancyGrid, Odometry};
+use multibot_msgs::rosgraph_msgs::Clock;
+use multibot_msgs::sensor_msgs::{JointState, LaserScan};
+use multibot_msgs::std_msgs::Float64MultiArray;
+use multibot_msgs::std_srvs::{SetBool, SetBoolResponse};
+use multibot_ros::tf::transform_stamped;
+use multibot_ros::{qos, RosNode, Subscriber};
+use multibot_sim::drive::Twist2;
+use multibot_sim::dynamics::WheelParams;
+use multibot_sim::sim::{DriveMode, RobotConfig, Sim};
+use multibot_sim::World;
+use nalgebra::{Isometry2, Vector2};
+use ros2_client::Publisher;
+
+use config::Config;
+
+/// Endpoints of one robot.
+struct RobotIo {
+    cmd_stamped: Option<Subscriber<TwistStamped>>,
+    cmd_plain: Option<Subscriber<Twist>>,
+    effort: Option<Subscriber<Float64MultiArray>>,
+    scan: Publisher<LaserScan>,
+    odom: Publisher<Odometry>,
+    truth: Publisher<Odometry>,
+    joints: Publisher<JointState>,
+    landmarks: Publisher<LandmarkBearings>,
+    relative: Option<Publisher<RelativeObservations>>,
+}
+
+fn load_world(cfg: &Config) -> anyhow::Result<World> {
+    if cfg.world_file.is_empty() {
+        World::embedded(&cfg.world).with_context(|| format!("parameter 'world': '{}'", cfg.world))
+    } else {
+        World::load_map_server(std::path::Path::new(&cfg.world_file))
+            .with_context(|| format!("parameter 'world_file': {}", cfg.world_file))
+    }
+}
+
+fn robot_configs(cfg: &Config, world: &World) -> anyhow::Result<Vec<RobotConfig>> {
+    let mut rng =
+        <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(cfg.seed as u64 ^ 0x5eed);
+    cfg.robots
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            let start = if cfg.robot_x.is_empty() {
+                *world.spawn_poses.get(i).with_context(|| {
+                    format!(
+                        "world '{}' has {} spawn poses for {} robots: give robot_x/robot_y",
+                        world.name,
+                        world.spawn_poses.len(),
+                        cfg.robots.len()
+                    )
+                })?
+            } else {
+                (
+                    cfg.robot_x[i],
+                    cfg.robot_y[i],
+                    cfg.robot_yaw.get(i).copied().unwrap_or(0.0),
+                )
+            };
+            let mut r = RobotConfig::new(name, start);
+            if cfg.robot_drive.get(i).is_some_and(|d| d == "dynamic") {
+                r.drive = DriveMode::Dynamic(
+                    WheelParams::default().randomized(cfg.randomize_wheels, &mut rng),
+                );
+            }
+            if cfg.high_level.get(i).copied().unwrap_or(false) {
+                r.relative = Some(Default::default());
+            }
+            Ok(r)
+        })
+        .collect()
+}
+
+fn every(rate: f64, step: f64) -> u64 {
+    ((1.0 / rate) / step).round().max(1.0) as u64
+}
+
+struct Node {
+    /// Kept alive for the endpoints' sake.
+    _ros: RosNode<Config>,
+    cfg: Config,
+    sim: Sim,
+    io: Vec<RobotIo>,
+    clock: Publisher<Clock>,
+    tf: multibot_ros::tf::TfBroadcaster,
+    paused: bool,
+    tick: u64,
+    scan_buf: Vec<f32>,
+    last_warning: Option<Instant>,
+}
+
+impl Node {
+    fn warn(&mut self, msg: String) {
+        if self
+            .last_warning
+            .is_none_or(|t| t.elapsed() > Duration::from_secs(2))
+        {
+            log::warn!("{msg}");
+            self.last_warning = Some(Instant::now());
+        }
+    }
+
+    fn read_commands(&mut self) {
+        for i in 0..self.io.len() {
+            // Every message is checked (a bad one is reported even if a good one follows
+            // within the same step); the latest good one wins.
+            let mut all = Vec::new();
+            if let Some(s) = self.io[i].cmd_stamped.as_mut() {
+                while let Some(m) = s.try_recv() {
+                    all.push(m.twist);
+                }
+            }
+            if let Some(s) = self.io[i].cmd_plain.as_mut() {
+                while let Some(m) = s.try_recv() {
+                    all.push(m);
+                }
+            }
+            let mut cmd = None;
+            for t in all {
+                if [t.linear.x, t.angular.z].iter().all(|v| v.is_finite()) {
+                    cmd = Some(t);
+                } else {
+                    let name = self.sim.robots()[i].config.name.clone();
+                    self.warn(format!(
+                        "{name}: cmd_vel ignored: non-finite velocity command"
+                    ));
+                }
+            }
+            if let Some(t) = cmd {
+                if let Err(e) = self.sim.set_command(
+                    i,
+                    Twist2 {
+                        v: t.linear.x,
+                        w: t.angular.z,
+                    },
+                ) {
+                    self.warn(format!("cmd_vel ignored: {e}"));
+                }
+            }
+            let mut effort = None;
+            if let Some(s) = self.io[i].effort.as_mut() {
+                while let Some(m) = s.try_recv() {
+                    effort = Some(m.data);
+                }
+            }
+            if let Some(e) = effort {
+                let r = if e.len() == 2 {
+                    self.sim
+                        .set_effort(i, [e[0], e[1]])
+                        .map_err(|e| e.to_string())
+                } else {
+                    Err(format!(
+                        "wheel_effort needs [right, left], got {} values",
+                        e.len()
+                    ))
+                };
+                if let Err(e) = r {
+                    self.warn(format!("wheel_effort ignored: {e}"));
+                }
+            }
+        }
+    }
+
+    fn step_once(&mut self) {
+        let collisions = self.sim.step(self.cfg.step);
+        for c in collisions {
+            let name = self.sim.robots()[c.robot].config.name.clone();
+            self.warn(format!("{name}: collision with {:?}; stopped", c.with));
+        }
+        self.tick += 1;
+        self.publish();
+    }
+
+    fn publish(&mut self) {
+        let t = Time::from_secs_f64(self.sim.time());
+        let _ = self.clock.publish(Clock { clock: t.clone() });
+        let k = self.tick;
+        let step = self.cfg.step;
+        let odom_due = k.is_multiple_of(every(self.cfg.odom_rate, step));
+        let laser_due = k.is_multiple_of(every(self.cfg.laser_rate, step));
+        let lm_due = k.is_multiple_of(every(self.cfg.landmark_rate, step));
+        let rel_due = k.is_multiple_of(every(self.cfg.relative_rate, step));
+        let mut transforms = Vec::new();
+        for i in 0..self.io.len() {
+            let r = &self.sim.robots()[i];
+            let name = r.config.name.clone();
+            if odom_due {
+                let (odom, truth, joints) = convert::odometry_messages(r, &t);
+                transforms.push(transform_stamped(
+                    t.clone(),
+                    &format!("{name}/odom"),
+                    &format!("{name}/base_link"),
+                    r.odometry.pose(),
+                ));
+                let io = &self.io[i];
+                let _ = io.odom.publish(odom);
+                let _ = io.truth.publish(truth);
+                let _ = io.joints.publish(joints);
+            }
+            if let (true, Some(laser)) = (laser_due, r.config.laser) {
+                let mut buf = std::mem::take(&mut self.scan_buf);
+                self.sim.scan(i, &mut buf);
+                let msg = convert::scan_message(&laser, &name, &t, &buf, self.cfg.laser_rate);
+                self.scan_buf = buf;
+                let _ = self.io[i].scan.publish(msg);
+            }
+            if let (true, Some(sensor)) = (lm_due, self.sim.robots()[i].config.bearings) {
+                let (bearings, jitter) = self.sim.bearings(i);
+                let msg =
+                    convert::bearings_message(&self.sim, &sensor, &name, &t, jitter, &bearings);
+                let _ = self.io[i].landmarks.publish(msg);
+            }
+            if rel_due {
+                if let Some(p) = &self.io[i].relative {
+                    let obs = self.sim.relative(i);
+                    let sensor = self.sim.robots()[i]
+                        .config
+                        .relative
+                        .expect("high-level robot");
+                    let _ = p.publish(convert::relative_message(&self.sim, &sensor, i, &t, &obs));
+                }
+            }
+        }
+        if !transforms.is_empty() {
+            self.tf.send(transforms);
+        }
+    }
+}
+
+async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
+    let cfg = ros.config();
+    let world = load_world(&cfg)?;
+    let robots = robot_configs(&cfg, &world)?;
+    let sim = Sim::new(world, robots, cfg.seed as u64).context("robots")?;
+    let latched = ros.publisher::<OccupancyGrid>("/sim/world", qos::latched())?;
+    latched
+        .publish(convert::grid_message(sim.world(), &Time::default()))
+        .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+    let mut statics = ros.static_tf_broadcaster()?;
+    let mut io = Vec::new();
+    let mut mounts = Vec::new();
+    for r in sim.robots() {
+        let n = &r.config.name;
+        let kinematic = matches!(r.config.drive, DriveMode::Kinematic(_));
+        io.push(RobotIo {
+            cmd_stamped: (kinematic && cfg.cmd_vel_stamped)
+                .then(|| ros.subscription(&format!("/{n}/cmd_vel"), qos::reliable(10)))
+                .transpose()?,
+            cmd_plain: (kinematic && !cfg.cmd_vel_stamped)
+                .then(|| ros.subscription(&format!("/{n}/cmd_vel"), qos::reliable(10)))
+                .transpose()?,
+            effort: (!kinematic)
+                .then(|| ros.subscription(&format!("/{n}/wheel_effort"), qos::reliable(10)))
+                .transpose()?,
+            scan: ros.publisher(&format!("/{n}/scan"), qos::scan_publisher())?,
+            odom: ros.publisher(&format!("/{n}/odom"), qos::reliable(10))?,
+            truth: ros.publisher(&format!("/{n}/ground_truth"), qos::reliable(10))?,
+            joints: ros.publisher(&format!("/{n}/joint_states"), qos::reliable(10))?,
+            landmarks: ros.publisher(&format!("/{n}/landmarks"), qos::reliable(10))?,
+            relative: r
+                .config
+                .relative
+                .map(|_| ros.publisher(&format!("/{n}/relative"), qos::reliable(10)))
+                .transpose()?,
+        });
+        if let Some(l) = r.config.laser {
+            mounts.push(transform_stamped(
+                Time::default(),
+                &format!("{n}/base_link"),
+                &format!("{n}/laser"),
+                &Isometry2::new(Vector2::new(l.mount_x, 0.0), 0.0),
+            ));
+        }
+    }
+    statics.send(mounts);
+    let reset = ros.service::<Reset>("/sim/reset")?;
+    let teleport = ros.service::<Teleport>("/sim/teleport")?;
+    let pause = ros.service::<SetBool>("/sim/pause")?;
+    let step_srv = ros.service::<Step>("/sim/step")?;
+    let clock = ros.publisher::<Clock>("/clock", qos::clock())?;
+    let tf = ros.tf_broadcaster()?;
+    log::info!(
+        "world '{}' ({} x {} cells at {} m), {} robots, real-time factor {}",
+        sim.world().name,
+        sim.world().grid.width(),
+        sim.world().grid.height(),
+        sim.world().grid.resolution(),
+        sim.robots().len(),
+        cfg.real_time_factor
+    );
+    let mut node = Node {
+        _ros: ros,
+        paused: cfg.paused,
+        cfg,
+        sim,
+        io,
+        clock,
+        tf,
+        tick: 0,
+        scan_buf: Vec::new(),
+        last_warning: None,
+    };
+    node.publish();
+    let mut wall_start = Instant::now();
+    let mut sim_start = node.sim.time();
+    loop {
+        // Services first: they may pause, step, reset or move robots.
+        while let Ok(Some((id, req))) = reset.receive_request() {
+            let r = if req.robot.is_empty() {
+                node.sim.reset_world()
+            } else {
+                node.sim
+                    .index(&req.robot)
+                    .and_then(|i| node.sim.reset_robot(i))
+            };
+            let resp = convert::reset_response(r);
+            if resp.success && req.robot.is_empty() {
+                (wall_start, sim_start) = (Instant::now(), node.sim.time());
+            }
+            let _ = reset.send_response(id, resp);
+        }
+        while let Ok(Some((id, req))) = teleport.receive_request() {
+            let r = node
+                .sim
+                .index(&req.robot)
+                .and_then(|i| node.sim.teleport(i, (req.x, req.y, req.yaw)));
+            let _ = teleport.send_response(id, convert::teleport_response(r));
+        }
+        while let Ok(Some((id, req))) = pause.receive_request() {
+            node.paused = req.data;
+            (wall_start, sim_start) = (Instant::now(), node.sim.time());
+            let message = if req.data { "paused" } else { "running" }.to_string();
+            let _ = pause.send_response(
+                id,
+                SetBoolResponse {
+                    success: true,
+                    message,
+                },
+            );
+        }
+        while let Ok(Some((id, req))) = step_srv.receive_request() {
+            let resp = if node.paused {
+                node.read_commands();
+                for _ in 0..req.steps {
+                    node.step_once();
+                }
+                convert::step_response(
+                    true,
+                    format!("advanced {} steps", req.steps),
+                    node.sim.time(),
+                )
+            } else {
+                convert::step_response(
+                    false,
+                    "not paused: call /sim/pause first".into(),
+                    node.sim.time(),
+                )
+            };
+            let _ = step_srv.send_response(id, resp);
+        }
+        if node.paused {
+            tokio::time::sleep(Duration::from_millis(2)).await;
+            continue;
+        }
+        node.read_commands();
+        node.step_once();
+        if node.cfg.real_time_factor > 0.0 {
+            let due = wall_start
+                + Duration::from_secs_f64(
+                    (node.sim.time() - sim_start) / node.cfg.real_time_factor,
+                );
+            tokio::time::sleep_until(due.into()).await;
+        } else {
+            tokio::task::yield_now().await;
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    multibot_ros::run("sim", |node: RosNode<Config>| run(node))
+}

@@ -1,0 +1,8 @@
+//! Occupancy grids (the simulator's ground-truth worlds) and ray casting on them. ROS-free:
+//! nodes convert to and from `nav_msgs/OccupancyGrid`.
+
+mod grid;
+pub mod raycast;
+
+pub use grid::{Cell, Grid, GridError};
+pub use raycast::{cast_dda, cast_dda_cell, RayCaster};

@@ -1,0 +1,52 @@
+//! `raycast_worlds`: ray-casting throughput on the embedded worlds and on any map_server map
+//! (`--map FILE.yaml`), fast caster beside the plain DDA caster in the same run, single
+//! thread, random (x, y, theta) queries in free cells, 10 m range; exactness against DDA.
+
+use multibot_sim::grid::raycast::bench::{bench_grid, random_free_queries};
+use multibot_sim::World;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let arg = |flag: &str| {
+        args.iter()
+            .position(|a| a == flag)
+            .and_then(|i| args.get(i + 1).cloned())
+    };
+    let rays: usize = arg("--rays")
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1_000_000);
+    let range: f64 = arg("--range").and_then(|s| s.parse().ok()).unwrap_or(10.0);
+    let mut worlds = Vec::new();
+    if let Some(path) = arg("--map") {
+        match World::load_map_server(std::path::Path::new(&path)) {
+            Ok(w) => worlds.push(w),
+            Err(e) => {
+                eprintln!("raycast_worlds: --map {path}: {e}");
+                std::process::exit(2);
+            }
+        }
+    } else {
+        for n in World::embedded_names() {
+            worlds.push(World::embedded(n).expect("embedded worlds build"));
+        }
+    }
+    println!(
+        "{:>8} {:>9} {:>11} {:>13} {:>13} {:>7} {:>10}",
+        "world", "cells", "mean range", "DDA rays/s", "fast rays/s", "ratio", "mismatch"
+    );
+    for w in &worlds {
+        let q = random_free_queries(&w.grid, rays, 7);
+        let f = bench_grid(&w.grid, &q, range);
+        println!(
+            "{:>8} {:>9} {:>9.2} m {:>13.3e} {:>13.3e} {:>7.2} {:>10}",
+            w.name,
+            w.grid.width() * w.grid.height(),
+            f.mean_range,
+            f.dda_rays_per_s,
+            f.fast_rays_per_s,
+            f.ratio,
+            f.mismatches + f.inexact
+        );
+    }
+    println!("targets: fast >= 10x DDA and >= 1e7 rays/s on one core, 0 mismatches");
+}

@@ -1,0 +1,350 @@
+//! The adversarial game arena (spec `learning-grawolf.md`): a circle (the goal) in the middle
+//! of the field; the attacker tries to reach it, the defender to prevent it. Reaching the
+//! circle ends the trial with +1 for the attacker and -1 for the defender; otherwise the
+//! trial ends after `trial_duration` with no reward. Robots are holonomic small-size robots
+//! driven by navigation target points (the learners' actions) through a 100 ms actuation
+//! latency; a point controller with speed and acceleration limits stands in for the paper's
+//! motion control.
+//!
+//! Reset (spec: "attacker 1 m from the circle, defender half-way between"): the attacker is
+//! placed `attacker_distance` from the circle's edge, at a random angle about its centre
+//! (seeded); the defender at the midpoint between the attacker and the nearest point of the
+//! circle.
+
+use std::collections::VecDeque;
+
+use nalgebra::Vector2;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+/// Game parameters (defaults follow the paper's setting where it gives them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GameConfig {
+    /// Goal circle centre (m, map frame).
+    pub goal_center: Vector2<f64>,
+    /// Goal circle radius (m); 0.5 m.
+    pub goal_radius: f64,
+    /// Trial time limit (s); 10 s in the paper.
+    pub trial_duration: f64,
+    /// Attacker's start distance from the circle's edge (m); 1 m in the paper.
+    pub attacker_distance: f64,
+    /// Speed limit of both robots (m/s); 2 m/s, a RoboCup small-size robot.
+    pub max_speed: f64,
+    /// Acceleration limit (m/s^2); 3 m/s^2.
+    pub max_acceleration: f64,
+    /// Actuation latency (s): a target takes effect this long after it is given; 0.1 s.
+    pub latency: f64,
+    /// Robot radius (m); 0.09 m (180 mm diameter).
+    pub robot_radius: f64,
+}
+
+impl Default for GameConfig {
+    fn default() -> Self {
+        GameConfig {
+            goal_center: Vector2::new(4.0, 3.0),
+            goal_radius: 0.5,
+            trial_duration: 10.0,
+            attacker_distance: 1.0,
+            max_speed: 2.0,
+            max_acceleration: 3.0,
+            latency: 0.1,
+            robot_radius: 0.09,
+        }
+    }
+}
+
+/// How a trial ended (values as in `multibot_msgs/GameState`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// Still running.
+    Running = 0,
+    /// The attacker reached the circle.
+    AttackerScored = 1,
+    /// Time ran out.
+    Timeout = 2,
+}
+
+/// Which robot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    Attacker,
+    Defender,
+}
+
+/// One holonomic robot: position, velocity, the target it drives to, and targets in flight.
+#[derive(Debug, Clone)]
+pub struct GameRobot {
+    /// Position (m).
+    pub position: Vector2<f64>,
+    /// Velocity (m/s).
+    pub velocity: Vector2<f64>,
+    /// The target being executed.
+    pub target: Vector2<f64>,
+    pending: VecDeque<(f64, Vector2<f64>)>,
+}
+
+impl GameRobot {
+    fn at(p: Vector2<f64>) -> Self {
+        GameRobot {
+            position: p,
+            velocity: Vector2::zeros(),
+            target: p,
+            pending: VecDeque::new(),
+        }
+    }
+
+    /// Point controller: the velocity that brakes in time to stop at the target.
+    fn drive(&mut self, cfg: &GameConfig, dt: f64) {
+        let to = self.target - self.position;
+        let dist = to.norm();
+        let desired = if dist < 1e-9 {
+            Vector2::zeros()
+        } else {
+            to / dist
+                * cfg
+                    .max_speed
+                    .min((2.0 * cfg.max_acceleration * dist).sqrt())
+                    .min(dist / dt)
+        };
+        let dv = desired - self.velocity;
+        let max_dv = cfg.max_acceleration * dt;
+        self.velocity += if dv.norm() > max_dv {
+            dv * (max_dv / dv.norm())
+        } else {
+            dv
+        };
+        self.position += self.velocity * dt;
+    }
+}
+
+/// Result of one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepResult {
+    /// The outcome of the trial this step ended, or `Running`.
+    pub outcome: Outcome,
+    /// Reward of this step: attacker, defender.
+    pub rewards: (f64, f64),
+}
+
+/// The arena state.
+#[derive(Debug, Clone)]
+pub struct Game {
+    cfg: GameConfig,
+    rng: ChaCha8Rng,
+    /// Trial counter, from 0.
+    pub trial: u32,
+    /// Time since the trial started (s).
+    pub trial_time: f64,
+    /// Simulation time (s).
+    pub time: f64,
+    /// The attacker.
+    pub attacker: GameRobot,
+    /// The defender.
+    pub defender: GameRobot,
+    /// Outcome of the last finished trial.
+    pub last_outcome: Outcome,
+}
+
+impl Game {
+    /// A game whose first trial starts at time 0.
+    pub fn new(cfg: GameConfig, rng: ChaCha8Rng) -> Self {
+        let mut g = Game {
+            cfg,
+            rng,
+            trial: 0,
+            trial_time: 0.0,
+            time: 0.0,
+            attacker: GameRobot::at(Vector2::zeros()),
+            defender: GameRobot::at(Vector2::zeros()),
+            last_outcome: Outcome::Running,
+        };
+        g.reset_positions();
+        g
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &GameConfig {
+        &self.cfg
+    }
+
+    fn reset_positions(&mut self) {
+        let c = &self.cfg;
+        let angle: f64 = self
+            .rng
+            .random_range(-std::f64::consts::PI..std::f64::consts::PI);
+        let dir = Vector2::new(angle.cos(), angle.sin());
+        let attacker = c.goal_center + dir * (c.goal_radius + c.attacker_distance);
+        let edge = c.goal_center + dir * c.goal_radius;
+        self.attacker = GameRobot::at(attacker);
+        self.defender = GameRobot::at((attacker + edge) / 2.0);
+        self.trial_time = 0.0;
+    }
+
+    /// Gives a robot a new navigation target; it takes effect after the latency.
+    /// Non-finite targets are refused.
+    pub fn command(&mut self, role: Role, target: Vector2<f64>) -> Result<(), String> {
+        if !(target.x.is_finite() && target.y.is_finite()) {
+            return Err(format!("non-finite target ({}, {})", target.x, target.y));
+        }
+        let due = self.time + self.cfg.latency;
+        let r = match role {
+            Role::Attacker => &mut self.attacker,
+            Role::Defender => &mut self.defender,
+        };
+        r.pending.push_back((due, target));
+        Ok(())
+    }
+
+    /// Advances the game by `dt` seconds. A finished trial is reset at once (a new trial
+    /// starts with the next step), and its outcome and rewards are returned.
+    pub fn step(&mut self, dt: f64) -> StepResult {
+        self.time += dt;
+        self.trial_time += dt;
+        let now = self.time + 1e-12;
+        for r in [&mut self.attacker, &mut self.defender] {
+            while r.pending.front().is_some_and(|(due, _)| *due <= now) {
+                r.target = r.pending.pop_front().expect("front exists").1;
+            }
+            r.drive(&self.cfg, dt);
+        }
+        // Robots do not overlap: separate them along the contact normal.
+        let d = self.attacker.position - self.defender.position;
+        let min = 2.0 * self.cfg.robot_radius;
+        if d.norm() < min {
+            let n = if d.norm() > 1e-12 {
+                d / d.norm()
+            } else {
+                Vector2::new(1.0, 0.0)
+            };
+            let push = (min - d.norm()) / 2.0;
+            self.attacker.position += n * push;
+            self.defender.position -= n * push;
+            for (r, s) in [(&mut self.attacker, 1.0), (&mut self.defender, -1.0)] {
+                let approaching = r.velocity.dot(&n) * s;
+                if approaching < 0.0 {
+                    r.velocity -= n * (approaching * s);
+                }
+            }
+        }
+        let scored = (self.attacker.position - self.cfg.goal_center).norm() <= self.cfg.goal_radius;
+        let outcome = if scored {
+            Outcome::AttackerScored
+        } else if self.trial_time >= self.cfg.trial_duration - 1e-9 {
+            Outcome::Timeout
+        } else {
+            Outcome::Running
+        };
+        if outcome == Outcome::Running {
+            return StepResult {
+                outcome,
+                rewards: (0.0, 0.0),
+            };
+        }
+        self.last_outcome = outcome;
+        self.trial += 1;
+        self.reset_positions();
+        let rewards = if outcome == Outcome::AttackerScored {
+            (1.0, -1.0)
+        } else {
+            (0.0, 0.0)
+        };
+        StepResult { outcome, rewards }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    fn game(seed: u64) -> Game {
+        Game::new(GameConfig::default(), ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    #[test]
+    fn reset_places_the_robots_as_the_paper_says() {
+        let g = game(3);
+        let c = g.config();
+        let da = (g.attacker.position - c.goal_center).norm();
+        assert!((da - (c.goal_radius + c.attacker_distance)).abs() < 1e-12);
+        let dd = (g.defender.position - c.goal_center).norm();
+        assert!((dd - (c.goal_radius + c.attacker_distance / 2.0)).abs() < 1e-12);
+        // on the same ray
+        let a = (g.attacker.position - c.goal_center).normalize();
+        let d = (g.defender.position - c.goal_center).normalize();
+        assert!((a - d).norm() < 1e-12);
+    }
+
+    #[test]
+    fn idle_trial_times_out_after_ten_seconds_without_reward() {
+        let mut g = game(1);
+        let mut steps = 0;
+        loop {
+            steps += 1;
+            let r = g.step(0.01);
+            if r.outcome != Outcome::Running {
+                assert_eq!(r.outcome, Outcome::Timeout);
+                assert_eq!(r.rewards, (0.0, 0.0));
+                break;
+            }
+        }
+        assert_eq!(steps, 1000);
+        assert_eq!(g.trial, 1);
+        assert_eq!(g.trial_time, 0.0);
+    }
+
+    #[test]
+    fn unopposed_attacker_scores_and_rewards_are_zero_sum() {
+        let mut g = game(2);
+        // Defender moves out of the way, attacker drives to the centre.
+        let away = g.config().goal_center + Vector2::new(3.0, 3.0);
+        g.command(Role::Defender, away).unwrap();
+        g.command(Role::Attacker, g.config().goal_center).unwrap();
+        let mut t = 0.0;
+        let r = loop {
+            let r = g.step(0.01);
+            t += 0.01;
+            if r.outcome != Outcome::Running {
+                break r;
+            }
+        };
+        assert_eq!(r.outcome, Outcome::AttackerScored);
+        assert_eq!(r.rewards, (1.0, -1.0));
+        assert!(t < 2.0, "took {t} s for 1 m");
+    }
+
+    #[test]
+    fn commands_wait_for_the_latency() {
+        let mut g = game(4);
+        let start = g.attacker.position;
+        g.command(Role::Attacker, start + Vector2::new(1.0, 0.0))
+            .unwrap();
+        for _ in 0..9 {
+            g.step(0.01);
+        }
+        assert_eq!(g.attacker.position, start, "moved before 100 ms");
+        g.step(0.01);
+        g.step(0.01);
+        assert!(g.attacker.position.x > start.x);
+        assert!(g
+            .command(Role::Attacker, Vector2::new(f64::NAN, 0.0))
+            .is_err());
+    }
+
+    #[test]
+    fn robots_never_overlap_and_runs_repeat() {
+        let run = |seed| {
+            let mut g = game(seed);
+            let (a, d) = (g.attacker.position, g.defender.position);
+            g.command(Role::Attacker, d).unwrap();
+            g.command(Role::Defender, a).unwrap();
+            for _ in 0..300 {
+                g.step(0.01);
+                let gap = (g.attacker.position - g.defender.position).norm();
+                assert!(gap >= 2.0 * g.config().robot_radius - 1e-9, "overlap {gap}");
+            }
+            (g.attacker.position, g.defender.position, g.trial)
+        };
+        assert_eq!(run(9), run(9));
+    }
+}

@@ -1,0 +1,16 @@
+//! The multibot simulator as a library (ROS-free): worlds, differential-drive robots, sensors
+//! with noise, the adversarial game arena. The simulator node (`nodes/sim`) wraps it; tests,
+//! benchmarks and training use it in-process. Deterministic given a seed; time is passed in.
+
+pub use multibot_grid as grid;
+
+pub mod drive;
+pub mod dynamics;
+pub mod game;
+pub mod odometry;
+pub mod sensors;
+
+pub mod world;
+
+pub use world::{Landmark, World, WorldError};
+pub mod sim;

@@ -1,0 +1,159 @@
+"""The simulator node over DDS, as a user sees it: every contract topic with its type, frame
+and QoS; a velocity command moves the robot as ground truth shows; services (teleport,
+reset, pause and step) work and refuse bad requests with a reason; /clock advances at the
+requested real-time factor; bad commands are ignored with a warning."""
+import math
+import time
+
+import pytest
+from geometry_msgs.msg import TwistStamped
+from multibot_msgs.msg import LandmarkBearings, RelativeObservations
+from multibot_msgs.srv import Reset, Step, Teleport
+from nav_msgs.msg import OccupancyGrid, Odometry
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState, LaserScan
+from std_srvs.srv import SetBool
+
+from conftest import output
+
+BEST_EFFORT = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def start_sim(ros, *params):
+    args = ["--ros-args", "-p", "world:=lab", "-p", "robots:=[robot1, robot2]", "-p", "high_level:=[true, false]",
+            "-p", "robot_x:=[1.0, 3.5]", "-p", "robot_y:=[2.5, 2.5]", "-p", "robot_yaw:=[0.0, 3.14159]"]
+    for p in params:
+        args += ["-p", p]
+    proc = ros.start("multibot_sim", *args)
+    ros.wait_node("sim", "/")
+    return proc
+
+
+def latest(ros, cls, topic, qos=RELIABLE, n=1, timeout=10):
+    got = []
+    sub = ros.node.create_subscription(cls, topic, got.append, qos)
+    ros.wait_for(lambda: len(got) >= n, timeout=timeout, what=f"{n} messages on {topic}")
+    ros.node.destroy_subscription(sub)
+    return got
+
+
+def yaw(q):
+    return 2 * math.atan2(q.z, q.w)
+
+
+def test_contract_topics_types_frames_and_qos(ros):
+    start_sim(ros)
+    topics = ros.wait_for(lambda: (lambda d: d if "/robot2/scan" in d and "/sim/world" in d else None)(
+        dict(ros.node.get_topic_names_and_types())), what="topics")
+    expected = {
+        "/robot1/scan": "sensor_msgs/msg/LaserScan", "/robot1/odom": "nav_msgs/msg/Odometry",
+        "/robot1/ground_truth": "nav_msgs/msg/Odometry", "/robot1/joint_states": "sensor_msgs/msg/JointState",
+        "/robot1/landmarks": "multibot_msgs/msg/LandmarkBearings",
+        "/robot1/relative": "multibot_msgs/msg/RelativeObservations",
+        "/robot1/cmd_vel": "geometry_msgs/msg/TwistStamped", "/clock": "rosgraph_msgs/msg/Clock",
+        "/tf": "tf2_msgs/msg/TFMessage", "/tf_static": "tf2_msgs/msg/TFMessage",
+        "/sim/world": "nav_msgs/msg/OccupancyGrid",
+    }
+    for t, ty in expected.items():
+        assert topics.get(t) == [ty], t
+    assert "/robot2/relative" not in topics  # robot2 is low-level
+    qos = {t: ros.node.get_publishers_info_by_topic(t)[0].qos_profile for t in ["/robot1/scan", "/robot1/odom", "/clock", "/sim/world", "/tf_static"]}
+    assert qos["/robot1/scan"].reliability == ReliabilityPolicy.RELIABLE
+    assert qos["/robot1/odom"].reliability == ReliabilityPolicy.RELIABLE
+    assert qos["/clock"].reliability == ReliabilityPolicy.BEST_EFFORT
+    assert qos["/sim/world"].durability == DurabilityPolicy.TRANSIENT_LOCAL
+    assert qos["/tf_static"].durability == DurabilityPolicy.TRANSIENT_LOCAL
+    scan = latest(ros, LaserScan, "/robot1/scan", BEST_EFFORT)[0]  # a best-effort consumer matches
+    assert scan.header.frame_id == "robot1/laser" and len(scan.ranges) == 1080
+    assert abs(scan.angle_max - scan.angle_min - math.radians(270)) < 1e-5 and scan.range_max == 10.0
+    # robot1 at x = 1 faces +x: robot2's disc (x = 3.5, r = 0.18) is 2.22 m from the laser at 1.1
+    assert abs(min(scan.ranges[535:545]) - 2.22) < 0.05
+    odom = latest(ros, Odometry, "/robot1/odom")[0]
+    assert (odom.header.frame_id, odom.child_frame_id) == ("robot1/odom", "robot1/base_link")
+    truth = latest(ros, Odometry, "/robot2/ground_truth")[0]
+    assert truth.header.frame_id == "map" and abs(truth.pose.pose.position.x - 3.5) < 1e-9
+    assert abs(abs(yaw(truth.pose.pose.orientation)) - 3.14159) < 1e-4
+    js = latest(ros, JointState, "/robot1/joint_states")[0]
+    assert js.name == ["robot1/wheel_right_joint", "robot1/wheel_left_joint"]
+    lm = latest(ros, LandmarkBearings, "/robot1/landmarks")[0]
+    assert lm.header.frame_id == "robot1/base_link" and len(lm.bearings) >= 3
+    rel = latest(ros, RelativeObservations, "/robot1/relative")[0]
+    assert [(o.observer, o.target) for o in rel.observations] == [("robot1", "robot2")]
+    assert abs(rel.observations[0].range - 2.5) < 0.3
+    world = latest(ros, OccupancyGrid, "/sim/world", LATCHED)[0]
+    assert (world.info.width, world.info.height) == (100, 100) and abs(world.info.resolution - 0.05) < 1e-7
+    assert set(world.data) <= {0, 100}
+
+
+def test_cmd_vel_moves_the_robot_and_bad_commands_are_ignored(ros):
+    p = start_sim(ros)
+    pub = ros.node.create_publisher(TwistStamped, "/robot1/cmd_vel", 10)
+    ros.wait_for(lambda: pub.get_subscription_count() > 0, what="cmd_vel subscriber")
+    nan = TwistStamped()
+    nan.twist.linear.x = float("nan")
+    pub.publish(nan)
+    cmd = TwistStamped()
+    cmd.twist.linear.x = 0.3
+    t_end = time.monotonic() + 2.0
+    while time.monotonic() < t_end:
+        pub.publish(cmd)
+        ros.spin(0.1)
+    pub.publish(TwistStamped())  # stop
+    ros.spin(0.5)
+    truth = latest(ros, Odometry, "/robot1/ground_truth")[-1]
+    moved = truth.pose.pose.position.x - 1.0
+    assert 0.35 < moved < 0.75, moved  # ~2 s at 0.3 m/s, after the ramp
+    assert abs(truth.pose.pose.position.y - 2.5) < 1e-6
+    assert "non-finite velocity command" in output(p)
+
+
+def test_services_teleport_reset_pause_step(ros):
+    start_sim(ros)
+    bad = ros.call(Teleport, "/sim/teleport", Teleport.Request(robot="robot1", x=0.02, y=2.5, yaw=0.0))
+    assert not bad.success and "wall" in bad.message
+    unknown = ros.call(Teleport, "/sim/teleport", Teleport.Request(robot="robot9", x=2.0, y=2.0, yaw=0.0))
+    assert not unknown.success and "robot9" in unknown.message
+    ok = ros.call(Teleport, "/sim/teleport", Teleport.Request(robot="robot1", x=2.0, y=1.0, yaw=1.0))
+    assert ok.success, ok.message
+    ros.wait_for(lambda: abs(latest(ros, Odometry, "/robot1/ground_truth")[-1].pose.pose.position.y - 1.0) < 1e-9,
+                 what="teleported pose")
+    assert ros.call(Reset, "/sim/reset", Reset.Request(robot="robot1")).success
+    ros.wait_for(lambda: abs(latest(ros, Odometry, "/robot1/ground_truth")[-1].pose.pose.position.x - 1.0) < 1e-9,
+                 what="reset pose")
+    assert ros.call(SetBool, "/sim/pause", SetBool.Request(data=True)).success
+    t0 = ros.call(Step, "/sim/step", Step.Request(steps=0)).sim_time  # idempotent: warms the client up
+    r = ros.call(Step, "/sim/step", Step.Request(steps=50))
+    assert r.success
+    dt = (r.sim_time.sec + r.sim_time.nanosec * 1e-9) - (t0.sec + t0.nanosec * 1e-9)
+    assert abs(dt - 0.5) < 1e-6
+    ros.spin(0.5)
+    r2 = ros.call(Step, "/sim/step", Step.Request(steps=0))
+    assert r2.sim_time == r.sim_time  # paused: time stands still
+    assert ros.call(SetBool, "/sim/pause", SetBool.Request(data=False)).success
+    refused = ros.call(Step, "/sim/step", Step.Request(steps=1))
+    assert not refused.success and "not paused" in refused.message
+
+
+@pytest.mark.parametrize("factor", [1.0, 4.0])
+def test_clock_advances_at_the_real_time_factor(ros, factor):
+    start_sim(ros, f"real_time_factor:={factor}")
+    stamps = []
+    ros.node.create_subscription(Clock, "/clock", lambda m: stamps.append((time.monotonic(), m.clock.sec + m.clock.nanosec * 1e-9)), BEST_EFFORT)
+    ros.wait_for(lambda: stamps, what="/clock")
+    ros.spin(3.0)
+    (w0, s0), (w1, s1) = stamps[0], stamps[-1]
+    rate = (s1 - s0) / (w1 - w0)
+    assert abs(rate / factor - 1.0) < 0.1, rate
+
+
+def test_bad_world_is_a_clear_error(ros, tmp_path):
+    (tmp_path / "w.yaml").write_text("image: missing.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
+                                     "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    p = ros.start("multibot_sim", "--ros-args", "-p", f"world_file:={tmp_path / 'w.yaml'}")
+    assert p.wait(20) == 1
+    assert "world_file" in output(p) and "missing.pgm" in output(p)
+    p2 = ros.start("multibot_sim", "--ros-args", "-p", "robot_drive:=[flying]")
+    assert p2.wait(20) == 2 and "robot_drive" in output(p2)
