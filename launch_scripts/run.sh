@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The main scenario on the embedded default world. Until the simulator node lands this runs
-# the smoke scenario: a Rust node in /robot1 (the message probe), inspected from rclpy the
-# way a user would with `ros2 node/topic/param` (launch_scripts/ros2.py), then stopped
-# cleanly with SIGINT.
+# The main scenario on the embedded default world: the simulator node with two robots in
+# the office world, inspected and driven from rclpy as a user would (launch_scripts/
+# sim_check.py: topics, laser, landmarks, a cmd_vel drive checked against ground truth, an
+# invalid parameter refused), then stopped cleanly with SIGINT. The localizer, SLAM,
+# explorer and controller join this scenario as they land (scripted bringup: issue 10).
 # Usage: launch_scripts/run.sh [--no-setup]
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -10,13 +11,13 @@ cd "$ROOT"
 [ "${1:-}" = "--no-setup" ] || launch_scripts/setup.sh
 # shellcheck disable=SC1091
 . launch_scripts/env.sh
-export ROS_DOMAIN_ID=${ROS_DOMAIN_ID_SMOKE:-$(( 100 + RANDOM % 100 ))}
-echo "[run] smoke scenario on ROS domain $ROS_DOMAIN_ID (loopback only)"
-multibot_msg_probe --ros-args -r __ns:=/robot1 -p sample_period:=0.2 &
+export ROS_DOMAIN_ID=${ROS_DOMAIN_ID_RUN:-$(( 100 + RANDOM % 100 ))}
+echo "[run] main scenario: office world, robot1 + robot2, ROS domain $ROS_DOMAIN_ID (loopback only)"
+multibot_sim --ros-args -p world:=office -p "robots:=[robot1, robot2]" -p "high_level:=[true, false]" &
 PID=$!
 trap 'kill -INT $PID 2>/dev/null || true' EXIT
-python launch_scripts/smoke_check.py
+python launch_scripts/sim_check.py
 kill -INT $PID
 wait $PID
 trap - EXIT
-echo "[run] smoke scenario passed; node stopped cleanly"
+echo "[run] main scenario passed; simulator stopped cleanly"
