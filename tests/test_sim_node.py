@@ -157,3 +157,39 @@ def test_bad_world_is_a_clear_error(ros, tmp_path):
     assert "world_file" in output(p) and "missing.pgm" in output(p)
     p2 = ros.start("multibot_sim", "--ros-args", "-p", "robot_drive:=[flying]")
     assert p2.wait(20) == 2 and "robot_drive" in output(p2)
+
+
+def test_game_arena_trials_timeouts_and_scoring(ros):
+    from geometry_msgs.msg import PoseStamped
+    from multibot_msgs.msg import GameState
+    ros.start("multibot_sim", "--ros-args", "-p", "world:=arena", "-p", "game:=true", "-p", "real_time_factor:=5.0",
+              "-p", "game_trial_duration:=2.0")
+    ros.wait_node("sim", "/")
+    states = []
+    ros.node.create_subscription(GameState, "/game/state", states.append, QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+    ros.wait_for(lambda: any(s.outcome == GameState.OUTCOME_TIMEOUT for s in states), timeout=15, what="a timed-out trial")
+    end = [s for s in states if s.outcome == GameState.OUTCOME_TIMEOUT][0]
+    assert (end.attacker_reward, end.defender_reward) == (0.0, 0.0) and abs(end.trial_time - 2.0) < 0.011
+    running = [s for s in states if s.outcome == GameState.OUTCOME_RUNNING]
+    s0 = running[-1]
+    d = math.hypot(s0.attacker_position.x - s0.goal_center.x, s0.attacker_position.y - s0.goal_center.y)
+    assert abs(d - (s0.goal_radius + 1.0)) < 0.05  # attacker starts 1 m from the circle (idle robots)
+    pub = ros.node.create_publisher(PoseStamped, "/attacker/goal", 10)
+    ros.wait_for(lambda: pub.get_subscription_count() > 0, what="/attacker/goal subscriber")
+    away = ros.node.create_publisher(PoseStamped, "/defender/goal", 10)
+    ros.wait_for(lambda: away.get_subscription_count() > 0, what="/defender/goal subscriber")
+    goal = PoseStamped()
+    goal.header.frame_id = "map"
+    goal.pose.position.x, goal.pose.position.y = s0.goal_center.x, s0.goal_center.y
+    corner = PoseStamped()
+    corner.pose.position.x, corner.pose.position.y = s0.goal_center.x + 3.0, s0.goal_center.y + 2.5
+
+    def scored():
+        pub.publish(goal)
+        away.publish(corner)
+        return any(s.outcome == GameState.OUTCOME_ATTACKER_SCORED for s in states)
+    ros.wait_for(scored, timeout=15, what="the attacker to score")
+    win = [s for s in states if s.outcome == GameState.OUTCOME_ATTACKER_SCORED][0]
+    assert (win.attacker_reward, win.defender_reward) == (1.0, -1.0)
+    trials = [s.trial for s in states]
+    assert trials == sorted(trials) and trials[-1] >= 1

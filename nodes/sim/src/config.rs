@@ -46,6 +46,12 @@ pub struct Config {
     pub randomize_wheels: f64,
     /// Start paused (advance with the `/sim/step` service).
     pub paused: bool,
+    /// Run the adversarial game arena: `/game/state`, targets on `/attacker/goal` and
+    /// `/defender/goal` (geometry_msgs/PoseStamped, map frame). The goal circle is at the
+    /// world's centre.
+    pub game: bool,
+    /// Game trial time limit (s); 10 s in the paper.
+    pub game_trial_duration: f64,
 }
 
 impl Default for Config {
@@ -69,6 +75,8 @@ impl Default for Config {
             relative_rate: 10.0,
             randomize_wheels: 0.0,
             paused: false,
+            game: false,
+            game_trial_duration: 10.0,
         }
     }
 }

@@ -14,8 +14,11 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use multibot_msgs::builtin_interfaces::Time;
+use multibot_msgs::geometry_msgs::PoseStamped;
 use multibot_msgs::geometry_msgs::{Twist, TwistStamped};
-use multibot_msgs::multibot_msgs::{LandmarkBearings, RelativeObservations, Reset, Step, Teleport};
+use multibot_msgs::multibot_msgs::{
+    GameState, LandmarkBearings, RelativeObservations, Reset, Step, Teleport,
+};
 use multibot_msgs::nav_msgs::{OccupancyGrid, Odometry};
 use multibot_msgs::rosgraph_msgs::Clock;
 use multibot_msgs::sensor_msgs::{JointState, LaserScan};
@@ -25,6 +28,7 @@ use multibot_ros::tf::transform_stamped;
 use multibot_ros::{qos, RosNode, Subscriber};
 use multibot_sim::drive::Twist2;
 use multibot_sim::dynamics::WheelParams;
+use multibot_sim::game::{Game, GameConfig, Outcome, Role};
 use multibot_sim::sim::{DriveMode, RobotConfig, Sim};
 use multibot_sim::World;
 use nalgebra::{Isometry2, Vector2};
@@ -95,6 +99,14 @@ fn every(rate: f64, step: f64) -> u64 {
     ((1.0 / rate) / step).round().max(1.0) as u64
 }
 
+/// The game arena and its endpoints.
+struct Arena {
+    game: Game,
+    state: Publisher<GameState>,
+    attacker_goal: Subscriber<PoseStamped>,
+    defender_goal: Subscriber<PoseStamped>,
+}
+
 struct Node {
     /// Kept alive for the endpoints' sake.
     _ros: RosNode<Config>,
@@ -107,6 +119,7 @@ struct Node {
     tick: u64,
     scan_buf: Vec<f32>,
     last_warning: Option<Instant>,
+    arena: Option<Arena>,
 }
 
 impl Node {
@@ -181,7 +194,70 @@ impl Node {
         }
     }
 
+    fn step_game(&mut self) {
+        let Some(a) = self.arena.as_mut() else { return };
+        let mut bad = Vec::new();
+        for (role, sub) in [
+            (Role::Attacker, &mut a.attacker_goal),
+            (Role::Defender, &mut a.defender_goal),
+        ] {
+            while let Some(g) = sub.try_recv() {
+                if let Err(e) = a
+                    .game
+                    .command(role, Vector2::new(g.pose.position.x, g.pose.position.y))
+                {
+                    bad.push(format!("{role:?} goal ignored: {e}"));
+                }
+            }
+        }
+        let (trial_before, time_before) = (a.game.trial, a.game.trial_time);
+        let r = a.game.step(self.cfg.step);
+        let g = &a.game;
+        let p = |v: Vector2<f64>| multibot_msgs::geometry_msgs::Point {
+            x: v.x,
+            y: v.y,
+            z: 0.0,
+        };
+        let v = |v: Vector2<f64>| multibot_msgs::geometry_msgs::Vector3 {
+            x: v.x,
+            y: v.y,
+            z: 0.0,
+        };
+        let msg = GameState {
+            header: multibot_msgs::std_msgs::Header::new(
+                Time::from_secs_f64(self.sim.time() + self.cfg.step),
+                "map",
+            ),
+            // On the step that ends a trial: that trial's number and final time (the
+            // positions are already those of the next trial's start).
+            trial: if r.outcome == Outcome::Running {
+                g.trial
+            } else {
+                trial_before
+            },
+            trial_time: if r.outcome == Outcome::Running {
+                g.trial_time
+            } else {
+                time_before + self.cfg.step
+            },
+            goal_center: p(g.config().goal_center),
+            goal_radius: g.config().goal_radius,
+            attacker_position: p(g.attacker.position),
+            attacker_velocity: v(g.attacker.velocity),
+            defender_position: p(g.defender.position),
+            defender_velocity: v(g.defender.velocity),
+            outcome: r.outcome as u8,
+            attacker_reward: r.rewards.0,
+            defender_reward: r.rewards.1,
+        };
+        let _ = a.state.publish(msg);
+        for b in bad {
+            self.warn(b);
+        }
+    }
+
     fn step_once(&mut self) {
+        self.step_game();
         let collisions = self.sim.step(self.cfg.step);
         for c in collisions {
             let name = self.sim.robots()[c.robot].config.name.clone();
@@ -308,7 +384,31 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         sim.robots().len(),
         cfg.real_time_factor
     );
+    let arena = if cfg.game {
+        let (ox, oy) = sim.world().grid.origin();
+        let res = sim.world().grid.resolution();
+        let center = Vector2::new(
+            ox + res * sim.world().grid.width() as f64 / 2.0,
+            oy + res * sim.world().grid.height() as f64 / 2.0,
+        );
+        let gc = GameConfig {
+            goal_center: center,
+            trial_duration: cfg.game_trial_duration,
+            ..GameConfig::default()
+        };
+        let rng =
+            <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(cfg.seed as u64 ^ 0x6a3e);
+        Some(Arena {
+            game: Game::new(gc, rng),
+            state: ros.publisher("/game/state", qos::reliable(10))?,
+            attacker_goal: ros.subscription("/attacker/goal", qos::reliable(10))?,
+            defender_goal: ros.subscription("/defender/goal", qos::reliable(10))?,
+        })
+    } else {
+        None
+    };
     let mut node = Node {
+        arena,
         _ros: ros,
         paused: cfg.paused,
         cfg,
