@@ -193,3 +193,19 @@ def test_game_arena_trials_timeouts_and_scoring(ros):
     assert (win.attacker_reward, win.defender_reward) == (1.0, -1.0)
     trials = [s.trial for s in states]
     assert trials == sorted(trials) and trials[-1] >= 1
+
+
+def test_noise_free_bearings_match_the_geometry_over_dds(ros):
+    start_sim(ros, "bearing_noise:=gaussian", "bearing_error_deg:=0.0", "bearing_fov_deg:=120.0",
+              "bearing_axis_deg:=90.0", "laser_beams:=360", "laser_noise_stddev:=0.0")
+    truth = latest(ros, Odometry, "/robot1/ground_truth")[0].pose.pose
+    msg = latest(ros, LandmarkBearings, "/robot1/landmarks")[0]
+    assert msg.bearings, "a camera looking left from (1, 2.5) sees the lab's north landmarks"
+    x, y, th = truth.position.x, truth.position.y, yaw(truth.orientation)
+    for b in msg.bearings:
+        assert b.noise_model == b.NOISE_GAUSSIAN and b.bearing_error == 0.0
+        expect = math.atan2(b.map_position.y - y, b.map_position.x - x) - th
+        expect = math.atan2(math.sin(expect), math.cos(expect))
+        assert abs(b.bearing - expect) < 1e-9, b.id
+        assert abs(expect - math.pi / 2) <= math.radians(60) + 1e-9  # inside the field of view
+    assert len(latest(ros, LaserScan, "/robot1/scan", BEST_EFFORT)[0].ranges) == 360

@@ -52,6 +52,36 @@ pub struct Config {
     pub game: bool,
     /// Game trial time limit (s); 10 s in the paper.
     pub game_trial_duration: f64,
+    /// Odometry: x/y error standard deviation after 1 m (m); the spec's 0.05.
+    pub odom_translation_stddev_per_m: f64,
+    /// Odometry: heading error standard deviation after 45 degrees turned (deg); the spec's 1.
+    pub odom_rotation_stddev_per_45deg: f64,
+    /// Laser: beams; 1080.
+    pub laser_beams: i64,
+    /// Laser: field of view (deg); 270.
+    pub laser_fov_deg: f64,
+    /// Laser: range (m); 10.
+    pub laser_range: f64,
+    /// Laser: Gaussian range noise (m); 0.01.
+    pub laser_noise_stddev: f64,
+    /// Landmark camera: `uniform` (+- bearing_error_deg) or `gaussian` (stddev bearing_error_deg).
+    pub bearing_noise: String,
+    /// Landmark camera: angle error (deg); 2.
+    pub bearing_error_deg: f64,
+    /// Landmark camera: field of view (deg); 360 = omnidirectional.
+    pub bearing_fov_deg: f64,
+    /// Landmark camera: optical axis in the base frame (deg); 0 = forward, 90 = left.
+    pub bearing_axis_deg: f64,
+    /// Landmark camera: range (m); 10.
+    pub bearing_range: f64,
+    /// Landmark camera: standard deviation of the error in the reported time (s); 0.
+    pub bearing_timing_jitter: f64,
+    /// Relative sensor (high-level robots): range (m); 5.
+    pub relative_range: f64,
+    /// Relative sensor: range noise standard deviation (m); 0.05.
+    pub relative_range_stddev: f64,
+    /// Relative sensor: bearing noise standard deviation (deg); 2.
+    pub relative_bearing_stddev_deg: f64,
 }
 
 impl Default for Config {
@@ -77,6 +107,21 @@ impl Default for Config {
             paused: false,
             game: false,
             game_trial_duration: 10.0,
+            odom_translation_stddev_per_m: 0.05,
+            odom_rotation_stddev_per_45deg: 1.0,
+            laser_beams: 1080,
+            laser_fov_deg: 270.0,
+            laser_range: 10.0,
+            laser_noise_stddev: 0.01,
+            bearing_noise: "uniform".into(),
+            bearing_error_deg: 2.0,
+            bearing_fov_deg: 360.0,
+            bearing_axis_deg: 0.0,
+            bearing_range: 10.0,
+            bearing_timing_jitter: 0.0,
+            relative_range: 5.0,
+            relative_range_stddev: 0.05,
+            relative_bearing_stddev_deg: 2.0,
         }
     }
 }

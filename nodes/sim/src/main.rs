@@ -29,7 +29,9 @@ use multibot_ros::{qos, RosNode, Subscriber};
 use multibot_sim::drive::Twist2;
 use multibot_sim::dynamics::WheelParams;
 use multibot_sim::game::{Game, GameConfig, Outcome, Role};
-use multibot_sim::sim::{DriveMode, RobotConfig, Sim};
+use multibot_sim::odometry::OdometryNoise;
+use multibot_sim::sensors::{AngleNoise, BearingSensor, RelativeSensor};
+use multibot_sim::sim::{DriveMode, LaserConfig, RobotConfig, Sim};
 use multibot_sim::World;
 use nalgebra::{Isometry2, Vector2};
 use ros2_client::Publisher;
@@ -82,13 +84,41 @@ fn robot_configs(cfg: &Config, world: &World) -> anyhow::Result<Vec<RobotConfig>
                 )
             };
             let mut r = RobotConfig::new(name, start);
+            r.odometry = OdometryNoise {
+                translation_stddev_per_m: cfg.odom_translation_stddev_per_m,
+                rotation_stddev_per_45deg: cfg.odom_rotation_stddev_per_45deg.to_radians(),
+            };
+            r.laser = Some(LaserConfig {
+                beams: cfg.laser_beams as usize,
+                fov: cfg.laser_fov_deg.to_radians(),
+                max_range: cfg.laser_range,
+                noise_stddev: cfg.laser_noise_stddev,
+                ..LaserConfig::default()
+            });
+            let err = cfg.bearing_error_deg.to_radians();
+            r.bearings = Some(BearingSensor {
+                axis: cfg.bearing_axis_deg.to_radians(),
+                fov: cfg.bearing_fov_deg.to_radians(),
+                max_range: cfg.bearing_range,
+                noise: if cfg.bearing_noise == "gaussian" {
+                    AngleNoise::Gaussian { stddev: err }
+                } else {
+                    AngleNoise::Uniform { half_width: err }
+                },
+                timing_jitter: cfg.bearing_timing_jitter,
+            });
             if cfg.robot_drive.get(i).is_some_and(|d| d == "dynamic") {
                 r.drive = DriveMode::Dynamic(
                     WheelParams::default().randomized(cfg.randomize_wheels, &mut rng),
                 );
             }
             if cfg.high_level.get(i).copied().unwrap_or(false) {
-                r.relative = Some(Default::default());
+                r.relative = Some(RelativeSensor {
+                    max_range: cfg.relative_range,
+                    range_stddev: cfg.relative_range_stddev,
+                    bearing_stddev: cfg.relative_bearing_stddev_deg.to_radians(),
+                    ..RelativeSensor::default()
+                });
             }
             Ok(r)
         })
