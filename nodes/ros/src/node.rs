@@ -253,6 +253,16 @@ impl<C: NodeConfig> RosNode<C> {
         self.node.lock().unwrap_or_else(|p| p.into_inner())
     }
 
+    /// [`Self::resolve`], also as a ros2-client `Name`.
+    fn resolve_name(&self, name: &str) -> Result<(String, Name), GlueError> {
+        let full = self.resolve(name)?;
+        let n = Name::parse(&full).map_err(|e| GlueError::Name {
+            name: full.clone(),
+            reason: format!("{e:?}"),
+        })?;
+        Ok((full, n))
+    }
+
     /// Resolves a topic or service name (namespace, `~`, remapping) to its full name.
     pub fn resolve(&self, name: &str) -> Result<String, GlueError> {
         names::resolve_remapped(name, &self.namespace, &self.name, &self.remaps)
@@ -263,11 +273,7 @@ impl<C: NodeConfig> RosNode<C> {
         name: &str,
         qos: &QosProfile,
     ) -> Result<(String, rustdds::Topic), GlueError> {
-        let full = self.resolve(name)?;
-        let n = Name::parse(&full).map_err(|e| GlueError::Name {
-            name: full.clone(),
-            reason: format!("{e:?}"),
-        })?;
+        let (full, n) = self.resolve_name(name)?;
         let topic = self.lock().create_topic(&n, M::type_name(), qos)?;
         Ok((full, topic))
     }
@@ -317,11 +323,7 @@ impl<C: NodeConfig> RosNode<C> {
         &mut self,
         name: &str,
     ) -> Result<ros2_client::Server<S::Request, S::Response>, GlueError> {
-        let full = self.resolve(name)?;
-        let n = Name::parse(&full).map_err(|e| GlueError::Name {
-            name: full.clone(),
-            reason: format!("{e:?}"),
-        })?;
+        let (_, n) = self.resolve_name(name)?;
         Ok(self.lock().create_server(
             ServiceMapping::Enhanced,
             &n,
@@ -336,11 +338,7 @@ impl<C: NodeConfig> RosNode<C> {
         &mut self,
         name: &str,
     ) -> Result<ros2_client::Client<S::Request, S::Response>, GlueError> {
-        let full = self.resolve(name)?;
-        let n = Name::parse(&full).map_err(|e| GlueError::Name {
-            name: full.clone(),
-            reason: format!("{e:?}"),
-        })?;
+        let (_, n) = self.resolve_name(name)?;
         Ok(self.lock().create_client(
             ServiceMapping::Enhanced,
             &n,
