@@ -137,6 +137,35 @@ pub(crate) fn metres(t: f64, res: f64) -> f64 {
     }
 }
 
+/// One reference traversal step: moves (ix, iy) into the next cell along the ray (both
+/// axes at once through an exact corner) and refreshes the exit parameters; returns the
+/// parameter `t` (cells) at which the new cell is entered. The fast caster uses this same
+/// step near obstacles, which is what makes its hits identical to [`cast_dda`]'s.
+#[inline(always)]
+pub(crate) fn step_cell(
+    ax: &Axis,
+    ay: &Axis,
+    ix: &mut i64,
+    iy: &mut i64,
+    tx: &mut f64,
+    ty: &mut f64,
+) -> f64 {
+    let t = tx.min(*ty);
+    if *tx < *ty {
+        *ix += ax.step;
+        *tx = ax.exit_t(*ix);
+    } else if *ty < *tx {
+        *iy += ay.step;
+        *ty = ay.exit_t(*iy);
+    } else {
+        *ix += ax.step;
+        *iy += ay.step;
+        *tx = ax.exit_t(*ix);
+        *ty = ay.exit_t(*iy);
+    }
+    t
+}
+
 /// Distance (m) from (x, y) along heading `theta` (rad, from +x towards +y) to the first
 /// blocking cell, at most `max_range` (m). See the module docs for the conventions.
 pub fn cast_dda(grid: &Grid, x: f64, y: f64, theta: f64, max_range: f64) -> f64 {
@@ -164,22 +193,10 @@ pub fn cast_dda_cell(
     let mut tx = ax.exit_t(ix);
     let mut ty = ay.exit_t(iy);
     loop {
-        let t = tx.min(ty);
-        if t * res > max_range {
+        if tx.min(ty) * res > max_range {
             return (max_range, None);
         }
-        if tx < ty {
-            ix += ax.step;
-            tx = ax.exit_t(ix);
-        } else if ty < tx {
-            iy += ay.step;
-            ty = ay.exit_t(iy);
-        } else {
-            ix += ax.step;
-            iy += ay.step;
-            tx = ax.exit_t(ix);
-            ty = ay.exit_t(iy);
-        }
+        let t = step_cell(&ax, &ay, &mut ix, &mut iy, &mut tx, &mut ty);
         if grid.blocks(ix, iy) {
             return (metres(t, res), Some((ix, iy)));
         }

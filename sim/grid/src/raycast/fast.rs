@@ -31,7 +31,7 @@
 //! (`j < JUMP_MIN`) the caster runs the reference's own stepping, so the hit cell and the
 //! distance (the same expression, `t * resolution`) are bit-identical to the reference's.
 
-use super::dda::{clean_range, metres, Axis};
+use super::dda::{clean_range, metres, step_cell, Axis};
 use super::sector::{orientation, sector_tables};
 use crate::Grid;
 
@@ -255,22 +255,10 @@ impl RayCaster {
             let mut tx = ax.exit_t(ix);
             let mut ty = ay.exit_t(iy);
             loop {
-                let tn = tx.min(ty);
-                if tn * res > max_range {
+                if tx.min(ty) * res > max_range {
                     return (max_range, None);
                 }
-                if tx < ty {
-                    ix += ax.step;
-                    tx = ax.exit_t(ix);
-                } else if ty < tx {
-                    iy += ay.step;
-                    ty = ay.exit_t(iy);
-                } else {
-                    ix += ax.step;
-                    iy += ay.step;
-                    tx = ax.exit_t(ix);
-                    ty = ay.exit_t(iy);
-                }
+                let tn = step_cell(&ax, &ay, &mut ix, &mut iy, &mut tx, &mut ty);
                 v = cells[self.idx(ix, iy)];
                 if v == 0 {
                     return (metres(tn, res), Some((ix, iy)));
