@@ -31,4 +31,12 @@
       <useBuiltinTransports>false</useBuiltinTransports>
     </rtps>
   </participant>
+  <!-- Reliable readers answer a writer's heartbeat at once instead of after Fast DDS's 5 ms
+       default: the simulator's lock-step mode (real_time_factor 0) waits for every reliable
+       subscriber's acknowledgement after each step, so this delay bounds its speed. -->
+  <data_reader profile_name="multibot_reader" is_default_profile="true">
+    <times>
+      <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+    </times>
+  </data_reader>
 </profiles>

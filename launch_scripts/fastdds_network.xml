@@ -24,4 +24,10 @@
       <useBuiltinTransports>false</useBuiltinTransports>
     </rtps>
   </participant>
+  <!-- As in fastdds_loopback.xml: answer heartbeats at once (simulator lock-step). -->
+  <data_reader profile_name="multibot_reader" is_default_profile="true">
+    <times>
+      <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+    </times>
+  </data_reader>
 </profiles>

@@ -62,7 +62,8 @@ if [ "$(cat "$STAMPS/pip" 2>/dev/null)" != "$(hash_of "$REQ")" ]; then
   # /opt/python/cp311-cp311/... include dirs; CMake refuses missing INTERFACE_INCLUDE_DIRECTORIES.
   PYINC=$(python -c 'import sysconfig; print(sysconfig.get_paths()["include"])')
   NPINC=$(python -c 'import numpy; print(numpy.get_include())')
-  grep -rl '/opt/python/cp311-cp311' "$VENV/share" --include='*.cmake' | xargs -r sed -i \
+  # (grep finds nothing when an earlier run already rewrote them: not an error.)
+  { grep -rl '/opt/python/cp311-cp311' "$VENV/share" --include='*.cmake' || true; } | xargs -r sed -i \
     -e "s#/opt/python/cp311-cp311/lib/python3.11/site-packages/numpy/_core/include#${NPINC}#g" \
     -e "s#/opt/python/cp311-cp311/include/python3.11#${PYINC}#g"
   hash_of "$REQ" > "$STAMPS/pip"

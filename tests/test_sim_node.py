@@ -209,3 +209,83 @@ def test_noise_free_bearings_match_the_geometry_over_dds(ros):
         assert abs(b.bearing - expect) < 1e-9, b.id
         assert abs(expect - math.pi / 2) <= math.radians(60) + 1e-9  # inside the field of view
     assert len(latest(ros, LaserScan, "/robot1/scan", BEST_EFFORT)[0].ranges) == 360
+
+
+def test_collisions_are_reported_on_a_topic_and_stop_the_robot(ros):
+    from multibot_msgs.msg import Collision
+    p = start_sim(ros)
+    hits = []
+    ros.node.create_subscription(Collision, "/sim/collisions", hits.append, RELIABLE)
+    assert ros.call(Teleport, "/sim/teleport", Teleport.Request(robot="robot1", x=4.4, y=1.0, yaw=0.0)).success
+    pub = ros.node.create_publisher(TwistStamped, "/robot1/cmd_vel", 10)
+    ros.wait_for(lambda: pub.get_subscription_count() > 0, what="cmd_vel subscriber")
+    cmd = TwistStamped()
+    cmd.twist.linear.x = 0.4  # into the east wall of the 5 m lab
+    t_end = time.monotonic() + 4.0
+    while time.monotonic() < t_end:
+        pub.publish(cmd)
+        ros.spin(0.1)
+    pub.publish(TwistStamped())
+    ros.wait_for(lambda: len(hits) >= 2, what="a collision and its reminder")
+    first = hits[0]
+    assert first.robot == "robot1" and first.obstacle == Collision.OBSTACLE_WALL and first.other_robot == ""
+    assert first.duration == 0.0 and first.header.frame_id == "map"
+    assert 4.4 < first.position.x < 5.0 and abs(first.position.y - 1.0) < 1e-6
+    # While the robot keeps pushing: one reminder per second of sim time, not one per step.
+    assert all(abs(h.duration - round(h.duration)) < 0.02 and h.duration >= 0.99 for h in hits[1:]), [(h.duration, h.position.x) for h in hits]
+    assert len(hits) <= 5
+    truth = latest(ros, Odometry, "/robot1/ground_truth")[-1]
+    assert truth.pose.pose.position.x < 5.0 - 0.1  # stopped short of the wall, never through it
+    assert "collision with a wall" in output(p)
+
+
+def test_lockstep_delivers_every_sample_faster_than_real_time(ros):
+    """real_time_factor 0: the simulator waits for each reliable subscriber's acknowledgement,
+    so a KEEP_ALL subscriber gets every odometry message even while the run is many times
+    faster than real time."""
+    from rclpy.qos import HistoryPolicy
+    start_sim(ros, "real_time_factor:=0.0")
+    keep_all = QoSProfile(depth=10, history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
+    stamps = []
+    ros.node.create_subscription(Odometry, "/robot1/odom", lambda m: stamps.append(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9), keep_all)
+    ros.wait_for(lambda: stamps, what="odometry")
+    w0 = time.monotonic()
+    ros.spin(3.0)
+    wall = time.monotonic() - w0
+    span = stamps[-1] - stamps[0]
+    gaps = [b - a for a, b in zip(stamps, stamps[1:]) if b - a > 0.02 + 1e-6]
+    assert not gaps, f"{len(gaps)} gaps, largest {max(gaps):.3f} s"
+    assert span > 3.0 * wall, (span, wall)  # lock-step, yet well faster than real time
+
+
+def test_the_same_seed_gives_the_same_run_over_dds(ros):
+    """Two runs of the node, paused and stepped with the same commands: bit-identical
+    odometry and scans."""
+    def run():
+        p = start_sim(ros, "paused:=true", "seed:=11")
+        got = []
+        sub = ros.node.create_subscription(Odometry, "/robot1/odom", got.append, RELIABLE)
+        scans = []
+        sub2 = ros.node.create_subscription(LaserScan, "/robot1/scan", scans.append, RELIABLE)
+        pub = ros.node.create_publisher(TwistStamped, "/robot1/cmd_vel", 10)
+        ros.wait_for(lambda: pub.get_subscription_count() > 0 and sub.get_publisher_count() > 0
+                     and sub2.get_publisher_count() > 0, what="endpoints")
+        ros.call(Step, "/sim/step", Step.Request(steps=0))
+        cmd = TwistStamped()
+        cmd.twist.linear.x, cmd.twist.angular.z = 0.3, 0.4
+        for _ in range(5):
+            pub.publish(cmd)
+            ros.spin(0.2)  # the command arrives before the steps
+            assert ros.call(Step, "/sim/step", Step.Request(steps=20)).success
+        ros.spin(0.5)
+        ros.node.destroy_subscription(sub)
+        ros.node.destroy_subscription(sub2)
+        ros.node.destroy_publisher(pub)
+        ros.stop(p)
+        odo = [(o.header.stamp.sec, o.header.stamp.nanosec, o.pose.pose.position.x, o.pose.pose.position.y,
+                o.pose.pose.orientation.z) for o in got]
+        return odo, [(s.header.stamp.sec, s.header.stamp.nanosec, tuple(s.ranges)) for s in scans]
+    a, b = run(), run()
+    assert len(a[0]) >= 40 and len(a[1]) >= 8
+    assert a[0][-1][2] > 0.15  # it moved (odom frame: starts at 0)
+    assert a == b

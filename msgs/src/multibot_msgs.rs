@@ -73,6 +73,22 @@ impl GameState {
 }
 
 ros_message! {
+    /// `multibot_msgs/Collision` (topic `/sim/collisions`): a robot stopped by an obstacle.
+    "multibot_msgs" / "Collision" => pub struct Collision {
+        pub header: Header,
+        pub robot: String,
+        pub obstacle: u8,
+        pub other_robot: String,
+        pub position: Point,
+        pub duration: f64,
+    }
+}
+impl Collision {
+    pub const OBSTACLE_WALL: u8 = 0;
+    pub const OBSTACLE_ROBOT: u8 = 1;
+}
+
+ros_message! {
     /// `multibot_msgs/LearningStats` (topic `/game/stats`).
     "multibot_msgs" / "LearningStats" => pub struct LearningStats {
         pub header: Header,
@@ -229,6 +245,8 @@ pub fn constants() -> Vec<(&'static str, &'static str, i64)> {
             "OUTCOME_TIMEOUT",
             GameState::OUTCOME_TIMEOUT as i64,
         ),
+        ("Collision", "OBSTACLE_WALL", Collision::OBSTACLE_WALL as i64),
+        ("Collision", "OBSTACLE_ROBOT", Collision::OBSTACLE_ROBOT as i64),
         (
             "ExplorationStatus",
             "STATE_WAITING_FOR_MAP",

@@ -35,6 +35,11 @@ impl TfBroadcaster {
         TfBroadcaster { publisher }
     }
 
+    /// The `/tf` publisher (for acknowledgement waits and matched-subscription counts).
+    pub fn publisher(&self) -> &Publisher<TFMessage> {
+        &self.publisher
+    }
+
     /// Sends transforms; a failed write is logged, not returned (tf is refreshed continuously).
     pub fn send(&self, transforms: Vec<TransformStamped>) {
         if let Err(e) = self.publisher.publish(TFMessage { transforms }) {

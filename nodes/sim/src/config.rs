@@ -15,8 +15,14 @@ pub struct Config {
     pub world_file: String,
     /// Seed of every random draw (noise, randomised parameters).
     pub seed: i64,
-    /// Simulated seconds per wall-clock second; 0 = as fast as possible.
+    /// Simulated seconds per wall-clock second; 0 = as fast as possible, lock-stepped:
+    /// after each step that published, the simulator waits until every matched *reliable*
+    /// subscription has acknowledged it (best-effort subscriptions opt out).
     pub real_time_factor: f64,
+    /// Lock-step (real_time_factor 0): longest wait for acknowledgements per step (s); a
+    /// subscriber that stays silent longer (stopped, or stuck) is warned about and the
+    /// simulation goes on. 1 s.
+    pub lockstep_timeout: f64,
     /// Physics step (s); 0.01.
     pub step: f64,
     /// Robot names (namespaces).
@@ -91,6 +97,7 @@ impl Default for Config {
             world_file: String::new(),
             seed: 1,
             real_time_factor: 1.0,
+            lockstep_timeout: 1.0,
             step: 0.01,
             robots: vec!["robot1".into()],
             robot_x: vec![],
@@ -132,6 +139,11 @@ impl NodeConfig for Config {
             self.real_time_factor >= 0.0 && self.real_time_factor.is_finite(),
             "real_time_factor",
             "must be >= 0 (0: as fast as possible)",
+        )?;
+        require(
+            self.lockstep_timeout > 0.0 && self.lockstep_timeout <= 60.0,
+            "lockstep_timeout",
+            "must be in (0, 60] s",
         )?;
         require(
             self.step > 0.0 && self.step <= 0.1,

@@ -4,9 +4,10 @@
 //! `/N/landmarks`, `/N/relative` (high-level robots), subscriptions `/N/cmd_vel` (kinematic)
 //! or `/N/wheel_effort` (dynamic); tf `N/odom -> N/base_link` and the static
 //! `N/base_link -> N/laser`; `/clock`; `/sim/world` (latched ground-truth map); services
-//! `/sim/reset`, `/sim/teleport`, `/sim/pause`, `/sim/step`.
+//! `/sim/reset`, `/sim/teleport`, `/sim/pause`, `/sim/step`; `/sim/collisions`.
 
 mod config;
+mod contacts;
 mod convert;
 
 use std::process::ExitCode;
@@ -17,7 +18,7 @@ use multibot_msgs::builtin_interfaces::Time;
 use multibot_msgs::geometry_msgs::PoseStamped;
 use multibot_msgs::geometry_msgs::{Twist, TwistStamped};
 use multibot_msgs::multibot_msgs::{
-    GameState, LandmarkBearings, RelativeObservations, Reset, Step, Teleport,
+    Collision, GameState, LandmarkBearings, RelativeObservations, Reset, Step, Teleport,
 };
 use multibot_msgs::nav_msgs::{OccupancyGrid, Odometry};
 use multibot_msgs::rosgraph_msgs::Clock;
@@ -37,9 +38,13 @@ use nalgebra::{Isometry2, Vector2};
 use ros2_client::Publisher;
 
 use config::Config;
+use contacts::Contacts;
+use multibot_sim::sim::Obstacle;
 
 /// Endpoints of one robot.
 struct RobotIo {
+    /// The robot's name (namespace).
+    name: String,
     cmd_stamped: Option<Subscriber<TwistStamped>>,
     cmd_plain: Option<Subscriber<Twist>>,
     effort: Option<Subscriber<Float64MultiArray>>,
@@ -125,6 +130,11 @@ fn robot_configs(cfg: &Config, world: &World) -> anyhow::Result<Vec<RobotConfig>
         .collect()
 }
 
+/// True when every matched reliable subscription of `p` acknowledged all samples.
+fn acked<M: serde::Serialize>(p: &Publisher<M>, max_wait: Duration) -> bool {
+    p.wait_for_acknowledgments(max_wait).unwrap_or(true)
+}
+
 fn every(rate: f64, step: f64) -> u64 {
     ((1.0 / rate) / step).round().max(1.0) as u64
 }
@@ -150,6 +160,8 @@ struct Node {
     scan_buf: Vec<f32>,
     last_warning: Option<Instant>,
     arena: Option<Arena>,
+    contacts: Contacts,
+    collisions: Publisher<Collision>,
 }
 
 impl Node {
@@ -289,12 +301,86 @@ impl Node {
     fn step_once(&mut self) {
         self.step_game();
         let collisions = self.sim.step(self.cfg.step);
-        for c in collisions {
-            let name = self.sim.robots()[c.robot].config.name.clone();
-            self.warn(format!("{name}: collision with {:?}; stopped", c.with));
-        }
+        self.report_collisions(&collisions);
         self.tick += 1;
         self.publish();
+        if self.cfg.real_time_factor == 0.0 {
+            self.lockstep_wait();
+        }
+    }
+
+    /// Publishes contact onsets (and reminders while they last) on `/sim/collisions`.
+    fn report_collisions(&mut self, collisions: &[multibot_sim::sim::Collision]) {
+        let t = self.sim.time();
+        for r in self.contacts.update(t, collisions) {
+            let robot = &self.sim.robots()[r.robot];
+            let name = robot.config.name.clone();
+            let (obstacle, other) = match r.with {
+                Obstacle::Wall => (Collision::OBSTACLE_WALL, String::new()),
+                Obstacle::Robot(j) => (
+                    Collision::OBSTACLE_ROBOT,
+                    self.sim.robots()[j].config.name.clone(),
+                ),
+            };
+            let p = robot.pose.translation.vector;
+            let msg = Collision {
+                header: multibot_msgs::std_msgs::Header::new(Time::from_secs_f64(t), "map"),
+                robot: name.clone(),
+                obstacle,
+                other_robot: other.clone(),
+                position: multibot_msgs::geometry_msgs::Point {
+                    x: p.x,
+                    y: p.y,
+                    z: 0.0,
+                },
+                duration: r.duration,
+            };
+            let _ = self.collisions.publish(msg);
+            if r.duration == 0.0 {
+                let what = if other.is_empty() { "a wall".into() } else { other };
+                self.warn(format!("{name}: collision with {what}; stopped"));
+            }
+        }
+    }
+
+    /// Lock-step: waits until every matched reliable subscription has acknowledged what
+    /// this step published, within `lockstep_timeout` in all.
+    fn lockstep_wait(&mut self) {
+        let deadline = Instant::now() + Duration::from_secs_f64(self.cfg.lockstep_timeout);
+        let mut late = Vec::new();
+        {
+            let mut wait = |topic: &str, ok: &dyn Fn(Duration) -> bool| {
+                let left = deadline.saturating_duration_since(Instant::now());
+                if !ok(left) {
+                    late.push(topic.to_string());
+                }
+            };
+            tokio::task::block_in_place(|| {
+                for io in &self.io {
+                    let n = &io.name;
+                    wait(&format!("/{n}/odom"), &|d| acked(&io.odom, d));
+                    wait(&format!("/{n}/ground_truth"), &|d| acked(&io.truth, d));
+                    wait(&format!("/{n}/joint_states"), &|d| acked(&io.joints, d));
+                    wait(&format!("/{n}/scan"), &|d| acked(&io.scan, d));
+                    wait(&format!("/{n}/landmarks"), &|d| acked(&io.landmarks, d));
+                    if let Some(p) = &io.relative {
+                        wait(&format!("/{n}/relative"), &|d| acked(p, d));
+                    }
+                }
+                wait("/tf", &|d| acked(self.tf.publisher(), d));
+                wait("/sim/collisions", &|d| acked(&self.collisions, d));
+                if let Some(a) = &self.arena {
+                    wait("/game/state", &|d| acked(&a.state, d));
+                }
+            });
+        }
+        if !late.is_empty() {
+            self.warn(format!(
+                "lock-step: no acknowledgement within lockstep_timeout = {} s on {}; going on",
+                self.cfg.lockstep_timeout,
+                late.join(", ")
+            ));
+        }
     }
 
     fn publish(&mut self) {
@@ -369,6 +455,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         let n = &r.config.name;
         let kinematic = matches!(r.config.drive, DriveMode::Kinematic(_));
         io.push(RobotIo {
+            name: n.clone(),
             cmd_stamped: (kinematic && cfg.cmd_vel_stamped)
                 .then(|| ros.subscription(&format!("/{n}/cmd_vel"), qos::reliable(10)))
                 .transpose()?,
@@ -437,7 +524,10 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     } else {
         None
     };
+    let collisions = ros.publisher("/sim/collisions", qos::reliable(10))?;
     let mut node = Node {
+        contacts: Contacts::new(sim.robots().len(), 1.0, 0.5),
+        collisions,
         arena,
         _ros: ros,
         paused: cfg.paused,
@@ -464,6 +554,9 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
                     .and_then(|i| node.sim.reset_robot(i))
             };
             let resp = convert::reset_response(r);
+            if resp.success {
+                node.contacts.clear();
+            }
             if resp.success && req.robot.is_empty() {
                 (wall_start, sim_start) = (Instant::now(), node.sim.time());
             }
@@ -474,6 +567,9 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
                 .sim
                 .index(&req.robot)
                 .and_then(|i| node.sim.teleport(i, (req.x, req.y, req.yaw)));
+            if r.is_ok() {
+                node.contacts.clear();
+            }
             let _ = teleport.send_response(id, convert::teleport_response(r));
         }
         while let Ok(Some((id, req))) = pause.receive_request() {
