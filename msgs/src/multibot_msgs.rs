@@ -245,8 +245,16 @@ pub fn constants() -> Vec<(&'static str, &'static str, i64)> {
             "OUTCOME_TIMEOUT",
             GameState::OUTCOME_TIMEOUT as i64,
         ),
-        ("Collision", "OBSTACLE_WALL", Collision::OBSTACLE_WALL as i64),
-        ("Collision", "OBSTACLE_ROBOT", Collision::OBSTACLE_ROBOT as i64),
+        (
+            "Collision",
+            "OBSTACLE_WALL",
+            Collision::OBSTACLE_WALL as i64,
+        ),
+        (
+            "Collision",
+            "OBSTACLE_ROBOT",
+            Collision::OBSTACLE_ROBOT as i64,
+        ),
         (
             "ExplorationStatus",
             "STATE_WAITING_FOR_MAP",

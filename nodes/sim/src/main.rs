@@ -337,7 +337,11 @@ impl Node {
             };
             let _ = self.collisions.publish(msg);
             if r.duration == 0.0 {
-                let what = if other.is_empty() { "a wall".into() } else { other };
+                let what = if other.is_empty() {
+                    "a wall".into()
+                } else {
+                    other
+                };
                 self.warn(format!("{name}: collision with {what}; stopped"));
             }
         }
