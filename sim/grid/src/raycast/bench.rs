@@ -44,6 +44,9 @@ pub fn random_free_queries(grid: &Grid, n: usize, seed: u64) -> Vec<Query> {
         .collect()
 }
 
+/// Timing rounds per caster in [`bench_grid`] (the best round counts).
+pub const ROUNDS: usize = 3;
+
 /// What [`bench_grid`] measured.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BenchFigures {
@@ -73,19 +76,25 @@ pub fn bench_grid(grid: &Grid, queries: &[Query], max_range: f64) -> BenchFigure
     let caster = RayCaster::new(grid, max_range);
     let build_s = t0.elapsed().as_secs_f64();
 
+    // Alternate the casters over ROUNDS rounds and keep each one's best time: the figures
+    // come from one run, and a burst of load from other processes hits both alike.
     let mut dda = Vec::with_capacity(queries.len());
-    let t0 = Instant::now();
-    for q in queries {
-        dda.push(cast_dda(grid, black_box(q.x), q.y, q.theta, max_range));
-    }
-    let dda_s = t0.elapsed().as_secs_f64();
-
     let mut fast = Vec::with_capacity(queries.len());
-    let t0 = Instant::now();
-    for q in queries {
-        fast.push(caster.cast(black_box(q.x), q.y, q.theta));
+    let (mut dda_s, mut fast_s) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..ROUNDS {
+        dda.clear();
+        let t0 = Instant::now();
+        for q in queries {
+            dda.push(cast_dda(grid, black_box(q.x), q.y, q.theta, max_range));
+        }
+        dda_s = dda_s.min(t0.elapsed().as_secs_f64());
+        fast.clear();
+        let t0 = Instant::now();
+        for q in queries {
+            fast.push(caster.cast(black_box(q.x), q.y, q.theta));
+        }
+        fast_s = fast_s.min(t0.elapsed().as_secs_f64());
     }
-    let fast_s = t0.elapsed().as_secs_f64();
 
     let mut mismatches = 0;
     let mut inexact = 0;

@@ -240,3 +240,46 @@ fn non_finite_input_gives_zero() {
     assert_eq!(cast_dda_cell(&g, f64::NAN, 0.5, 0.0, 5.0), (0.0, None));
     assert_eq!(rc.cast_cell(0.5, 0.5, f64::INFINITY), (0.0, None));
 }
+
+#[test]
+fn fans_match_dda_on_noise_maps() {
+    // Fans from starts on cell lines and corners and next to walls, with increments that put
+    // beams exactly on the axes and diagonals (pi / 8 divides them) as well as irregular ones.
+    let mut rng = ChaCha8Rng::seed_from_u64(16);
+    let incs = [PI / 8.0, PI / 64.0, 1.5 * PI / 1080.0, 0.0123];
+    let mut hits = 0;
+    for m in 0..24 {
+        let (w, h) = (rng.random_range(2..120), rng.random_range(2..120));
+        let res = [0.05, 0.1, 0.25][m % 3];
+        let origin = (rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0));
+        let p = [0.0, 0.01, 0.1, 0.4][m % 4];
+        let g = maps::noise(w, h, res, origin, p, 100 + m as u64);
+        let range = [0.01, 2.0, 10.0, 1e4][m % 4];
+        let rc = RayCaster::new(&g, range);
+        for _ in 0..6 {
+            let (x, y) = start(&g, &mut rng);
+            let inc = incs[rng.random_range(0..incs.len())];
+            let th0 = if rng.random_bool(0.5) {
+                0.0
+            } else {
+                heading(&mut rng)
+            };
+            let mut out = vec![0f32; 256];
+            let mut out64 = vec![0f64; 256];
+            rc.cast_fan(x, y, th0, inc, &mut out);
+            rc.cast_fan_f64(x, y, th0, inc, &mut out64);
+            for i in 0..out.len() {
+                let th = th0 + i as f64 * inc;
+                let want = cast_dda(&g, x, y, th, range);
+                assert_eq!(
+                    out64[i].to_bits(),
+                    want.to_bits(),
+                    "map {m} ({x}, {y}, {th})"
+                );
+                assert_eq!(out[i].to_bits(), (want as f32).to_bits());
+                hits += (want < range) as usize;
+            }
+        }
+    }
+    assert!(hits > 10_000, "{hits} hits");
+}
