@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The main scenario's check, as a user would do it by hand: the simulator is in the graph
 with the contract's topics; robot1, driven forward on cmd_vel, moves as ground truth shows
-while its odometry drifts a little; its laser sees walls; its camera sees landmarks; an
+while its odometry drifts a little; its laser sees walls; its camera sees landmarks; the
+localizer's RTLS and Kalman estimates (rtls/pose, kf/pose) agree with ground truth; an
 invalid parameter is refused."""
 import math
 import sys
@@ -10,6 +11,7 @@ import time
 import rclpy
 from geometry_msgs.msg import TwistStamped
 from multibot_msgs.msg import LandmarkBearings
+from geometry_msgs.msg import PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
@@ -31,9 +33,11 @@ def main():
     n.create_subscription(Odometry, "/robot1/odom", lambda m: last.__setitem__("odom", m), 10)
     n.create_subscription(LaserScan, "/robot1/scan", lambda m: last.__setitem__("scan", m), be)
     n.create_subscription(LandmarkBearings, "/robot1/landmarks", lambda m: last.__setitem__("lm", m), 10)
+    for k in ("rtls", "kf"):
+        n.create_subscription(PoseWithCovarianceStamped, f"/robot1/{k}/pose", lambda m, k=k: last.__setitem__(k, m), 10)
     cmd = n.create_publisher(TwistStamped, "/robot1/cmd_vel", 10)
     deadline = time.monotonic() + 15
-    while len(last) < 4 or cmd.get_subscription_count() == 0:
+    while len(last) < 6 or cmd.get_subscription_count() == 0:
         if time.monotonic() > deadline:
             sys.exit(f"sim_check: no data (have {sorted(last)})")
         rclpy.spin_once(n, timeout_sec=0.1)
@@ -62,6 +66,13 @@ def main():
     print(f"drove 3 s at 0.3 m/s: ground truth moved {moved:.2f} m, odometry says {math.hypot(o1.x - o0.x, o1.y - o0.y):.2f} m")
     if not 0.5 < moved < 1.2:
         sys.exit("sim_check: robot1 did not move as commanded")
+    for k in ("rtls", "kf"):
+        e = last[k].pose
+        err = math.hypot(e.pose.position.x - p1.x, e.pose.position.y - p1.y)
+        print(f"localizer {k}/pose: ({e.pose.position.x:.2f}, {e.pose.position.y:.2f}), {err:.3f} m from ground truth, "
+              f"stddev {math.sqrt(e.covariance[0]):.3f} m")
+        if err > 0.3:
+            sys.exit(f"sim_check: {k}/pose is {err:.2f} m off")
     client = n.create_client(SetParameters, "/sim/set_parameters")
     client.wait_for_service(timeout_sec=10)
     req = SetParameters.Request(parameters=[Parameter(name="real_time_factor", value=ParameterValue(

@@ -11,5 +11,5 @@ def test_main_scenario_runs():
     r = subprocess.run([str(ROOT / "launch_scripts" / "run.sh"), "--no-setup"], env=env, capture_output=True,
                        text=True, timeout=180)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
-    assert "main scenario passed; simulator stopped cleanly" in r.stdout
+    assert "main scenario passed; simulator and localizers stopped cleanly" in r.stdout
     assert "refused (parameter 'real_time_factor'" in r.stdout
