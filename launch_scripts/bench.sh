@@ -9,6 +9,8 @@ declare -A BENCHES=(
   [dds]="message delivery and latency, Rust<->rclpy, Rust->Rust, beside rclpy->rclpy (bench/dds.py)"
   [raycast]="ray casting on the embedded worlds or --map FILE.yaml: fast caster beside plain DDA (raycast_worlds)"
   [sim]="whole simulation: 8 robots with lasers in-process (sim_bench) and the node over DDS (bench/sim_dds.py)"
+  [rtls]="the RTLS paper's three experiments (KF vs RTLS, six error groups) and ULV updating vs SVD cost for p = 3..64 (rtls_bench)"
+  [controller]="the paper's tracking tasks on the dynamic model: SFSMNN, SMC, PID side by side, PNG plots (controller_bench)"
 )
 if [ $# -eq 0 ]; then
   echo "usage: launch_scripts/bench.sh NAME [ARGS]"
@@ -24,4 +26,6 @@ case "$name" in
   dds) exec python launch_scripts/bench/dds.py "$@" ;;
   raycast) exec target/release/raycast_worlds "$@" ;;
   sim) target/release/sim_bench "$@"; exec python launch_scripts/bench/sim_dds.py ;;
+  rtls) exec target/release/rtls_bench "$@" ;;
+  controller) exec target/release/controller_bench "$@" ;;
 esac

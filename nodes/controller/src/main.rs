@@ -1,0 +1,433 @@
+//! `multibot_controller`: one robot's motion control. A pure-pursuit follower turns `plan`
+//! (nav_msgs/Path) or `goal` (geometry_msgs/PoseStamped) into speed and azimuth references;
+//! in `dynamic` mode the SFSMNN (or SMC, PID) velocity and azimuth loops turn them into
+//! `wheel_effort` `[right, left]` (N m), and `cmd_vel` is accepted as a teleop reference
+//! through the same loops; in `kinematic` mode the references go out as `cmd_vel`.
+//! Feedback: `odom` (speed, yaw rate; and the pose unless `pose_topic` names another).
+//! Publishes `tracking_error` (std_msgs/Float64MultiArray, labelled). Stale feedback or
+//! teleop, NaN, empty paths and pose jumps stop or hold the robot with a warning.
+
+mod config;
+
+use std::collections::HashMap;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use multibot_control::{
+    Feedback, FollowStatus, MotionReference, PathFollower, Pose2, TeleopReference, WheelTorqueLoop,
+};
+use multibot_msgs::builtin_interfaces::Time;
+use multibot_msgs::geometry_msgs::{
+    Pose, PoseStamped, PoseWithCovarianceStamped, Twist, TwistStamped, Vector3,
+};
+use multibot_msgs::nav_msgs::{Odometry, Path};
+use multibot_msgs::std_msgs::{Float64MultiArray, Header, MultiArrayDimension, MultiArrayLayout};
+use multibot_ros::{qos, RosNode};
+use nalgebra::Isometry2;
+use ros2_client::Publisher;
+
+use config::Config;
+
+/// Labels of the `tracking_error` entries.
+const ERROR_LABELS: [&str; 7] = [
+    "cross_track_m",
+    "azimuth_error_rad",
+    "velocity_error_mps",
+    "velocity_s",
+    "azimuth_s",
+    "effort_right_nm",
+    "effort_left_nm",
+];
+
+/// Warnings by key, at most one per key every 2 s.
+#[derive(Default)]
+struct Warnings(HashMap<&'static str, Instant>);
+
+impl Warnings {
+    fn warn(&mut self, key: &'static str, msg: impl std::fmt::Display) {
+        let now = Instant::now();
+        if self
+            .0
+            .get(key)
+            .is_none_or(|t| now.duration_since(*t) > Duration::from_secs(2))
+        {
+            log::warn!("{msg}");
+            self.0.insert(key, now);
+        }
+    }
+}
+
+fn pose2(p: &Pose) -> Pose2 {
+    let iso: Isometry2<f64> = p.into();
+    Pose2 {
+        x: iso.translation.x,
+        y: iso.translation.y,
+        yaw: iso.rotation.angle(),
+    }
+}
+
+struct Node {
+    cfg: Config,
+    loops: WheelTorqueLoop,
+    follower: PathFollower,
+    teleop: TeleopReference,
+    /// Latest teleop command (v, w) and its stamp (s).
+    teleop_cmd: Option<(f64, f64, f64)>,
+    /// Latest pose (stamp s, pose, frame).
+    pose: Option<(f64, Pose2, String)>,
+    /// Time (s) of the previous control update.
+    last_update: Option<f64>,
+    /// Latest odometry stamp (s, message time) and its wall-clock arrival.
+    last_odom: Option<(f64, Instant)>,
+    /// The robot was stopped for stale feedback (zero effort sent once).
+    stopped: bool,
+    cross_track: f64,
+    effort: Option<Publisher<Float64MultiArray>>,
+    cmd_vel: Option<Publisher<TwistStamped>>,
+    errors: Publisher<Float64MultiArray>,
+    warnings: Warnings,
+}
+
+impl Node {
+    fn frame_ok(&mut self, frame: &str, what: &str) -> bool {
+        let pose_frame = self.pose.as_ref().map(|p| p.2.clone()).unwrap_or_default();
+        if frame.is_empty() || pose_frame.is_empty() || frame == pose_frame {
+            return true;
+        }
+        self.warnings.warn(
+            "frame",
+            format!(
+                "{what} in frame '{frame}' refused: the pose ('{}') is in '{pose_frame}'",
+                self.cfg.pose_topic
+            ),
+        );
+        false
+    }
+
+    fn on_plan(&mut self, m: Path) {
+        if !self.frame_ok(&m.header.frame_id, "plan") {
+            return;
+        }
+        let pts: Vec<(f64, f64)> = m
+            .poses
+            .iter()
+            .map(|p| (p.pose.position.x, p.pose.position.y))
+            .collect();
+        match self.follower.set_path(&pts) {
+            Ok(()) => {
+                self.teleop_cmd = None;
+                log::info!("following a path of {} points", pts.len());
+            }
+            Err(e) => {
+                self.follower.clear();
+                self.warnings
+                    .warn("plan", format!("plan refused ({e}): stopping"));
+            }
+        }
+    }
+
+    fn on_goal(&mut self, m: PoseStamped) {
+        if !self.frame_ok(&m.header.frame_id, "goal") {
+            return;
+        }
+        let g = (m.pose.position.x, m.pose.position.y);
+        match self.follower.set_goal(g) {
+            Ok(()) => self.teleop_cmd = None,
+            Err(e) => {
+                self.follower.clear();
+                self.warnings
+                    .warn("goal", format!("goal refused ({e}): stopping"));
+            }
+        }
+    }
+
+    fn on_cmd_vel(&mut self, m: TwistStamped) {
+        // Stamped in the feedback's time (message time), whatever the node clock is.
+        let now = self.last_odom.map(|(t, _)| t).unwrap_or(0.0);
+        let (v, w) = (m.twist.linear.x, m.twist.angular.z);
+        if !(v.is_finite() && w.is_finite()) {
+            self.teleop_cmd = None;
+            self.warnings
+                .warn("cmd_vel", "non-finite cmd_vel reference: stopping");
+            return;
+        }
+        if self.teleop_cmd.is_none() {
+            self.teleop.reset();
+        }
+        self.follower.clear();
+        self.teleop_cmd = Some((v, w, now));
+    }
+
+    fn on_pose(&mut self, t: f64, p: Pose2, frame: &str) {
+        if p.check().is_err() {
+            self.warnings.warn("pose", "non-finite pose ignored");
+            return;
+        }
+        if let Some((_, last, _)) = &self.pose {
+            let jump = ((p.x - last.x).powi(2) + (p.y - last.y).powi(2)).sqrt();
+            if jump > self.cfg.pose_jump {
+                log::warn!("pose jumped {jump:.2} m: holding, loops restarted");
+                self.loops.reset();
+                self.last_update = None;
+                self.pose = Some((t, p, frame.to_string()));
+                self.send_stop();
+                return;
+            }
+        }
+        self.pose = Some((t, p, frame.to_string()));
+    }
+
+    fn on_odom(&mut self, m: Odometry) {
+        let t = m.header.stamp.as_secs_f64();
+        if self.cfg.pose_topic == "odom" {
+            self.on_pose(t, pose2(&m.pose.pose), &m.header.frame_id.clone());
+        }
+        let (v, w) = (m.twist.twist.linear.x, m.twist.twist.angular.z);
+        if !(v.is_finite() && w.is_finite() && t.is_finite()) {
+            self.warnings.warn("odom", "non-finite odometry ignored");
+            return;
+        }
+        self.last_odom = Some((t, Instant::now()));
+        self.control(t, v, w);
+    }
+
+    fn control(&mut self, t: f64, v: f64, w: f64) {
+        let Some((pose_t, pose, _)) = self.pose.clone() else {
+            return;
+        };
+        if t - pose_t > self.cfg.feedback_timeout {
+            self.warnings.warn(
+                "stale pose",
+                format!(
+                    "pose '{}' is {:.2} s old: stopped",
+                    self.cfg.pose_topic,
+                    t - pose_t
+                ),
+            );
+            self.send_stop();
+            self.last_update = None;
+            return;
+        }
+        let dt = match self.last_update {
+            Some(last) if t > last && t - last <= self.cfg.feedback_timeout => t - last,
+            _ => {
+                // First sample, a clock jump or a long gap: restart the loops.
+                self.last_update = Some(t);
+                self.loops.reset();
+                return;
+            }
+        };
+        self.last_update = Some(t);
+        let feedback = Feedback {
+            v,
+            yaw_rate: w,
+            azimuth: pose.yaw,
+        };
+        let reference = match self.teleop_cmd {
+            Some((tv, tw, stamp)) if t - stamp <= self.cfg.reference_timeout => {
+                self.cross_track = 0.0;
+                self.teleop.update(tv, tw, pose.yaw, dt)
+            }
+            stale => {
+                if stale.is_some() {
+                    self.teleop_cmd = None;
+                    self.warnings
+                        .warn("teleop", "cmd_vel reference stale: stopping");
+                }
+                self.follower.update(&pose).map(|o| {
+                    self.cross_track = o.cross_track;
+                    o.reference
+                })
+            }
+        };
+        let reference: MotionReference = match reference {
+            Ok(r) => r,
+            Err(e) => {
+                self.warnings
+                    .warn("reference", format!("no reference ({e}): stopping"));
+                self.send_stop();
+                return;
+            }
+        };
+        self.stopped = false;
+        let idle = self.teleop_cmd.is_none() && self.follower.status() != FollowStatus::Following;
+        let stamp = Time::from_secs_f64(t);
+        if let Some(p) = &self.cmd_vel {
+            let (v, w) = if idle {
+                (0.0, 0.0)
+            } else {
+                (reference.v, reference.yaw_rate)
+            };
+            let _ = p.publish(twist(stamp.clone(), v, w));
+            self.publish_errors(stamp, [0.0, 0.0]);
+            return;
+        }
+        match self.loops.update(&reference, &feedback, dt) {
+            Ok(e) => {
+                let u = e.as_array();
+                if let Some(p) = &self.effort {
+                    let _ = p.publish(effort_msg(u));
+                }
+                self.publish_errors(stamp, u);
+            }
+            Err(e) => self
+                .warnings
+                .warn("loops", format!("control step skipped: {e}")),
+        }
+    }
+
+    fn publish_errors(&self, stamp: Time, u: [f64; 2]) {
+        let s = self.loops.signals();
+        let data = vec![
+            self.cross_track,
+            s.azimuth_error,
+            s.velocity_error,
+            s.velocity_s,
+            s.azimuth_s,
+            u[0],
+            u[1],
+        ];
+        let _ = stamp; // Float64MultiArray has no header; the entries are per control step.
+        let layout = MultiArrayLayout {
+            dim: ERROR_LABELS
+                .iter()
+                .map(|l| MultiArrayDimension {
+                    label: l.to_string(),
+                    size: 1,
+                    stride: 1,
+                })
+                .collect(),
+            data_offset: 0,
+        };
+        let _ = self.errors.publish(Float64MultiArray { layout, data });
+    }
+
+    /// Zero effort (or zero velocity), once per stop.
+    fn send_stop(&mut self) {
+        if self.stopped {
+            return;
+        }
+        self.stopped = true;
+        if let Some(p) = &self.effort {
+            let _ = p.publish(effort_msg([0.0, 0.0]));
+        }
+        if let Some(p) = &self.cmd_vel {
+            let _ = p.publish(twist(Time::default(), 0.0, 0.0));
+        }
+    }
+
+    /// Watchdog: stop when odometry stopped arriving (wall clock: a stopped or paused
+    /// simulator also stops its clock).
+    fn watchdog(&mut self) {
+        if let Some((_, arrived)) = self.last_odom {
+            let silent = arrived.elapsed().as_secs_f64();
+            if silent > self.cfg.feedback_timeout && !self.stopped {
+                log::warn!("no odometry for {silent:.2} s: stopped");
+                self.send_stop();
+                self.last_update = None;
+            }
+        }
+    }
+}
+
+fn effort_msg(u: [f64; 2]) -> Float64MultiArray {
+    Float64MultiArray {
+        layout: MultiArrayLayout::default(),
+        data: u.to_vec(),
+    }
+}
+
+fn twist(stamp: Time, v: f64, w: f64) -> TwistStamped {
+    TwistStamped {
+        header: Header::new(stamp, ""),
+        twist: Twist {
+            linear: Vector3 {
+                x: v,
+                y: 0.0,
+                z: 0.0,
+            },
+            angular: Vector3 {
+                x: 0.0,
+                y: 0.0,
+                z: w,
+            },
+        },
+    }
+}
+
+async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
+    let cfg = ros.config();
+    let dynamic = cfg.mode == "dynamic";
+    let mut odom = ros.subscription::<Odometry>("odom", qos::reliable(10))?;
+    let mut plan = ros.subscription::<Path>("plan", qos::latched())?;
+    let mut goal = ros.subscription::<PoseStamped>("goal", qos::reliable(10))?;
+    let mut teleop = if dynamic {
+        Some(ros.subscription::<TwistStamped>("cmd_vel", qos::reliable(10))?)
+    } else {
+        None
+    };
+    let separate_pose = cfg.pose_topic != "odom";
+    let mut pose_odom = if separate_pose && cfg.pose_type == "odometry" {
+        Some(ros.subscription::<Odometry>(&cfg.pose_topic, qos::reliable(10))?)
+    } else {
+        None
+    };
+    let mut pose_cov = if separate_pose && cfg.pose_type == "pose_with_covariance" {
+        Some(ros.subscription::<PoseWithCovarianceStamped>(&cfg.pose_topic, qos::reliable(10))?)
+    } else {
+        None
+    };
+    let mut node = Node {
+        loops: WheelTorqueLoop::new(cfg.loops())?,
+        follower: PathFollower::new(cfg.follower())?,
+        teleop: TeleopReference::new(cfg.max_yaw_rate.max(0.5))?,
+        teleop_cmd: None,
+        pose: None,
+        last_update: None,
+        last_odom: None,
+        stopped: false,
+        cross_track: 0.0,
+        effort: if dynamic {
+            Some(ros.publisher("wheel_effort", qos::reliable(10))?)
+        } else {
+            None
+        },
+        cmd_vel: if dynamic {
+            None
+        } else {
+            Some(ros.publisher("cmd_vel", qos::reliable(10))?)
+        },
+        errors: ros.publisher("tracking_error", qos::reliable(10))?,
+        warnings: Warnings::default(),
+        cfg: cfg.clone(),
+    };
+    log::info!(
+        "{} control, {} mode, pose from '{}'",
+        node.cfg.kind().name(),
+        node.cfg.mode,
+        node.cfg.pose_topic
+    );
+    let mut watchdog = tokio::time::interval(Duration::from_millis(100));
+    // Optional subscriptions as futures that never complete when absent.
+    async fn next<M: multibot_msgs::RosMessage>(s: &mut Option<multibot_ros::Subscriber<M>>) -> M {
+        match s {
+            Some(s) => s.recv().await,
+            None => std::future::pending().await,
+        }
+    }
+    loop {
+        tokio::select! {
+            m = odom.recv() => node.on_odom(m),
+            m = plan.recv() => node.on_plan(m),
+            m = goal.recv() => node.on_goal(m),
+            m = next(&mut teleop) => node.on_cmd_vel(m),
+            m = next(&mut pose_odom) => node.on_pose(m.header.stamp.as_secs_f64(), pose2(&m.pose.pose), &m.header.frame_id),
+            m = next(&mut pose_cov) => node.on_pose(m.header.stamp.as_secs_f64(), pose2(&m.pose.pose), &m.header.frame_id),
+            _ = watchdog.tick() => node.watchdog(),
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    multibot_ros::run("controller", |node: RosNode<Config>| run(node))
+}
