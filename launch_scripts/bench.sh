@@ -10,6 +10,7 @@ declare -A BENCHES=(
   [raycast]="ray casting on the embedded worlds or --map FILE.yaml: fast caster beside plain DDA (raycast_worlds)"
   [sim]="whole simulation: 8 robots with lasers in-process (sim_bench) and the node over DDS (bench/sim_dds.py)"
   [rtls]="the RTLS paper's three experiments (KF vs RTLS, six error groups) and ULV updating vs SVD cost for p = 3..64 (rtls_bench)"
+  [coop_pf]="the PDPSO-PF paper's lab experiment: PF, PSO-PF, PDPSO-PF at equal particles and equal time (coop_pf_bench)"
   [controller]="the paper's tracking tasks on the dynamic model: SFSMNN, SMC, PID side by side, PNG plots (controller_bench)"
 )
 if [ $# -eq 0 ]; then
@@ -27,5 +28,6 @@ case "$name" in
   raycast) exec target/release/raycast_worlds "$@" ;;
   sim) target/release/sim_bench "$@"; exec python launch_scripts/bench/sim_dds.py ;;
   rtls) exec target/release/rtls_bench "$@" ;;
+  coop_pf) exec target/release/coop_pf_bench "$@" ;;
   controller) exec target/release/controller_bench "$@" ;;
 esac

@@ -1,0 +1,398 @@
+//! `multibot_coop_pf`: cooperative localization of the whole team in one node. For every
+//! low-level robot `L` (parameter `low_level`) a PDPSO-PF (or PSO-PF, PF) fuses `/L/odom`
+//! with the relative range/bearing observations `/H/relative` of every high-level robot `H`
+//! (parameter `high_level`), using `H`'s own pose estimate (`/H/<high_level_pose_topic>`,
+//! with its covariance). Publishes `/L/coop/pose` (geometry_msgs/PoseWithCovarianceStamped,
+//! map frame), `/L/coop/particles` (geometry_msgs/PoseArray, best-effort) and, with
+//! `tf_authority`, `map -> L/odom`. Changing `low_level`/`high_level` at run time adds and
+//! removes robots.
+
+mod config;
+mod sequencer;
+
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use multibot_coop_pf::{Measurement, Outcome, Pose2, PoseEstimate, RelativeObservation, Team};
+use multibot_msgs::builtin_interfaces::Time;
+use multibot_msgs::geometry_msgs::{
+    Pose, PoseArray, PoseWithCovariance, PoseWithCovarianceStamped,
+};
+use multibot_msgs::multibot_msgs::RelativeObservations;
+use multibot_msgs::nav_msgs::Odometry;
+use multibot_msgs::std_msgs::Header;
+use multibot_ros::tf::{transform_stamped, TfBroadcaster};
+use multibot_ros::{qos, RosNode};
+use nalgebra::{Isometry2, Matrix3, Vector2};
+use rand::SeedableRng;
+use ros2_client::Publisher;
+use tokio::sync::mpsc;
+use tokio::task::JoinHandle;
+
+use config::Config;
+use sequencer::Sequencer;
+
+/// A message from one robot's topic.
+enum Event {
+    Odom(String, Odometry),
+    Pose(String, PoseWithCovarianceStamped),
+    Relative(String, RelativeObservations),
+}
+
+/// Warnings by key, at most one per key every 2 s.
+#[derive(Default)]
+struct Warnings(HashMap<String, Instant>);
+
+impl Warnings {
+    fn warn(&mut self, key: &str, msg: impl std::fmt::Display) {
+        let now = Instant::now();
+        if self
+            .0
+            .get(key)
+            .is_none_or(|t| now.duration_since(*t) > Duration::from_secs(2))
+        {
+            log::warn!("{msg}");
+            self.0.insert(key.to_string(), now);
+        }
+    }
+}
+
+/// One low-level robot's outputs.
+struct LowIo {
+    pose: Publisher<PoseWithCovarianceStamped>,
+    particles: Publisher<PoseArray>,
+    last_particles: f64,
+    odom_frame: String,
+    last_odom: Option<Isometry2<f64>>,
+    tasks: Vec<JoinHandle<()>>,
+}
+
+struct Node {
+    cfg: Config,
+    team: Team,
+    low: BTreeMap<String, LowIo>,
+    high: BTreeMap<String, Vec<JoinHandle<()>>>,
+    tf: TfBroadcaster,
+    events: mpsc::UnboundedSender<Event>,
+    warnings: Warnings,
+}
+
+fn pose2(p: &Pose) -> (Isometry2<f64>, Pose2) {
+    let iso: Isometry2<f64> = p.into();
+    let pose = Pose2::new(iso.translation.x, iso.translation.y, iso.rotation.angle());
+    (iso, pose)
+}
+
+fn iso(p: &Pose2) -> Isometry2<f64> {
+    Isometry2::new(Vector2::new(p.x, p.y), p.theta)
+}
+
+/// Forwards every message of `sub` into the event channel.
+fn forward<M: multibot_msgs::RosMessage + 'static>(
+    mut sub: multibot_ros::Subscriber<M>,
+    robot: String,
+    tx: mpsc::UnboundedSender<Event>,
+    wrap: fn(String, M) -> Event,
+) -> JoinHandle<()> {
+    tokio::spawn(async move {
+        loop {
+            let m = sub.recv().await;
+            if tx.send(wrap(robot.clone(), m)).is_err() {
+                return;
+            }
+        }
+    })
+}
+
+impl Node {
+    /// Brings the endpoints and filters in line with `low_level` / `high_level`.
+    fn sync_robots(&mut self, ros: &mut RosNode<Config>) -> anyhow::Result<()> {
+        let want_low: BTreeSet<String> = self.cfg.low_level.iter().cloned().collect();
+        let want_high: BTreeSet<String> = self.cfg.high_level.iter().cloned().collect();
+        for gone in self
+            .low
+            .keys()
+            .filter(|r| !want_low.contains(*r))
+            .cloned()
+            .collect::<Vec<_>>()
+        {
+            if let Some(io) = self.low.remove(&gone) {
+                io.tasks.iter().for_each(|t| t.abort());
+            }
+            let _ = self.team.remove(&gone);
+            log::info!("{gone} left the team");
+        }
+        for gone in self
+            .high
+            .keys()
+            .filter(|r| !want_high.contains(*r))
+            .cloned()
+            .collect::<Vec<_>>()
+        {
+            if let Some(tasks) = self.high.remove(&gone) {
+                tasks.iter().for_each(|t| t.abort());
+            }
+            let _ = self.team.remove(&gone);
+            log::info!("{gone} left the team");
+        }
+        for (i, r) in self.cfg.low_level.clone().iter().enumerate() {
+            if self.low.contains_key(r) {
+                continue;
+            }
+            let prior = match (self.cfg.initial_x.get(i), self.cfg.initial_y.get(i)) {
+                (Some(&x), Some(&y)) => {
+                    let yaw = self.cfg.initial_yaw.get(i).copied().unwrap_or(0.0);
+                    let (sxy, syaw) = (self.cfg.initial_stddev_xy, self.cfg.initial_stddev_yaw);
+                    Some(PoseEstimate {
+                        mean: Pose2::new(x, y, yaw),
+                        covariance: Matrix3::from_diagonal(&nalgebra::Vector3::new(
+                            sxy * sxy,
+                            sxy * sxy,
+                            syaw * syaw,
+                        )),
+                    })
+                }
+                _ => None,
+            };
+            self.team.add_low_level(r, prior)?;
+            let odom = ros.subscription::<Odometry>(&format!("/{r}/odom"), qos::reliable(50))?;
+            let tasks = vec![forward(odom, r.clone(), self.events.clone(), Event::Odom)];
+            self.low.insert(
+                r.clone(),
+                LowIo {
+                    pose: ros.publisher(&format!("/{r}/coop/pose"), qos::reliable(10))?,
+                    particles: ros
+                        .publisher(&format!("/{r}/coop/particles"), qos::best_effort(1))?,
+                    last_particles: f64::NEG_INFINITY,
+                    odom_frame: format!("{r}/odom"),
+                    last_odom: None,
+                    tasks,
+                },
+            );
+            log::info!(
+                "{r} joined as low-level ({})",
+                if prior.is_some() {
+                    "with a prior"
+                } else {
+                    "no prior: starts from the first observation"
+                }
+            );
+        }
+        for h in self.cfg.high_level.clone() {
+            if self.high.contains_key(&h) {
+                continue;
+            }
+            self.team.add_high_level(&h)?;
+            let topic = self
+                .cfg
+                .high_level_pose_topic
+                .trim_start_matches('/')
+                .to_string();
+            let pose = ros.subscription::<PoseWithCovarianceStamped>(
+                &format!("/{h}/{topic}"),
+                qos::reliable(10),
+            )?;
+            let rel = ros.subscription::<RelativeObservations>(
+                &format!("/{h}/relative"),
+                qos::reliable(10),
+            )?;
+            let tasks = vec![
+                forward(pose, h.clone(), self.events.clone(), Event::Pose),
+                forward(rel, h.clone(), self.events.clone(), Event::Relative),
+            ];
+            self.high.insert(h.clone(), tasks);
+            log::info!("{h} joined as high-level");
+        }
+        Ok(())
+    }
+
+    fn stamp(e: &Event) -> f64 {
+        match e {
+            Event::Odom(_, m) => m.header.stamp.as_secs_f64(),
+            Event::Pose(_, m) => m.header.stamp.as_secs_f64(),
+            Event::Relative(_, m) => m.header.stamp.as_secs_f64(),
+        }
+    }
+
+    fn handle(&mut self, e: Event) {
+        match e {
+            Event::Odom(r, m) => self.on_odom(&r, m),
+            Event::Pose(h, m) => {
+                let t = m.header.stamp.as_secs_f64();
+                let (_, mean) = pose2(&m.pose.pose);
+                let covariance = multibot_msgs::convert::planar_covariance(&m.pose.covariance);
+                if let Err(e) = self
+                    .team
+                    .high_level_pose(&h, t, PoseEstimate { mean, covariance })
+                {
+                    self.warnings.warn(
+                        &format!("pose {h}"),
+                        format!("{h}: pose estimate ignored: {e}"),
+                    );
+                }
+            }
+            Event::Relative(h, m) => self.on_relative(&h, m),
+        }
+    }
+
+    fn on_odom(&mut self, r: &str, m: Odometry) {
+        let t = m.header.stamp.as_secs_f64();
+        let (odom_iso, pose) = pose2(&m.pose.pose);
+        if let Err(e) = self.team.odometry(r, t, pose) {
+            self.warnings
+                .warn(&format!("odom {r}"), format!("{r}: odometry ignored: {e}"));
+            return;
+        }
+        let Some(io) = self.low.get_mut(r) else {
+            return;
+        };
+        if !m.header.frame_id.is_empty() {
+            io.odom_frame = m.header.frame_id.clone();
+        }
+        io.last_odom = Some(odom_iso);
+        self.publish(r, &m.header.stamp);
+    }
+
+    fn on_relative(&mut self, h: &str, m: RelativeObservations) {
+        let t = m.header.stamp.as_secs_f64();
+        for o in &m.observations {
+            if self.cfg.high_level.contains(&o.target) {
+                continue; // high-level robots localize themselves
+            }
+            if !self.low.contains_key(&o.target) {
+                self.warnings.warn(
+                    &format!("unknown {}", o.target),
+                    format!(
+                        "{h}: observation of '{}', not a robot of the team, ignored",
+                        o.target
+                    ),
+                );
+                continue;
+            }
+            let obs = RelativeObservation {
+                observer: if o.observer.is_empty() {
+                    h.to_string()
+                } else {
+                    o.observer.clone()
+                },
+                target: o.target.clone(),
+                stamp: t,
+                measurement: Measurement {
+                    range: o.range,
+                    bearing: o.bearing,
+                    range_stddev: o.range_stddev,
+                    bearing_stddev: o.bearing_stddev,
+                },
+            };
+            match self.team.observe(&obs) {
+                Ok(u) => match u.report.outcome {
+                    Outcome::Initialised => log::info!("{}: filter initialised from {h}'s observation", u.robot),
+                    Outcome::Reinitialised => log::warn!(
+                        "{}: the filter had diverged (fit {:.2e}): re-initialised from {h}'s observation",
+                        u.robot,
+                        u.report.fit
+                    ),
+                    Outcome::Updated => {}
+                },
+                Err(e) => self.warnings.warn(
+                    &format!("obs {h} {}", o.target),
+                    format!("{h} -> {}: observation ignored: {e}", o.target),
+                ),
+            }
+            let stamp = m.header.stamp.clone();
+            self.publish(&o.target, &stamp);
+        }
+    }
+
+    fn publish(&mut self, r: &str, stamp: &Time) {
+        let Ok(Some(e)) = self.team.estimate(r) else {
+            return;
+        };
+        let Some(io) = self.low.get_mut(r) else {
+            return;
+        };
+        let header = Header::new(stamp.clone(), self.cfg.map_frame.clone());
+        let map_from_base = iso(&e.mean);
+        let _ = io.pose.publish(PoseWithCovarianceStamped {
+            header: header.clone(),
+            pose: PoseWithCovariance::planar(&map_from_base, &e.covariance),
+        });
+        let t = stamp.as_secs_f64();
+        if t - io.last_particles >= 1.0 / self.cfg.particles_rate || t < io.last_particles {
+            io.last_particles = t;
+            if let Ok(f) = self.team.filter(r) {
+                let poses = f.particles().iter().map(|p| Pose::from(&iso(p))).collect();
+                let _ = io.particles.publish(PoseArray {
+                    header: header.clone(),
+                    poses,
+                });
+            }
+        }
+        if self.cfg.tf_authority {
+            if let Some(odom_from_base) = io.last_odom {
+                let map_from_odom = map_from_base * odom_from_base.inverse();
+                self.tf.send(vec![transform_stamped(
+                    stamp.clone(),
+                    &self.cfg.map_frame,
+                    &io.odom_frame,
+                    &map_from_odom,
+                )]);
+            }
+        }
+    }
+}
+
+async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
+    let cfg = ros.config();
+    let (tx, mut rx) = mpsc::unbounded_channel();
+    let rng = rand_chacha::ChaCha8Rng::seed_from_u64(cfg.seed as u64);
+    let mut node = Node {
+        team: Team::new(cfg.team(), rng)?,
+        low: BTreeMap::new(),
+        high: BTreeMap::new(),
+        tf: ros.tf_broadcaster()?,
+        events: tx,
+        warnings: Warnings::default(),
+        cfg: cfg.clone(),
+    };
+    node.sync_robots(&mut ros)?;
+    log::info!(
+        "{} with {} particles: low-level {:?}, high-level {:?}",
+        node.cfg.algorithm().name(),
+        node.cfg.particles,
+        node.cfg.low_level,
+        node.cfg.high_level
+    );
+    let mut updates = ros.config_updates();
+    let mut sequencer = Sequencer::new(node.cfg.sequencer_delay);
+    loop {
+        tokio::select! {
+            Some(e) = rx.recv() => {
+                let t = Node::stamp(&e);
+                if !t.is_finite() {
+                    node.warnings.warn("stamp", "message with a non-finite stamp ignored");
+                    continue;
+                }
+                for e in sequencer.push(t, e) {
+                    node.handle(e);
+                }
+            }
+            Ok(()) = updates.changed() => {
+                let new = updates.borrow_and_update().clone();
+                let filters_changed = new.algorithm != node.cfg.algorithm || new.particles != node.cfg.particles;
+                node.cfg = new;
+                if filters_changed {
+                    log::warn!("algorithm or particle count changed: takes effect for robots that join from now on");
+                }
+                if let Err(e) = node.sync_robots(&mut ros) {
+                    log::warn!("team change failed: {e:#}");
+                }
+            }
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    multibot_ros::run("coop_pf", |node: RosNode<Config>| run(node))
+}
