@@ -35,9 +35,9 @@ use sequencer::Sequencer;
 
 /// A message from one robot's topic.
 enum Event {
-    Odom(String, Odometry),
-    Pose(String, PoseWithCovarianceStamped),
-    Relative(String, RelativeObservations),
+    Odom(String, Box<Odometry>),
+    Pose(String, Box<PoseWithCovarianceStamped>),
+    Relative(String, Box<RelativeObservations>),
 }
 
 /// Warnings by key, at most one per key every 2 s.
@@ -93,12 +93,12 @@ fn forward<M: multibot_msgs::RosMessage + 'static>(
     mut sub: multibot_ros::Subscriber<M>,
     robot: String,
     tx: mpsc::UnboundedSender<Event>,
-    wrap: fn(String, M) -> Event,
+    wrap: fn(String, Box<M>) -> Event,
 ) -> JoinHandle<()> {
     tokio::spawn(async move {
         loop {
             let m = sub.recv().await;
-            if tx.send(wrap(robot.clone(), m)).is_err() {
+            if tx.send(wrap(robot.clone(), Box::new(m))).is_err() {
                 return;
             }
         }
@@ -217,7 +217,7 @@ impl Node {
 
     fn handle(&mut self, e: Event) {
         match e {
-            Event::Odom(r, m) => self.on_odom(&r, m),
+            Event::Odom(r, m) => self.on_odom(&r, *m),
             Event::Pose(h, m) => {
                 let t = m.header.stamp.as_secs_f64();
                 let (_, mean) = pose2(&m.pose.pose);
@@ -232,7 +232,7 @@ impl Node {
                     );
                 }
             }
-            Event::Relative(h, m) => self.on_relative(&h, m),
+            Event::Relative(h, m) => self.on_relative(&h, *m),
         }
     }
 
