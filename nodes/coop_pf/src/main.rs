@@ -366,8 +366,14 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     );
     let mut updates = ros.config_updates();
     let mut sequencer = Sequencer::new(node.cfg.sequencer_delay);
+    let mut expiry = tokio::time::interval(Duration::from_millis(100));
     loop {
         tokio::select! {
+            _ = expiry.tick() => {
+                for e in sequencer.expire(Duration::from_millis(500)) {
+                    node.handle(e);
+                }
+            }
             Some(e) = rx.recv() => {
                 let t = Node::stamp(&e);
                 if !t.is_finite() {
