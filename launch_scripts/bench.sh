@@ -11,6 +11,7 @@ declare -A BENCHES=(
   [sim]="whole simulation: 8 robots with lasers in-process (sim_bench) and the node over DDS (bench/sim_dds.py)"
   [rtls]="the RTLS paper's three experiments (KF vs RTLS, six error groups) and ULV updating vs SVD cost for p = 3..64 (rtls_bench)"
   [coop_pf]="the PDPSO-PF paper's lab experiment: PF, PSO-PF, PDPSO-PF at equal particles and equal time (coop_pf_bench)"
+  [learning]="GraWoLF: 4000 self-play trials x 9 repeats, L/R evaluations, challengers for WoLF/Slow/Fast, winning shares, stochasticity, throughput (learning_bench)"
   [controller]="the paper's tracking tasks on the dynamic model: SFSMNN, SMC, PID side by side, PNG plots (controller_bench)"
 )
 if [ $# -eq 0 ]; then
@@ -29,5 +30,6 @@ case "$name" in
   sim) target/release/sim_bench "$@"; exec python launch_scripts/bench/sim_dds.py ;;
   rtls) exec target/release/rtls_bench "$@" ;;
   coop_pf) exec target/release/coop_pf_bench "$@" ;;
+  learning) exec target/release/learning_bench "$@" ;;
   controller) exec target/release/controller_bench "$@" ;;
 esac

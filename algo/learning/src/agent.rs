@@ -318,6 +318,11 @@ impl Agent {
         &self.rng
     }
 
+    /// Action probabilities of the last decision (empty before the first).
+    pub fn last_policy(&self) -> &[f64] {
+        &self.probs
+    }
+
     /// Statistics.
     pub fn stats(&self) -> AgentStats {
         self.stats

@@ -1,0 +1,309 @@
+//! `multibot_learner`: a GraWoLF attacker or defender (parameter `role`) playing the
+//! simulator's game arena live. It observes `/game/state`, decides every 0.1 s with the
+//! policy from `policy_file` (a `learning_train` checkpoint; missing or corrupt is a
+//! start-up error, never a silent random policy), commands its robot on `/attacker/goal` or
+//! `/defender/goal` (geometry_msgs/PoseStamped, map frame) and publishes `/game/stats`
+//! (multibot_msgs/LearningStats) after every trial. With `learn:=true` it keeps learning
+//! from the live trials and saves its checkpoint (`checkpoint_file`) every
+//! `checkpoint_every` trials and at shutdown.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use multibot_learning::state::RobotState;
+use multibot_learning::{Agent, Brain, Session, TileCoder};
+use multibot_msgs::geometry_msgs::{Point, Pose, PoseStamped, Quaternion};
+use multibot_msgs::multibot_msgs::{GameState, LearningStats};
+use multibot_msgs::std_msgs::Header;
+use multibot_ros::{qos, require, Invalid, NodeConfig, RosNode};
+use multibot_sim::game::Role;
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+/// Learner node configuration.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    /// `attacker` or `defender`.
+    pub role: String,
+    /// The checkpoint to play (written by `learning_train`). Required.
+    pub policy_file: String,
+    /// Keep learning from the live trials (GraWoLF updates) instead of playing frozen.
+    pub learn: bool,
+    /// Where learning saves its checkpoint; empty: `policy_file`.
+    pub checkpoint_file: String,
+    /// Checkpoint period while learning (trials).
+    pub checkpoint_every: i64,
+    /// Seed of the action sampling.
+    pub seed: i64,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            role: "attacker".into(),
+            policy_file: String::new(),
+            learn: false,
+            checkpoint_file: String::new(),
+            checkpoint_every: 20,
+            seed: 1,
+        }
+    }
+}
+
+impl NodeConfig for Config {
+    fn validate(&self) -> Result<(), Invalid> {
+        require(
+            self.role == "attacker" || self.role == "defender",
+            "role",
+            "must be attacker or defender",
+        )?;
+        require(
+            !self.policy_file.is_empty(),
+            "policy_file",
+            "a checkpoint from learning_train is required (no silent random policy)",
+        )?;
+        require(
+            self.checkpoint_every >= 1,
+            "checkpoint_every",
+            "must be >= 1",
+        )
+    }
+}
+
+struct Learner {
+    role: Role,
+    name: String,
+    session: Session,
+    agent: Agent,
+    learn: bool,
+    checkpoint: PathBuf,
+    checkpoint_every: u64,
+    trials: u64,
+    reward_sum: f64,
+    last_trial: Option<u32>,
+    /// Trials learned since the last checkpoint.
+    unsaved: u64,
+}
+
+impl Drop for Learner {
+    /// Nothing learned is lost: the node's body is dropped on SIGINT/SIGTERM (and on
+    /// errors), and this saves what the last checkpoint does not hold.
+    fn drop(&mut self) {
+        if self.learn && self.unsaved > 0 {
+            match self.save() {
+                Ok(()) => log::info!(
+                    "checkpoint saved to {} after {} live trials",
+                    self.checkpoint.display(),
+                    self.trials
+                ),
+                Err(e) => log::error!("{e:#}"),
+            }
+        }
+    }
+}
+
+impl Learner {
+    /// The checkpoint's session with this agent's brain in its role (the other untouched).
+    fn save(&mut self) -> anyhow::Result<()> {
+        let cfg = *self.session.config();
+        let other = match self.role {
+            Role::Attacker => self.session.agent(Role::Defender).brain().clone(),
+            Role::Defender => self.session.agent(Role::Attacker).brain().clone(),
+        };
+        let mine = self.agent.brain().clone();
+        let (a, d) = match self.role {
+            Role::Attacker => (mine, other),
+            Role::Defender => (other, mine),
+        };
+        let s = Session::new(cfg, a, d)?;
+        s.save(&self.checkpoint)
+            .with_context(|| format!("saving {}", self.checkpoint.display()))?;
+        self.unsaved = 0;
+        Ok(())
+    }
+
+    fn stats(&self, header: Header) -> LearningStats {
+        let l = self.agent.brain().learner();
+        let counters = l.map(|l| l.counters());
+        let cfg = l.map(|l| *l.config());
+        LearningStats {
+            header,
+            agent: self.name.clone(),
+            role: if self.role == Role::Attacker {
+                "attacker"
+            } else {
+                "defender"
+            }
+            .into(),
+            learner: if self.learn {
+                cfg.map(|c| format!("{:?}", c.rate_mode).to_lowercase())
+                    .unwrap_or_else(|| "random".into())
+            } else {
+                self.agent.brain().name().into()
+            },
+            trials: self.trials as u32,
+            updates: counters.map(|c| c.actor_updates).unwrap_or(0),
+            winning_share: l.map(|l| l.winning_share()).unwrap_or(0.0),
+            mean_discounted_reward: self.reward_sum / self.trials.max(1) as f64,
+            most_probable_action_share: self.agent.stats().mean_max_probability(),
+            policy: self.agent.last_policy().to_vec(),
+            delta_w: cfg.map(|c| c.win_rate).unwrap_or(0.0),
+            delta_l: cfg.map(|c| c.lose_rate).unwrap_or(0.0),
+        }
+    }
+}
+
+fn state(p: &Point, v: &multibot_msgs::geometry_msgs::Vector3) -> RobotState {
+    RobotState {
+        position: Vector2::new(p.x, p.y),
+        velocity: Vector2::new(v.x, v.y),
+    }
+}
+
+async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
+    // (The loop below only ends with an error; SIGINT/SIGTERM drop it: see `Drop for Learner`.)
+    let cfg = ros.config();
+    let role = if cfg.role == "attacker" {
+        Role::Attacker
+    } else {
+        Role::Defender
+    };
+    let path = PathBuf::from(&cfg.policy_file);
+    let session = Session::load(&path)
+        .with_context(|| format!("parameter 'policy_file': {}", path.display()))?;
+    let brain = session.agent(role).brain().clone();
+    if brain.learner().is_none() {
+        anyhow::bail!(
+            "parameter 'policy_file': {} holds no learned {} policy",
+            path.display(),
+            cfg.role
+        );
+    }
+    let brain = if cfg.learn {
+        match brain {
+            Brain::Fixed(l) | Brain::Learning(l) => Brain::Learning(l),
+            Brain::Random => unreachable!("checked above"),
+        }
+    } else {
+        brain.frozen()
+    };
+    let scfg = *session.config();
+    let agent = Agent::new(
+        role,
+        scfg.agent,
+        scfg.motion(),
+        TileCoder::new(scfg.tiles)?,
+        brain,
+        Agent::rng_for(cfg.seed as u64, 7),
+    )?;
+    let mut state_sub = ros.subscription::<GameState>("/game/state", qos::reliable(100))?;
+    let goal = ros.publisher::<PoseStamped>(
+        if role == Role::Attacker {
+            "/attacker/goal"
+        } else {
+            "/defender/goal"
+        },
+        qos::reliable(10),
+    )?;
+    let stats = ros.publisher::<LearningStats>("/game/stats", qos::reliable(10))?;
+    let mut me = Learner {
+        role,
+        name: ros.fully_qualified_name().to_string(),
+        session,
+        agent,
+        learn: cfg.learn,
+        checkpoint: PathBuf::from(if cfg.checkpoint_file.is_empty() {
+            &cfg.policy_file
+        } else {
+            &cfg.checkpoint_file
+        }),
+        checkpoint_every: cfg.checkpoint_every as u64,
+        trials: 0,
+        reward_sum: 0.0,
+        last_trial: None,
+        unsaved: 0,
+    };
+    log::info!(
+        "{} playing {} from {}{}",
+        cfg.role,
+        me.agent.brain().name(),
+        path.display(),
+        if cfg.learn {
+            format!(", learning (checkpoint {})", me.checkpoint.display())
+        } else {
+            String::new()
+        }
+    );
+    let mut warned = false;
+    loop {
+        let m = state_sub.recv().await;
+        let attacker = state(&m.attacker_position, &m.attacker_velocity);
+        let defender = state(&m.defender_position, &m.defender_velocity);
+        if m.outcome != GameState::OUTCOME_RUNNING {
+            let reward = if role == Role::Attacker {
+                m.attacker_reward
+            } else {
+                m.defender_reward
+            };
+            if let Err(e) = me.agent.end_trial(m.trial_time, reward) {
+                log::warn!("trial end ignored: {e}");
+                me.agent.reset_trial();
+            }
+            me.trials += 1;
+            // This agent's discounted reward of the trial (+-1 at the end, gamma^T).
+            let gamma = me.session.config().learner.gamma;
+            me.reward_sum += gamma.powf(m.trial_time) * reward;
+            me.last_trial = Some(m.trial);
+            if me.learn {
+                me.unsaved += 1;
+            }
+            let _ = stats.publish(me.stats(m.header.clone()));
+            if me.learn && me.trials.is_multiple_of(me.checkpoint_every) {
+                if let Err(e) = me.save() {
+                    log::warn!("{e:#}");
+                }
+            }
+            continue;
+        }
+        if !m.trial_time.is_finite() {
+            continue;
+        }
+        if me.last_trial.is_some_and(|t| t != m.trial) || m.trial_time < 1e-9 {
+            // A new trial started (or the arena was reset) without an end we saw.
+            me.last_trial = Some(m.trial);
+        }
+        match me.agent.act(m.trial_time, &attacker, &defender) {
+            Ok(Some(target)) => {
+                let _ = goal.publish(PoseStamped {
+                    header: Header::new(m.header.stamp.clone(), "map"),
+                    pose: Pose {
+                        position: Point {
+                            x: target.x,
+                            y: target.y,
+                            z: 0.0,
+                        },
+                        orientation: Quaternion {
+                            x: 0.0,
+                            y: 0.0,
+                            z: 0.0,
+                            w: 1.0,
+                        },
+                    },
+                });
+            }
+            Ok(None) => {}
+            Err(e) => {
+                if !warned {
+                    log::warn!("game state ignored: {e}");
+                    warned = true;
+                }
+            }
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    multibot_ros::run("learner", |node: RosNode<Config>| run(node))
+}
