@@ -12,6 +12,7 @@ declare -A BENCHES=(
   [rtls]="the RTLS paper's three experiments (KF vs RTLS, six error groups) and ULV updating vs SVD cost for p = 3..64 (rtls_bench)"
   [coop_pf]="the PDPSO-PF paper's lab experiment: PF, PSO-PF, PDPSO-PF at equal particles and equal time (coop_pf_bench)"
   [learning]="GraWoLF: 4000 self-play trials x 9 repeats, L/R evaluations, challengers for WoLF/Slow/Fast, winning shares, stochasticity, throughput (learning_bench)"
+  [slam]="graph SLAM: trajectory error with/without loop closure vs odometry on office and cave, scans/s, Manhattan g2o graphs 1k-10k, --g2o FILE (slam_bench)"
   [controller]="the paper's tracking tasks on the dynamic model: SFSMNN, SMC, PID side by side, PNG plots (controller_bench)"
 )
 if [ $# -eq 0 ]; then
@@ -31,5 +32,6 @@ case "$name" in
   rtls) exec target/release/rtls_bench "$@" ;;
   coop_pf) exec target/release/coop_pf_bench "$@" ;;
   learning) exec target/release/learning_bench "$@" ;;
+  slam) exec target/release/slam_bench "$@" ;;
   controller) exec target/release/controller_bench "$@" ;;
 esac

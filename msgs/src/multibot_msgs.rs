@@ -89,6 +89,23 @@ impl Collision {
 }
 
 ros_message! {
+    /// `multibot_msgs/PoseGraph` (topic `slam/pose_graph`): nodes with marginals, edges.
+    "multibot_msgs" / "PoseGraph" => pub struct PoseGraph {
+        pub header: Header,
+        pub nodes: Vec<crate::geometry_msgs::PoseWithCovariance>,
+        pub node_stamps: Vec<f64>,
+        pub edge_from: Vec<u32>,
+        pub edge_to: Vec<u32>,
+        pub edge_kind: Vec<u8>,
+        pub edge_weight: Vec<f64>,
+    }
+}
+impl PoseGraph {
+    pub const EDGE_ODOMETRY: u8 = 0;
+    pub const EDGE_LOOP_CLOSURE: u8 = 1;
+}
+
+ros_message! {
     /// `multibot_msgs/LearningStats` (topic `/game/stats`).
     "multibot_msgs" / "LearningStats" => pub struct LearningStats {
         pub header: Header,
@@ -254,6 +271,16 @@ pub fn constants() -> Vec<(&'static str, &'static str, i64)> {
             "Collision",
             "OBSTACLE_ROBOT",
             Collision::OBSTACLE_ROBOT as i64,
+        ),
+        (
+            "PoseGraph",
+            "EDGE_ODOMETRY",
+            PoseGraph::EDGE_ODOMETRY as i64,
+        ),
+        (
+            "PoseGraph",
+            "EDGE_LOOP_CLOSURE",
+            PoseGraph::EDGE_LOOP_CLOSURE as i64,
         ),
         (
             "ExplorationStatus",

@@ -1,0 +1,210 @@
+//! Bench: SLAM on simulated office and cave loops, pose-graph optimisation on Manhattan
+//! graphs (and a g2o file), batch vs incremental updates, marginal covariance time.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::Parser;
+use multibot_slam::scenario::{relative_error_per_metre, run, Scenario};
+use multibot_slam::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+#[derive(Parser)]
+#[command(about = "multibot-slam bench")]
+struct Args {
+    /// Also optimise this g2o file.
+    #[arg(long)]
+    g2o: Option<PathBuf>,
+    /// Seed of the simulator and graph generator.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Smaller runs (< 30 s).
+    #[arg(long)]
+    quick: bool,
+}
+
+fn main() -> anyhow::Result<()> {
+    let args = Args::parse();
+    let t0 = Instant::now();
+    let clock = move || t0.elapsed().as_secs_f64();
+    println!("== SLAM on simulated loops (seed {}) ==", args.seed);
+    let scenarios = if args.quick {
+        vec![Scenario::office_loop(args.seed)]
+    } else {
+        vec![
+            Scenario::office_loop(args.seed),
+            Scenario::cave_loop(args.seed),
+        ]
+    };
+    for sc in &scenarios {
+        for closures in [false, true] {
+            let mut cfg = SlamConfig::default();
+            cfg.loop_closure.enabled = closures;
+            let r = run(sc, cfg, &clock).with_context(|| format!("{} run", sc.world))?;
+            let (ate, _) = rms_error(&r.slam, &r.truth);
+            let (ate_odo, _) = rms_error(&r.odometry, &r.truth);
+            let rpe = relative_error_per_metre(&r.slam, &r.truth, 1.0);
+            let rpe_odo = relative_error_per_metre(&r.odometry, &r.truth, 1.0);
+            let fin = |v: &[Pose2]| {
+                (v.last().unwrap().translation.vector - r.truth.last().unwrap().translation.vector)
+                    .norm()
+            };
+            println!(
+                "{:7} closures {:5}: {:5.1} m, {:3} nodes, {:2} closures ({} rejected) | ATE RMS slam {:.3} m vs odom {:.3} m | RPE/m slam {:.2}% vs odom {:.2}% | final err slam {:.3} m vs odom {:.3} m | {:.0} scans/s",
+                sc.world,
+                if closures { "on" } else { "off" },
+                r.distance,
+                r.slam.len(),
+                r.closures,
+                r.rejected,
+                ate,
+                ate_odo,
+                100.0 * rpe,
+                100.0 * rpe_odo,
+                fin(&r.slam),
+                fin(&r.odometry),
+                r.scans as f64 / r.slam_seconds.max(1e-9)
+            );
+        }
+    }
+    println!("== Pose-graph optimisation on Manhattan graphs ==");
+    let sizes: &[usize] = if args.quick {
+        &[1000, 3000]
+    } else {
+        &[1000, 3000, 10000]
+    };
+    for &n in sizes {
+        let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
+        let m = manhattan(
+            &ManhattanConfig {
+                nodes: n,
+                ..Default::default()
+            },
+            &mut rng,
+        )?;
+        bench_graph(
+            &format!("manhattan {n}"),
+            m.graph.clone(),
+            Some(&m.truth),
+            args.quick,
+        )?;
+        if n == 1000 || (!args.quick && n == 3000) {
+            incremental(&m, if args.quick { 200 } else { 500 })?;
+        }
+    }
+    if let Some(p) = &args.g2o {
+        let g = read_g2o(p).with_context(|| format!("reading {}", p.display()))?;
+        bench_graph(&p.display().to_string(), g.graph, None, args.quick)?;
+    }
+    println!("total bench time {:.1} s", t0.elapsed().as_secs_f64());
+    Ok(())
+}
+
+fn bench_graph(
+    name: &str,
+    mut g: PoseGraph,
+    truth: Option<&[Pose2]>,
+    quick: bool,
+) -> anyhow::Result<()> {
+    let before = truth.map(|t| rms_error(g.poses(), t).0);
+    let t = Instant::now();
+    let rep = g.optimize(&OptimizerConfig::default())?;
+    let opt = t.elapsed().as_secs_f64();
+    let after = truth.map(|t| rms_error(g.poses(), t).0);
+    let last = g.len() - 1;
+    let t = Instant::now();
+    let _ = g.marginal(last)?; // includes the factorization at the optimum
+    let first_marginal = t.elapsed().as_secs_f64();
+    let k = if quick { 20 } else { 100 };
+    let nodes: Vec<usize> = (0..k).map(|i| i * (g.len() - 1) / k).collect();
+    let t = Instant::now();
+    let _ = g.marginals(&nodes)?;
+    let more = t.elapsed().as_secs_f64() / k as f64;
+    println!(
+        "{name}: {} nodes {} edges | LM {} it {:.3} s, cost {:.3e} -> {:.3e}{} | marginal: first {:.1} ms (with factorization), then {:.2} ms/node",
+        g.len(),
+        g.edges().len(),
+        rep.iterations,
+        opt,
+        rep.initial_cost,
+        rep.final_cost,
+        match (before, after) {
+            (Some(b), Some(a)) => format!(", RMS error {b:.3} -> {a:.3} m"),
+            _ => String::new(),
+        },
+        1e3 * first_marginal,
+        1e3 * more
+    );
+    Ok(())
+}
+
+/// Adds the last `updates` nodes one by one (with their edges): incremental = warm-started
+/// LM after each update that adds a closure; batch = LM from the odometry initialisation.
+fn incremental(m: &ManhattanGraph, updates: usize) -> anyhow::Result<()> {
+    let full = &m.graph;
+    let n = full.len();
+    let start = n - updates;
+    // Graph of the first `start` nodes, optimised.
+    let sub = |k: usize| -> anyhow::Result<PoseGraph> {
+        let mut g = PoseGraph::new();
+        for p in &full.poses()[..k] {
+            g.add_node(*p)?;
+        }
+        for e in full.edges().iter().filter(|e| e.from < k && e.to < k) {
+            let id = g.add_edge(e.from, e.to, e.measurement, e.information, e.kind)?;
+            g.set_robust(id, e.robust)?;
+        }
+        Ok(g)
+    };
+    let mut g = sub(start)?;
+    g.optimize(&OptimizerConfig::default())?;
+    let cfg = OptimizerConfig {
+        max_iterations: 5,
+        ..Default::default()
+    };
+    let t = Instant::now();
+    let mut solves = 0;
+    for k in start..n {
+        let e_odo = full
+            .edges()
+            .iter()
+            .find(|e| e.to == k && e.kind == EdgeKind::Odometry)
+            .expect("chain");
+        let guess = g.poses()[e_odo.from] * e_odo.measurement;
+        g.add_node(guess)?;
+        let mut closed = false;
+        for e in full.edges().iter().filter(|e| e.to == k) {
+            let id = g.add_edge(e.from, e.to, e.measurement, e.information, e.kind)?;
+            g.set_robust(id, e.robust)?;
+            closed |= e.kind == EdgeKind::LoopClosure;
+        }
+        if closed {
+            g.optimize(&cfg)?;
+            solves += 1;
+        }
+    }
+    let inc = t.elapsed().as_secs_f64() / updates as f64;
+    let (inc_err, _) = rms_error(g.poses(), &m.truth);
+    // Batch: from the odometry initial guess, at 5 checkpoints.
+    let t = Instant::now();
+    let checks = 5;
+    let mut batch_err = 0.0;
+    for c in 1..=checks {
+        let k = start + c * updates / checks;
+        let mut b = sub(k)?;
+        b.optimize(&OptimizerConfig::default())?;
+        batch_err = rms_error(b.poses(), &m.truth[..k]).0;
+    }
+    let batch = t.elapsed().as_secs_f64() / checks as f64;
+    println!(
+        "  incremental over the last {updates} of {n} nodes: {:.2} ms/update ({solves} warm-started solves), final RMS {:.3} m | batch from odometry: {:.1} ms/update, RMS {:.3} m | batch/incremental = {:.0}x",
+        1e3 * inc,
+        inc_err,
+        1e3 * batch,
+        batch_err,
+        batch / inc
+    );
+    Ok(())
+}

@@ -1,0 +1,37 @@
+//! 2D graph SLAM: scan matching, pose graph with marginals, loop closure, occupancy grids
+//! (ROS-free).
+//!
+//! - [`Slam`]: the facade (odometry and scans in; poses with covariance, graph, map out).
+//! - [`PoseGraph`]: SE(2) pose graph, sparse Levenberg-Marquardt with robust kernels
+//!   ([`PoseGraph::optimize`]), marginal covariances ([`PoseGraph::marginal`]); also the
+//!   planner's covariance predictor.
+//! - [`match_scan`]: point-to-line ICP with covariance; [`verify_closure`]: loop-closure test.
+//! - [`OccupancyGrid`]: log-odds map, map_server save/load.
+//! - [`g2o`] files and [`manhattan()`] test graphs; [`scenario`]: simulator runs for tests and
+//!   the bench.
+
+pub mod error;
+pub mod graph;
+pub mod optimize;
+pub mod se2;
+mod sparse;
+
+pub use error::{Result, SlamError};
+pub use graph::{Edge, EdgeKind, NodeId, OdometryNoiseModel, PoseGraph, Prior};
+pub use optimize::{OptimizeReport, OptimizerConfig, RobustKernel};
+pub use se2::Pose2;
+pub mod g2o;
+pub mod manhattan;
+pub use g2o::{parse_g2o, read_g2o, to_g2o, write_g2o, G2oGraph};
+pub use manhattan::{manhattan, rms_error, ManhattanConfig, ManhattanGraph};
+pub mod icp;
+pub mod scan;
+pub use icp::{match_scan, IcpConfig, MatchResult, Reference};
+pub use scan::{scan_points, thin, KeyScan, ScanGeometry};
+pub mod occupancy;
+pub use occupancy::{MapConfig, OccupancyGrid, Trinary};
+pub mod loop_closure;
+pub mod slam;
+pub use loop_closure::{verify_closure, LoopClosureConfig, Rejection, Verdict};
+pub use slam::{ClosureReport, OdometryReport, PoseEstimate, ScanReport, Slam, SlamConfig};
+pub mod scenario;

@@ -1,0 +1,345 @@
+//! Sparse nonlinear least squares on a [`PoseGraph`]: Levenberg-Marquardt (or plain
+//! Gauss-Newton) on the normal equations `(H + lambda D) dx = -b`, `H = sum J^T W J`,
+//! assembled as 3x3 blocks in a sparse upper triangle and solved by sparse Cholesky.
+//!
+//! Robust kernels act by iteratively reweighted least squares on edges marked robust
+//! (loop closures by default); the cost minimised is `sum rho(chi2_e) + sum chi2_prior`
+//! with `chi2_e = e^T Omega e`:
+//! - Huber (delta on sqrt(chi2)): `rho = chi2` if `sqrt(chi2) <= delta`, else
+//!   `2 delta sqrt(chi2) - delta^2`; weight `min(1, delta / sqrt(chi2))`.
+//! - Dynamic covariance scaling (Agarwal et al. 2013): `s = min(1, 2 phi / (phi + chi2))`,
+//!   `rho = s^2 chi2 + phi (s - 1)^2`, weight `s^2`. An edge far from agreeing with the rest
+//!   gets `s -> 0` and stops pulling; DCS is the default (phi = 1).
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::error::{check, positive, Result, SlamError};
+use crate::graph::PoseGraph;
+use crate::se2::{relative_error, to_vector, wrap_angle};
+use crate::sparse::Pattern;
+
+/// Robust kernel for edges marked robust.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RobustKernel {
+    /// Plain least squares.
+    None,
+    /// Huber with threshold `delta` on the Mahalanobis distance `sqrt(chi2)`.
+    Huber {
+        /// Threshold (unitless, in standard deviations).
+        delta: f64,
+    },
+    /// Dynamic covariance scaling with parameter `phi` (on `chi2`).
+    Dcs {
+        /// Parameter (unitless, chi2 units).
+        phi: f64,
+    },
+}
+
+impl RobustKernel {
+    /// `(rho(chi2), weight)`.
+    pub fn apply(&self, chi2: f64) -> (f64, f64) {
+        match *self {
+            RobustKernel::None => (chi2, 1.0),
+            RobustKernel::Huber { delta } => {
+                let r = chi2.sqrt();
+                if r <= delta {
+                    (chi2, 1.0)
+                } else {
+                    (2.0 * delta * r - delta * delta, delta / r)
+                }
+            }
+            RobustKernel::Dcs { phi } => {
+                let s = (2.0 * phi / (phi + chi2)).min(1.0);
+                (s * s * chi2 + phi * (s - 1.0).powi(2), s * s)
+            }
+        }
+    }
+}
+
+/// Optimiser settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OptimizerConfig {
+    /// Iteration limit; 30 (a converged warm start stops after one or two).
+    pub max_iterations: usize,
+    /// Stop when the relative cost decrease of an iteration is below this; 1e-6.
+    pub relative_tolerance: f64,
+    /// Levenberg-Marquardt damping (true) or plain Gauss-Newton (false); true, which
+    /// survives poor initial guesses (long odometry chains).
+    pub levenberg_marquardt: bool,
+    /// Initial damping (scales diag(H)); 1e-6: nearly Gauss-Newton when the start is good.
+    pub initial_lambda: f64,
+    /// Kernel for robust edges; DCS with phi = 1.
+    pub kernel: RobustKernel,
+}
+
+impl Default for OptimizerConfig {
+    fn default() -> Self {
+        OptimizerConfig {
+            max_iterations: 30,
+            relative_tolerance: 1e-6,
+            levenberg_marquardt: true,
+            initial_lambda: 1e-6,
+            kernel: RobustKernel::Dcs { phi: 1.0 },
+        }
+    }
+}
+
+impl OptimizerConfig {
+    /// Rejects impossible values, naming the parameter.
+    pub fn validate(&self) -> Result<()> {
+        check(self.max_iterations > 0, "max_iterations", || {
+            "must be >= 1".into()
+        })?;
+        check(
+            self.relative_tolerance.is_finite() && self.relative_tolerance >= 0.0,
+            "relative_tolerance",
+            || format!("must be >= 0, got {}", self.relative_tolerance),
+        )?;
+        positive(self.initial_lambda, "initial_lambda")?;
+        match self.kernel {
+            RobustKernel::None => Ok(()),
+            RobustKernel::Huber { delta } => positive(delta, "kernel.delta"),
+            RobustKernel::Dcs { phi } => positive(phi, "kernel.phi"),
+        }
+    }
+}
+
+/// What an optimisation did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OptimizeReport {
+    /// Iterations run (accepted or not).
+    pub iterations: usize,
+    /// Robust cost before.
+    pub initial_cost: f64,
+    /// Robust cost after.
+    pub final_cost: f64,
+    /// Whether the tolerance was reached (rather than the iteration limit).
+    pub converged: bool,
+}
+
+impl PoseGraph {
+    /// The sparsity pattern for the current structure (cached).
+    pub(crate) fn pattern(&mut self) -> Result<Pattern> {
+        if let Some((v, p)) = &self.pattern {
+            if *v == self.structure_version {
+                return Ok(p.clone());
+            }
+        }
+        let index = self.variables();
+        let nvars = index.iter().filter(|&&i| i != usize::MAX).count();
+        let mut entries = Vec::with_capacity(6 * nvars + 9 * self.edges.len());
+        for k in 0..nvars {
+            for c in 0..3 {
+                for r in 0..=c {
+                    entries.push((3 * k + r, 3 * k + c));
+                }
+            }
+        }
+        for e in &self.edges {
+            let (a, b) = (index[e.from], index[e.to]);
+            if a == usize::MAX || b == usize::MAX {
+                continue;
+            }
+            let (lo, hi) = (a.min(b), a.max(b));
+            for c in 0..3 {
+                for r in 0..3 {
+                    entries.push((3 * lo + r, 3 * hi + c));
+                }
+            }
+        }
+        let p = Pattern::new(3 * nvars, &entries)?;
+        self.pattern = Some((self.structure_version, p.clone()));
+        Ok(p)
+    }
+
+    /// The robust cost at the current estimate with `kernel`, and each edge's weight.
+    pub(crate) fn cost(&self, kernel: RobustKernel) -> (f64, Vec<f64>) {
+        let mut total = 0.0;
+        let mut weights = Vec::with_capacity(self.edges.len());
+        for e in &self.edges {
+            let (err, _, _) =
+                relative_error(&self.poses[e.from], &self.poses[e.to], &e.measurement);
+            let chi2 = err.dot(&(e.information * err));
+            let (rho, w) = if e.robust {
+                kernel.apply(chi2)
+            } else {
+                (chi2, 1.0)
+            };
+            total += rho;
+            weights.push(w);
+        }
+        for p in &self.priors {
+            let err = prior_error(&self.poses[p.node], &p.mean);
+            total += err.dot(&(p.information * err));
+        }
+        (total, weights)
+    }
+
+    /// Values of `H + lambda diag(H)` in pattern order, the gradient `b`, using the edge
+    /// weights stored in `self.weights`.
+    pub(crate) fn linearize(
+        &self,
+        index: &[usize],
+        lambda: f64,
+    ) -> Result<(Vec<f64>, Vec<f64>, usize)> {
+        let nvars = index.iter().filter(|&&i| i != usize::MAX).count();
+        let mut diag = vec![Matrix3::<f64>::zeros(); nvars];
+        let mut b = vec![0.0; 3 * nvars];
+        let mut off = Vec::with_capacity(9 * self.edges.len());
+        for (k, e) in self.edges.iter().enumerate() {
+            let (err, ja, jb) =
+                relative_error(&self.poses[e.from], &self.poses[e.to], &e.measurement);
+            let w = self.weights.get(k).copied().unwrap_or(1.0);
+            let om = e.information * w;
+            let (ia, ib) = (index[e.from], index[e.to]);
+            if ia != usize::MAX {
+                diag[ia] += ja.transpose() * om * ja;
+                add3(&mut b, ia, &(ja.transpose() * om * err));
+            }
+            if ib != usize::MAX {
+                diag[ib] += jb.transpose() * om * jb;
+                add3(&mut b, ib, &(jb.transpose() * om * err));
+            }
+            if ia != usize::MAX && ib != usize::MAX {
+                // Block (lo, hi) of the upper triangle.
+                let h = if ia < ib {
+                    ja.transpose() * om * jb
+                } else {
+                    jb.transpose() * om * ja
+                };
+                for c in 0..3 {
+                    for r in 0..3 {
+                        off.push(h[(r, c)]);
+                    }
+                }
+            }
+        }
+        for p in &self.priors {
+            let i = index[p.node];
+            if i == usize::MAX {
+                continue;
+            }
+            let err = prior_error(&self.poses[p.node], &p.mean);
+            diag[i] += p.information;
+            add3(&mut b, i, &(p.information * err));
+        }
+        let mut values = Vec::with_capacity(6 * nvars + off.len());
+        for (k, d) in diag.iter().enumerate() {
+            for c in 0..3 {
+                for r in 0..=c {
+                    let mut v = d[(r, c)];
+                    if r == c {
+                        if v <= 0.0 {
+                            return Err(SlamError::Singular(format!(
+                                "variable {} of node {} is unconstrained",
+                                c,
+                                index.iter().position(|&i| i == k).unwrap_or(0)
+                            )));
+                        }
+                        v *= 1.0 + lambda;
+                    }
+                    values.push(v);
+                }
+            }
+        }
+        values.extend(off);
+        Ok((values, b, nvars))
+    }
+
+    /// Minimises the (robust) cost from the current estimate, in place.
+    pub fn optimize(&mut self, config: &OptimizerConfig) -> Result<OptimizeReport> {
+        config.validate()?;
+        let index = self.variables();
+        let (mut cost, w) = self.cost(config.kernel);
+        let initial_cost = cost;
+        self.weights = w;
+        let mut lambda = if config.levenberg_marquardt {
+            config.initial_lambda
+        } else {
+            0.0
+        };
+        let mut report = OptimizeReport {
+            iterations: 0,
+            initial_cost,
+            final_cost: cost,
+            converged: false,
+        };
+        if index.iter().all(|&i| i == usize::MAX) {
+            report.converged = true;
+            return Ok(report);
+        }
+        let pattern = self.pattern()?;
+        while report.iterations < config.max_iterations {
+            report.iterations += 1;
+            let (values, mut b, _) = self.linearize(&index, lambda)?;
+            let factor = pattern.factorize(&values)?;
+            factor.solve(&mut b);
+            let saved = self.poses.clone();
+            let mut step = 0.0f64;
+            for (node, &k) in index.iter().enumerate() {
+                if k == usize::MAX {
+                    continue;
+                }
+                let d = Vector3::new(-b[3 * k], -b[3 * k + 1], -b[3 * k + 2]);
+                step = step.max(d.amax());
+                let v = to_vector(&self.poses[node]) + d;
+                self.poses[node] = crate::se2::pose(v.x, v.y, wrap_angle(v.z));
+            }
+            let (new_cost, new_w) = self.cost(config.kernel);
+            if !new_cost.is_finite() {
+                return Err(SlamError::NotFinite {
+                    what: "cost after a step".into(),
+                });
+            }
+            if new_cost <= cost || !config.levenberg_marquardt {
+                let decrease = cost - new_cost;
+                cost = new_cost;
+                self.weights = new_w;
+                lambda = (lambda / 10.0).max(if config.levenberg_marquardt {
+                    1e-12
+                } else {
+                    0.0
+                });
+                if decrease <= config.relative_tolerance * cost.max(1e-300) || step < 1e-12 {
+                    report.converged = true;
+                    break;
+                }
+            } else {
+                self.poses = saved;
+                lambda *= 10.0;
+                if lambda > 1e12 {
+                    report.converged = true; // no descent possible: at a minimum
+                    break;
+                }
+            }
+        }
+        report.final_cost = cost;
+        self.estimate_version += 1;
+        Ok(report)
+    }
+
+    /// The (x, y, theta) error of every edge at the current estimate (for diagnostics).
+    pub fn edge_errors(&self) -> Vec<Vector3<f64>> {
+        self.edges
+            .iter()
+            .map(|e| relative_error(&self.poses[e.from], &self.poses[e.to], &e.measurement).0)
+            .collect()
+    }
+
+    /// The total cost `sum rho(chi2)` at the current estimate under `kernel`.
+    pub fn total_cost(&self, kernel: RobustKernel) -> f64 {
+        self.cost(kernel).0
+    }
+}
+
+/// Error of a prior: (x, y) difference and wrapped heading difference, in map coordinates.
+fn prior_error(x: &crate::se2::Pose2, mean: &crate::se2::Pose2) -> Vector3<f64> {
+    let d = to_vector(x) - to_vector(mean);
+    Vector3::new(d.x, d.y, wrap_angle(d.z))
+}
+
+fn add3(b: &mut [f64], k: usize, v: &Vector3<f64>) {
+    b[3 * k] += v.x;
+    b[3 * k + 1] += v.y;
+    b[3 * k + 2] += v.z;
+}

@@ -1,0 +1,226 @@
+//! Back-end checks: known optimum, dense reference solve, marginals against the dense
+//! inverse, robust kernel against a forced outlier, g2o round trip.
+
+use multibot_slam::se2::{pose, relative_error, to_vector};
+use multibot_slam::*;
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+fn small(nodes: usize, seed: u64) -> ManhattanGraph {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let cfg = ManhattanConfig {
+        nodes,
+        min_loop_separation: 4,
+        loop_probability: 0.8,
+        ..Default::default()
+    };
+    manhattan(&cfg, &mut rng).unwrap()
+}
+
+/// Dense information matrix and gradient over nodes 1.. (node 0 is the gauge), assembled
+/// independently of the library's sparse code.
+fn dense_system(g: &PoseGraph) -> (DMatrix<f64>, DVector<f64>) {
+    let n = 3 * (g.len() - 1);
+    let mut h = DMatrix::zeros(n, n);
+    let mut b = DVector::zeros(n);
+    for e in g.edges() {
+        let (err, ja, jb) = relative_error(&g.poses()[e.from], &g.poses()[e.to], &e.measurement);
+        let blocks = [(e.from, ja), (e.to, jb)];
+        for &(i, ji) in &blocks {
+            if i == 0 {
+                continue;
+            }
+            let bi = ji.transpose() * e.information * err;
+            for r in 0..3 {
+                b[3 * (i - 1) + r] += bi[r];
+            }
+            for &(j, jj) in &blocks {
+                if j == 0 {
+                    continue;
+                }
+                let hij = ji.transpose() * e.information * jj;
+                for r in 0..3 {
+                    for c in 0..3 {
+                        h[(3 * (i - 1) + r, 3 * (j - 1) + c)] += hij[(r, c)];
+                    }
+                }
+            }
+        }
+    }
+    (h, b)
+}
+
+#[test]
+fn noise_free_graph_reaches_the_known_optimum() {
+    let m = small(60, 1);
+    let mut g = PoseGraph::new();
+    for (k, t) in m.truth.iter().enumerate() {
+        // Perturbed start: 0.2 m and 0.1 rad off.
+        let off = if k == 0 { 0.0 } else { 1.0 };
+        g.add_node(t * pose(0.2 * off, -0.1 * off, 0.1 * off))
+            .unwrap();
+    }
+    for e in m.graph.edges() {
+        let z = m.truth[e.from].inverse() * m.truth[e.to];
+        g.add_edge(e.from, e.to, z, e.information, e.kind).unwrap();
+    }
+    let rep = g.optimize(&OptimizerConfig::default()).unwrap();
+    assert!(rep.final_cost < 1e-12, "{rep:?}");
+    let (pos, rot) = rms_error(g.poses(), &m.truth);
+    assert!(pos < 1e-8 && rot < 1e-8, "{pos} {rot}");
+}
+
+#[test]
+fn optimizer_matches_a_dense_gauss_newton() {
+    let m = small(80, 2);
+    let mut sparse = m.graph.clone();
+    sparse
+        .optimize(&OptimizerConfig {
+            relative_tolerance: 1e-14,
+            ..Default::default()
+        })
+        .unwrap();
+    // Dense Gauss-Newton from the same start.
+    let mut dense = m.graph.clone();
+    for _ in 0..20 {
+        let (h, b) = dense_system(&dense);
+        let dx = h.cholesky().unwrap().solve(&(-b));
+        for k in 1..dense.len() {
+            let v = to_vector(&dense.poses()[k])
+                + Vector3::new(dx[3 * k - 3], dx[3 * k - 2], dx[3 * k - 1]);
+            dense.set_pose(k, pose(v.x, v.y, v.z)).unwrap();
+        }
+    }
+    for k in 0..dense.len() {
+        let d = to_vector(&(dense.poses()[k].inverse() * sparse.poses()[k]));
+        assert!(d.norm() < 1e-7, "node {k}: {d}");
+    }
+    // And the optimum is much closer to the truth than the odometry start.
+    assert!(rms_error(sparse.poses(), &m.truth).0 < 0.5 * rms_error(m.graph.poses(), &m.truth).0);
+}
+
+#[test]
+fn marginals_match_the_dense_inverse() {
+    let m = small(70, 3);
+    let mut g = m.graph.clone();
+    g.optimize(&OptimizerConfig::default()).unwrap();
+    let (h, _) = dense_system(&g);
+    let cov = h.try_inverse().unwrap();
+    let rel = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-9 * scale;
+    let scale = cov.abs().max();
+    for k in [1usize, 17, 40, 69] {
+        let s = g.marginal(k).unwrap();
+        for r in 0..3 {
+            for c in 0..3 {
+                let want = cov[(3 * (k - 1) + r, 3 * (k - 1) + c)];
+                assert!(
+                    rel(s[(r, c)], want, want.abs().max(1e-3 * scale)),
+                    "node {k} ({r},{c}): {} vs {want}",
+                    s[(r, c)]
+                );
+            }
+        }
+    }
+    let joint = g.joint_marginal(&[5, 60]).unwrap();
+    for r in 0..3 {
+        for c in 0..3 {
+            let want = cov[(3 * 4 + r, 3 * 59 + c)];
+            assert!(rel(joint[(r, 3 + c)], want, scale), "cross ({r},{c})");
+        }
+    }
+    // The gauge node has zero covariance; the batch query agrees with the single one.
+    assert_eq!(g.marginal(0).unwrap(), Matrix3::zeros());
+    let many = g.marginals(&[17, 40]).unwrap();
+    assert!((many[0] - g.marginal(17).unwrap()).abs().max() < 1e-15 * scale.max(1.0) + 1e-18);
+}
+
+#[test]
+fn prior_only_graph_predicts_growing_covariance() {
+    // The planner's use: a prior at the current estimate, odometry along a plan.
+    let mut g = PoseGraph::new();
+    let noise = OdometryNoiseModel::default();
+    let a = g.add_node(pose(0.0, 0.0, 0.0)).unwrap();
+    g.add_prior(a, pose(0.0, 0.0, 0.0), Matrix3::identity() * 1e4)
+        .unwrap();
+    let step = pose(0.5, 0.0, 0.0);
+    let mut prev = a;
+    for k in 1..=10 {
+        let n = g.add_node(pose(0.5 * k as f64, 0.0, 0.0)).unwrap();
+        g.add_edge(prev, n, step, noise.information(&step), EdgeKind::Odometry)
+            .unwrap();
+        prev = n;
+    }
+    let c5 = g.marginal(5).unwrap();
+    let c10 = g.marginal(10).unwrap();
+    assert!(c10.determinant() > c5.determinant());
+    // x variance: prior 1e-4 + 10 steps of 0.0025 * 0.5 (+ floors).
+    assert!((c10[(0, 0)] - (1e-4 + 10.0 * (0.0025 * 0.5 + 1e-6))).abs() < 1e-9);
+}
+
+#[test]
+fn a_forced_outlier_is_down_weighted() {
+    let m = small(200, 4);
+    let mut clean = m.graph.clone();
+    clean.optimize(&OptimizerConfig::default()).unwrap();
+    let mut g = m.graph.clone();
+    let info = Matrix3::from_diagonal(&Vector3::new(400.0, 400.0, 1e4));
+    let bad = g
+        .add_edge(10, 150, pose(0.5, 0.0, 1.0), info, EdgeKind::LoopClosure)
+        .unwrap();
+    assert!(g.edges()[bad].robust);
+    g.optimize(&OptimizerConfig::default()).unwrap();
+    assert!(
+        g.edge_weights()[bad] < 1e-3,
+        "weight {}",
+        g.edge_weights()[bad]
+    );
+    let (e_clean, _) = rms_error(clean.poses(), &m.truth);
+    let (e_robust, _) = rms_error(g.poses(), &m.truth);
+    assert!(e_robust < e_clean + 0.01, "{e_robust} vs {e_clean}");
+    // Without the kernel the outlier does damage.
+    let mut plain = m.graph.clone();
+    plain
+        .add_edge(10, 150, pose(0.5, 0.0, 1.0), info, EdgeKind::LoopClosure)
+        .unwrap();
+    plain
+        .optimize(&OptimizerConfig {
+            kernel: RobustKernel::None,
+            ..Default::default()
+        })
+        .unwrap();
+    assert!(rms_error(plain.poses(), &m.truth).0 > e_clean + 0.05);
+}
+
+#[test]
+fn g2o_round_trip() {
+    let m = small(50, 5);
+    let mut g = m.graph.clone();
+    g.set_fixed(0, true).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.g2o");
+    write_g2o(&g, &path).unwrap();
+    let back = read_g2o(&path).unwrap();
+    assert_eq!(back.graph.poses().len(), g.len());
+    for (a, b) in back.graph.poses().iter().zip(g.poses()) {
+        // Angles pass through (cos, sin): equal to the last bit or one ulp.
+        assert!((to_vector(a) - to_vector(b)).norm() < 1e-15);
+    }
+    for (a, b) in back.graph.edges().iter().zip(g.edges()) {
+        assert_eq!((a.from, a.to, a.kind), (b.from, b.to, b.kind));
+        assert!((to_vector(&a.measurement) - to_vector(&b.measurement)).norm() < 1e-15);
+        assert_eq!(a.information, b.information);
+    }
+    assert!(back.graph.is_fixed(0));
+    assert_eq!(
+        to_g2o(&back.graph).lines().count(),
+        to_g2o(&g).lines().count()
+    );
+    // Bad input is an error with the line.
+    assert!(matches!(
+        parse_g2o("VERTEX_SE2 0 1 2\n", "x"),
+        Err(SlamError::Parse { line: 1, .. })
+    ));
+    assert!(parse_g2o("VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 7 1 0 0 1 0 0 1 0 1\n", "x").is_err());
+    assert!(parse_g2o("VERTEX_SE2 0 0 0 nan\n", "x").is_err());
+}

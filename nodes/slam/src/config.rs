@@ -1,0 +1,120 @@
+//! Parameters of the SLAM node (every field is a ROS parameter).
+
+use multibot_ros::{require, Invalid, NodeConfig};
+use multibot_slam::{MapConfig, SlamConfig};
+use serde::{Deserialize, Serialize};
+
+/// SLAM node configuration; algorithm defaults are those of `multibot-slam`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    /// Publish `map -> <odom frame>` on /tf (only one node per robot may).
+    pub tf_authority: bool,
+    /// The map frame.
+    pub map_frame: String,
+    /// A new pose node every this many metres or radians of motion.
+    pub node_distance: f64,
+    pub node_angle: f64,
+    /// Laser mount in the base frame (m, m, rad); the simulator's default mount is x = 0.1.
+    pub laser_x: f64,
+    pub laser_y: f64,
+    pub laser_yaw: f64,
+    /// Map pose of the robot at the first scan (m, m, rad), as slam_toolbox's
+    /// `map_start_pose`: 0 puts the map frame at the start pose; the start pose in the
+    /// world's frame makes the map line up with the world's.
+    pub initial_x: f64,
+    pub initial_y: f64,
+    pub initial_yaw: f64,
+    /// Occupancy grid cell size (m).
+    pub map_resolution: f64,
+    /// `map` is re-rendered from the optimised poses at most this often (s, message time).
+    pub map_interval: f64,
+    /// `slam/pose_graph` (poses with marginals) at most this often (s, message time).
+    pub graph_interval: f64,
+    /// Odometry steps larger than this between two messages are jumps: reported, not applied (m).
+    pub max_odometry_jump: f64,
+    /// Map file (path without extension) written at shutdown and by `save_map` with an
+    /// empty path; empty: no save at shutdown.
+    pub map_file: String,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        let s = SlamConfig::default();
+        Config {
+            tf_authority: true,
+            map_frame: "map".into(),
+            node_distance: s.node_distance,
+            node_angle: s.node_angle,
+            laser_x: 0.1,
+            laser_y: 0.0,
+            laser_yaw: 0.0,
+            initial_x: 0.0,
+            initial_y: 0.0,
+            initial_yaw: 0.0,
+            map_resolution: MapConfig::default().resolution,
+            map_interval: 2.0,
+            graph_interval: 2.0,
+            max_odometry_jump: s.max_odometry_jump,
+            map_file: String::new(),
+        }
+    }
+}
+
+impl Config {
+    /// The SLAM configuration.
+    pub fn slam(&self) -> SlamConfig {
+        SlamConfig {
+            node_distance: self.node_distance,
+            node_angle: self.node_angle,
+            base_from_laser: multibot_slam::se2::pose(self.laser_x, self.laser_y, self.laser_yaw),
+            max_odometry_jump: self.max_odometry_jump,
+            initial_pose: multibot_slam::se2::pose(
+                self.initial_x,
+                self.initial_y,
+                self.initial_yaw,
+            ),
+            ..SlamConfig::default()
+        }
+    }
+
+    /// The map rendering configuration.
+    pub fn map(&self) -> MapConfig {
+        MapConfig {
+            resolution: self.map_resolution,
+            ..MapConfig::default()
+        }
+    }
+}
+
+impl NodeConfig for Config {
+    fn validate(&self) -> Result<(), Invalid> {
+        require(!self.map_frame.is_empty(), "map_frame", "must not be empty")?;
+        for (name, v) in [
+            ("node_distance", self.node_distance),
+            ("node_angle", self.node_angle),
+            ("map_resolution", self.map_resolution),
+            ("map_interval", self.map_interval),
+            ("graph_interval", self.graph_interval),
+            ("max_odometry_jump", self.max_odometry_jump),
+        ] {
+            require(v > 0.0 && v.is_finite(), name, "must be a positive number")?;
+        }
+        for (name, v) in [
+            ("laser_x", self.laser_x),
+            ("laser_y", self.laser_y),
+            ("laser_yaw", self.laser_yaw),
+            ("initial_x", self.initial_x),
+            ("initial_y", self.initial_y),
+            ("initial_yaw", self.initial_yaw),
+        ] {
+            require(v.is_finite(), name, "must be finite")?;
+        }
+        let named = |e: multibot_slam::SlamError| Invalid {
+            param: "slam".into(),
+            reason: e.to_string(),
+        };
+        self.slam().validate().map_err(named)?;
+        self.map().validate().map_err(named)
+    }
+}

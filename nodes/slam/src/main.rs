@@ -1,0 +1,386 @@
+//! `multibot_slam`: one robot's graph SLAM (`multibot-slam`). Subscribes `scan`
+//! (sensor_msgs/LaserScan, best-effort) and `odom`; publishes `map` (nav_msgs/OccupancyGrid,
+//! latched, re-rendered from the optimised poses every `map_interval`), `slam/pose`
+//! (geometry_msgs/PoseWithCovarianceStamped, marginal covariance), `slam/graph`
+//! (visualization_msgs/MarkerArray: nodes, odometry edges, loop closures), `slam/pose_graph`
+//! (multibot_msgs/PoseGraph: every node with its marginal, the edges; for planners) and, with
+//! `tf_authority`, `map -> <odom frame>`. Service `slam/save_map` (multibot_msgs/SaveMap)
+//! writes PGM + YAML; `map_file` is also written at shutdown.
+
+mod config;
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use multibot_msgs::builtin_interfaces::Time;
+use multibot_msgs::geometry_msgs::{
+    Point, Pose, PoseWithCovariance, PoseWithCovarianceStamped, Vector3,
+};
+use multibot_msgs::multibot_msgs::{PoseGraph, SaveMap, SaveMapResponse};
+use multibot_msgs::nav_msgs::{MapMetaData, OccupancyGrid, Odometry};
+use multibot_msgs::sensor_msgs::LaserScan;
+use multibot_msgs::std_msgs::{ColorRGBA, Header};
+use multibot_msgs::visualization_msgs::{Marker, MarkerArray};
+use multibot_ros::tf::{transform_stamped, TfBroadcaster};
+use multibot_ros::{qos, RosNode};
+use multibot_slam::{EdgeKind, Slam};
+use nalgebra::{Isometry2, Matrix3};
+use ros2_client::Publisher;
+
+use config::Config;
+
+/// Warnings by key, at most one per key every 2 s.
+#[derive(Default)]
+struct Warnings(HashMap<&'static str, Instant>);
+
+impl Warnings {
+    fn warn(&mut self, key: &'static str, msg: impl std::fmt::Display) {
+        let now = Instant::now();
+        if self
+            .0
+            .get(key)
+            .is_none_or(|t| now.duration_since(*t) > Duration::from_secs(2))
+        {
+            log::warn!("{msg}");
+            self.0.insert(key, now);
+        }
+    }
+}
+
+struct Node {
+    cfg: Config,
+    slam: Slam,
+    map_pub: Publisher<OccupancyGrid>,
+    pose_pub: Publisher<PoseWithCovarianceStamped>,
+    graph_pub: Publisher<MarkerArray>,
+    pose_graph_pub: Publisher<PoseGraph>,
+    tf: TfBroadcaster,
+    odom_frame: String,
+    node_stamps: Vec<f64>,
+    last_map: f64,
+    last_graph: f64,
+    dirty: bool,
+    stamp: Time,
+    warnings: Warnings,
+}
+
+impl Drop for Node {
+    /// The map is not lost at shutdown: written to `map_file` when set.
+    fn drop(&mut self) {
+        if !self.cfg.map_file.is_empty() && !self.slam.graph().is_empty() {
+            match self.save(&self.cfg.map_file.clone()) {
+                Ok(p) => log::info!("map saved to {}", p.display()),
+                Err(e) => log::error!("saving the map at shutdown: {e:#}"),
+            }
+        }
+    }
+}
+
+impl Node {
+    fn on_odom(&mut self, m: Odometry) {
+        let t = m.header.stamp.as_secs_f64();
+        let pose: Isometry2<f64> = (&m.pose.pose).into();
+        match self.slam.add_odometry(t, &pose) {
+            Ok(r) => {
+                if r.reset {
+                    log::warn!("time went back (a simulator reset?): graph and map restarted");
+                    self.node_stamps.clear();
+                    self.last_map = f64::NEG_INFINITY;
+                    self.last_graph = f64::NEG_INFINITY;
+                }
+                if let Some((d, a)) = r.jump {
+                    self.warnings.warn(
+                        "jump",
+                        format!("odometry jumped {d:.2} m / {a:.2} rad: not applied"),
+                    );
+                }
+            }
+            Err(e) => {
+                self.warnings.warn("odom", format!("odometry ignored: {e}"));
+                return;
+            }
+        }
+        if !m.header.frame_id.is_empty() {
+            self.odom_frame = m.header.frame_id.clone();
+        }
+    }
+
+    fn on_scan(&mut self, m: LaserScan) {
+        let t = m.header.stamp.as_secs_f64();
+        let r = match self.slam.add_scan(
+            t,
+            &m.ranges,
+            m.angle_min as f64,
+            m.angle_increment as f64,
+            m.range_max as f64,
+        ) {
+            Ok(r) => r,
+            Err(e) => {
+                self.warnings.warn("scan", format!("scan ignored: {e}"));
+                return;
+            }
+        };
+        if r.reset {
+            self.node_stamps.clear();
+        }
+        self.stamp = m.header.stamp.clone();
+        if r.node.is_some() {
+            self.node_stamps.push(t);
+            self.dirty = true;
+        }
+        if let Some(c) = &r.closure {
+            log::info!("loop closure: {c:?}");
+        }
+        self.publish_pose();
+        if r.node.is_some() {
+            self.publish_graph_markers();
+        }
+        if t - self.last_map >= self.cfg.map_interval || t < self.last_map {
+            self.last_map = t;
+            self.publish_map();
+        }
+        if self.dirty && (t - self.last_graph >= self.cfg.graph_interval || t < self.last_graph) {
+            self.last_graph = t;
+            self.dirty = false;
+            self.publish_pose_graph();
+        }
+    }
+
+    fn header(&self) -> Header {
+        Header::new(self.stamp.clone(), self.cfg.map_frame.clone())
+    }
+
+    fn publish_pose(&mut self) {
+        if let Ok(Some(e)) = self.slam.pose() {
+            let _ = self.pose_pub.publish(PoseWithCovarianceStamped {
+                header: self.header(),
+                pose: PoseWithCovariance::planar(&e.map_from_base, &e.covariance),
+            });
+        }
+        if self.cfg.tf_authority {
+            if let Ok(Some(map_from_odom)) = self.slam.map_from_odom() {
+                self.tf.send(vec![transform_stamped(
+                    self.stamp.clone(),
+                    &self.cfg.map_frame,
+                    &self.odom_frame,
+                    &map_from_odom,
+                )]);
+            }
+        }
+    }
+
+    fn grid_message(&self) -> Option<OccupancyGrid> {
+        let g = match tokio::task::block_in_place(|| self.slam.map(&self.cfg.map())) {
+            Ok(g) => g,
+            Err(e) => {
+                log::warn!("map rendering failed: {e}");
+                return None;
+            }
+        };
+        let (ox, oy) = g.origin();
+        Some(OccupancyGrid {
+            header: self.header(),
+            info: MapMetaData {
+                map_load_time: self.stamp.clone(),
+                resolution: g.resolution() as f32,
+                width: g.width() as u32,
+                height: g.height() as u32,
+                origin: Pose::planar(ox, oy, 0.0),
+            },
+            data: g.to_ros_data(),
+        })
+    }
+
+    fn publish_map(&mut self) {
+        if self.slam.graph().is_empty() {
+            return;
+        }
+        if let Some(m) = self.grid_message() {
+            let _ = self.map_pub.publish(m);
+        }
+    }
+
+    fn publish_graph_markers(&mut self) {
+        let g = self.slam.graph();
+        let poses = g.poses();
+        let pt = |p: &Isometry2<f64>| Point {
+            x: p.translation.x,
+            y: p.translation.y,
+            z: 0.0,
+        };
+        let color = |r, g, b| ColorRGBA { r, g, b, a: 1.0 };
+        let marker = |id, kind, scale: f64, c: ColorRGBA, points: Vec<Point>| Marker {
+            header: self.header(),
+            ns: "slam".into(),
+            id,
+            r#type: kind,
+            action: Marker::ADD,
+            pose: Pose::planar(0.0, 0.0, 0.0),
+            scale: Vector3 {
+                x: scale,
+                y: scale,
+                z: scale,
+            },
+            color: c,
+            points,
+            ..Marker::default()
+        };
+        let mut odo = Vec::new();
+        let mut loops = Vec::new();
+        for e in g.edges() {
+            let seg = [pt(&poses[e.from]), pt(&poses[e.to])];
+            match e.kind {
+                EdgeKind::Odometry => odo.extend(seg),
+                EdgeKind::LoopClosure => loops.extend(seg),
+            }
+        }
+        let markers = vec![
+            marker(
+                0,
+                Marker::SPHERE_LIST,
+                0.08,
+                color(0.1, 0.4, 1.0),
+                poses.iter().map(pt).collect(),
+            ),
+            marker(1, Marker::LINE_LIST, 0.02, color(0.2, 0.2, 0.2), odo),
+            marker(2, Marker::LINE_LIST, 0.03, color(1.0, 0.1, 0.1), loops),
+        ];
+        let _ = self.graph_pub.publish(MarkerArray { markers });
+    }
+
+    fn publish_pose_graph(&mut self) {
+        let n = self.slam.graph().len();
+        let ids: Vec<usize> = (0..n).collect();
+        let marginals = match tokio::task::block_in_place(|| self.slam.graph_mut().marginals(&ids))
+        {
+            Ok(m) => m,
+            Err(e) => {
+                self.warnings
+                    .warn("marginals", format!("marginals failed: {e}"));
+                vec![Matrix3::identity() * 1e6; n]
+            }
+        };
+        let g = self.slam.graph();
+        let msg = PoseGraph {
+            header: self.header(),
+            nodes: g
+                .poses()
+                .iter()
+                .zip(&marginals)
+                .map(|(p, c)| PoseWithCovariance::planar(p, c))
+                .collect(),
+            node_stamps: self
+                .node_stamps
+                .iter()
+                .copied()
+                .chain(std::iter::repeat(0.0))
+                .take(n)
+                .collect(),
+            edge_from: g.edges().iter().map(|e| e.from as u32).collect(),
+            edge_to: g.edges().iter().map(|e| e.to as u32).collect(),
+            edge_kind: g
+                .edges()
+                .iter()
+                .map(|e| match e.kind {
+                    EdgeKind::Odometry => PoseGraph::EDGE_ODOMETRY,
+                    EdgeKind::LoopClosure => PoseGraph::EDGE_LOOP_CLOSURE,
+                })
+                .collect(),
+            edge_weight: g.edge_weights().to_vec(),
+        };
+        let _ = self.pose_graph_pub.publish(msg);
+    }
+
+    fn save(&self, path: &str) -> anyhow::Result<PathBuf> {
+        let g = self.slam.map(&self.cfg.map())?;
+        Ok(g.save_map_server(std::path::Path::new(path))?)
+    }
+
+    fn on_save(&self, path: String) -> SaveMapResponse {
+        let path = if path.is_empty() {
+            self.cfg.map_file.clone()
+        } else {
+            path
+        };
+        if path.is_empty() {
+            return SaveMapResponse {
+                success: false,
+                message: "no path given and no map_file parameter set".into(),
+                yaml_path: String::new(),
+            };
+        }
+        if self.slam.graph().is_empty() {
+            return SaveMapResponse {
+                success: false,
+                message: "nothing mapped yet".into(),
+                yaml_path: String::new(),
+            };
+        }
+        match self.save(&path) {
+            Ok(p) => SaveMapResponse {
+                success: true,
+                message: format!("map saved ({} nodes)", self.slam.graph().len()),
+                yaml_path: p.display().to_string(),
+            },
+            Err(e) => SaveMapResponse {
+                success: false,
+                message: format!("{e:#}"),
+                yaml_path: String::new(),
+            },
+        }
+    }
+}
+
+async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
+    let cfg = ros.config();
+    let mut scans = ros.subscription::<LaserScan>("scan", qos::best_effort(5))?;
+    let mut odom = ros.subscription::<Odometry>("odom", qos::reliable(50))?;
+    let save = ros.service::<SaveMap>("slam/save_map")?;
+    let robot = ros.namespace().trim_matches('/').to_string();
+    let mut node = Node {
+        slam: Slam::new(cfg.slam())?,
+        map_pub: ros.publisher("map", qos::latched())?,
+        pose_pub: ros.publisher("slam/pose", qos::reliable(10))?,
+        graph_pub: ros.publisher("slam/graph", qos::reliable(1))?,
+        pose_graph_pub: ros.publisher("slam/pose_graph", qos::latched())?,
+        tf: ros.tf_broadcaster()?,
+        odom_frame: if robot.is_empty() {
+            "odom".into()
+        } else {
+            format!("{robot}/odom")
+        },
+        node_stamps: Vec::new(),
+        last_map: f64::NEG_INFINITY,
+        last_graph: f64::NEG_INFINITY,
+        dirty: false,
+        stamp: Time::default(),
+        warnings: Warnings::default(),
+        cfg,
+    };
+    log::info!(
+        "graph SLAM: a node every {} m / {} rad; map at {} m; tf authority: {}",
+        node.cfg.node_distance,
+        node.cfg.node_angle,
+        node.cfg.map_resolution,
+        node.cfg.tf_authority
+    );
+    let mut tick = tokio::time::interval(Duration::from_millis(100));
+    loop {
+        tokio::select! {
+            m = odom.recv() => node.on_odom(m),
+            m = scans.recv() => node.on_scan(m),
+            _ = tick.tick() => {
+                while let Ok(Some((id, req))) = save.receive_request() {
+                    let resp = node.on_save(req.path);
+                    let _ = save.send_response(id, resp);
+                }
+            }
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    multibot_ros::run("slam", |node: RosNode<Config>| run(node))
+}

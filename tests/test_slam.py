@@ -1,0 +1,177 @@
+"""The SLAM node over DDS: a robot driven round a loop in the office world (the controller
+node following a path, on ground truth so that only SLAM is judged); the map's balanced
+accuracy against /sim/world exceeds a stated bound, the final slam/pose error is far below
+odometry's, the pose graph carries marginals, the map is saved on request and at shutdown;
+bad scans are warned about."""
+import math
+import time
+
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
+from multibot_msgs.msg import PoseGraph
+from multibot_msgs.srv import SaveMap
+from nav_msgs.msg import OccupancyGrid, Odometry, Path
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import LaserScan
+
+from conftest import output
+
+RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+START = (3.0, 8.0)
+LOOP = [START, (7.45, 8.0), (7.45, 6.0), (9.4, 5.0), (9.4, 2.45), (10.7, 2.45), (13.3, 3.0), (13.3, 6.0),
+        (12.65, 8.0), (7.45, 8.0), (3.6, 8.0)]  # ends 0.6 m short of the start: a path must not end where it begins
+
+
+def stamp(h):
+    return round(h.stamp.sec + h.stamp.nanosec * 1e-9, 3)
+
+
+def balanced_accuracy(est, truth):
+    """BAC over the ground-truth cells the SLAM map classifies (free < 25, occupied > 65)."""
+    hits = {"free": [0, 0], "occ": [0, 0]}
+    r, (ox, oy) = est.info.resolution, (est.info.origin.position.x, est.info.origin.position.y)
+    tr, (tx, ty) = truth.info.resolution, (truth.info.origin.position.x, truth.info.origin.position.y)
+    for j in range(est.info.height):
+        for i in range(est.info.width):
+            v = est.data[j * est.info.width + i]
+            if v < 0:
+                continue
+            x, y = ox + (i + 0.5) * r, oy + (j + 0.5) * r
+            ti, tj = int((x - tx) / tr), int((y - ty) / tr)
+            if not (0 <= ti < truth.info.width and 0 <= tj < truth.info.height):
+                continue
+            t = truth.data[tj * truth.info.width + ti]
+            if t < 0:
+                continue
+            k = "occ" if t > 50 else "free"
+            hits[k][1] += 1
+            hits[k][0] += (v > 65) if k == "occ" else (v < 25)
+    return 0.5 * (hits["free"][0] / max(hits["free"][1], 1) + hits["occ"][0] / max(hits["occ"][1], 1)), hits
+
+
+def plan_through(world, waypoints, clearance=0.3):
+    """A* (8-connected) on the ground-truth grid inflated by `clearance`, through the
+    waypoints; a point every ~0.25 m."""
+    import heapq
+    w, h, r = world.info.width, world.info.height, world.info.resolution
+    ox, oy = world.info.origin.position.x, world.info.origin.position.y
+    blocked = bytearray(w * h)
+    k = int(math.ceil(clearance / r))
+    offsets = [(di, dj) for di in range(-k, k + 1) for dj in range(-k, k + 1) if di * di + dj * dj <= k * k]
+    for j in range(h):
+        for i in range(w):
+            if world.data[j * w + i] != 0:
+                for di, dj in offsets:
+                    a, b = i + di, j + dj
+                    if 0 <= a < w and 0 <= b < h:
+                        blocked[b * w + a] = 1
+    cell = lambda p: (int((p[0] - ox) / r), int((p[1] - oy) / r))
+    out = []
+    for a, b in zip(waypoints, waypoints[1:]):
+        s, g = cell(a), cell(b)
+        dist, prev, heap = {s: 0.0}, {}, [(0.0, s)]
+        while heap:
+            _, c = heapq.heappop(heap)
+            if c == g:
+                break
+            for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)):
+                n = (c[0] + di, c[1] + dj)
+                if not (0 <= n[0] < w and 0 <= n[1] < h) or blocked[n[1] * w + n[0]]:
+                    continue
+                d = dist[c] + math.hypot(di, dj)
+                if d < dist.get(n, float("inf")):
+                    dist[n], prev[n] = d, c
+                    heapq.heappush(heap, (d + math.hypot(g[0] - n[0], g[1] - n[1]), n))
+        assert g in dist, f"no path from {a} to {b}"
+        seg = [g]
+        while seg[-1] != s:
+            seg.append(prev[seg[-1]])
+        seg.reverse()
+        out += [(ox + (c[0] + 0.5) * r, oy + (c[1] + 0.5) * r) for c in seg[::5]]
+    out.append(waypoints[-1])
+    return out
+
+
+def test_mapping_a_loop_in_the_office(ros, tmp_path):
+    ros.start("multibot_sim", "--ros-args", "-p", "world:=office", "-p", "robots:=[robot1]",
+              "-p", f"robot_x:=[{START[0]}]", "-p", f"robot_y:=[{START[1]}]", "-p", "robot_yaw:=[0.0]",
+              "-p", "odom_translation_stddev_per_m:=0.1", "-p", "odom_rotation_stddev_per_45deg:=2.0",
+              "-p", "real_time_factor:=4.0")
+    ros.start("multibot_controller", "--ros-args", "-r", "__ns:=/robot1", "-p", "mode:=kinematic",
+              "-p", "pose_topic:=ground_truth", "-p", "lookahead:=0.35", "-p", "max_speed:=0.35",
+              "-p", "goal_tolerance:=0.15")
+    slam = ros.start("multibot_slam", "--ros-args", "-r", "__ns:=/robot1", "-p", "use_sim_time:=true",
+                     "-p", f"initial_x:={START[0]}", "-p", f"initial_y:={START[1]}",
+                     "-p", f"map_file:={tmp_path / 'at_shutdown'}")
+    ros.wait_node("slam", "/robot1")
+    truth, odom, est, maps, world, graphs = {}, {}, [], [], [], []
+    ros.node.create_subscription(Odometry, "/robot1/ground_truth",
+                                 lambda m: truth.__setitem__(stamp(m.header), m.pose.pose.position), RELIABLE)
+    ros.node.create_subscription(Odometry, "/robot1/odom",
+                                 lambda m: odom.__setitem__(stamp(m.header), m.pose.pose.position), RELIABLE)
+    ros.node.create_subscription(PoseWithCovarianceStamped, "/robot1/slam/pose", est.append, RELIABLE)
+    ros.node.create_subscription(OccupancyGrid, "/robot1/map", maps.append, LATCHED)
+    ros.node.create_subscription(OccupancyGrid, "/sim/world", world.append, LATCHED)
+    ros.node.create_subscription(PoseGraph, "/robot1/slam/pose_graph", graphs.append, LATCHED)
+    plan = ros.node.create_publisher(Path, "/robot1/plan", LATCHED)
+    ros.wait_for(lambda: plan.get_subscription_count() > 0 and truth and world, what="controller and simulator")
+    m = Path()
+    m.header.frame_id = "map"
+    for x, y in plan_through(world[0], LOOP):
+        p = PoseStamped()
+        p.header.frame_id = "map"
+        p.pose.position.x, p.pose.position.y = x, y
+        p.pose.orientation.w = 1.0
+        m.poses.append(p)
+    plan.publish(m)
+
+    def back_home():
+        ts = sorted(truth)
+        far = any(truth[t].x > 12.0 for t in ts)
+        last = truth[ts[-1]]
+        return far and math.hypot(last.x - LOOP[-1][0], last.y - LOOP[-1][1]) < 0.25
+    ros.wait_for(back_home, timeout=90, what="the robot back at the start after the loop")
+    ros.spin(3.0)  # a map render after the last node
+    t = stamp(est[-1].header)
+    g = truth[t]
+    e = est[-1].pose.pose.position
+    o = odom[t]
+    slam_err = math.hypot(e.x - g.x, e.y - g.y)
+    odom_err = math.hypot(START[0] + o.x - g.x, START[1] + o.y - g.y)  # start yaw 0
+    bac, hits = balanced_accuracy(maps[-1], world[0])
+    print(f"office loop: slam/pose error {slam_err:.3f} m, odometry {odom_err:.3f} m; map BAC {bac:.3f} {hits}; "
+          f"{len(graphs[-1].nodes)} graph nodes, {sum(k == PoseGraph.EDGE_LOOP_CLOSURE for k in graphs[-1].edge_kind)} closures")
+    assert slam_err < 0.15 and slam_err < 0.4 * odom_err, (slam_err, odom_err)
+    # Measured 0.79-0.94 (walls are one cell thick: a 5 cm pose error misses them).
+    assert bac > 0.75 and hits["free"][0] > 0.9 * hits["free"][1], (bac, hits)
+    pg = graphs[-1]
+    assert len(pg.nodes) > 30 and len(pg.edge_from) == len(pg.edge_to) == len(pg.edge_kind) == len(pg.edge_weight)
+    assert all(n.covariance[0] > 0 and n.covariance[7] > 0 for n in pg.nodes[1:])
+    # Saved on request, and at shutdown.
+    r = ros.call(SaveMap, "/robot1/slam/save_map", SaveMap.Request(path=str(tmp_path / "requested")))
+    assert r.success, r.message
+    assert (tmp_path / "requested.yaml").exists() and (tmp_path / "requested.pgm").exists()
+    ros.stop(slam)
+    assert (tmp_path / "at_shutdown.yaml").exists() and "map saved" in output(slam)
+
+
+def test_bad_scans_are_warned_about(ros):
+    slam = ros.start("multibot_slam", "--ros-args", "-r", "__ns:=/robot1")
+    ros.wait_node("slam", "/robot1")
+    po = ros.node.create_publisher(Odometry, "/robot1/odom", RELIABLE)
+    ps = ros.node.create_publisher(LaserScan, "/robot1/scan", 10)
+    ros.wait_for(lambda: po.get_subscription_count() > 0 and ps.get_subscription_count() > 0, what="subscribers")
+    for k, n in enumerate([360, 360, 100]):  # the beam count changes on the third scan
+        o = Odometry()
+        o.header.stamp.sec = k + 1
+        o.header.frame_id = "robot1/odom"
+        o.pose.pose.orientation.w = 1.0
+        po.publish(o)
+        s = LaserScan()
+        s.header.stamp.sec = k + 1
+        s.angle_min, s.angle_increment, s.range_max = -math.pi, 2 * math.pi / n, 10.0
+        s.ranges = [float("nan") if i % 7 == 0 else 2.0 + 0.3 * math.sin(i / 10) for i in range(n)]
+        ps.publish(s)
+        ros.spin(0.3)
+    ros.wait_for(lambda: "scan ignored" in output(slam), what="the beam-count warning")
+    assert slam.poll() is None
