@@ -101,3 +101,40 @@ def test_bad_observations_are_warned_about_and_the_node_keeps_running(ros):
     assert coop.poll() is None
     p = ros.start("multibot_coop_pf", "--ros-args", "-p", "algorithm:=magic")
     assert p.wait(20) == 2 and "algorithm" in output(p)
+
+
+def test_robots_join_and_leave_at_run_time(ros):
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+    coop = ros.start("multibot_coop_pf", "--ros-args", "-p", "low_level:=[robot2]", "-p", "high_level:=[robot1]",
+                     "-p", "initial_x:=[1.0]", "-p", "initial_y:=[1.0]", "-p", "initial_yaw:=[0.0]")
+    ros.wait_node("coop_pf", "/")
+    poses = []
+    ros.node.create_subscription(PoseWithCovarianceStamped, "/robot2/coop/pose", poses.append, RELIABLE)
+    odom = ros.node.create_publisher(Odometry, "/robot2/odom", RELIABLE)
+    ros.wait_for(lambda: odom.get_subscription_count() > 0, what="robot2's odometry subscriber")
+
+    def drive(k0):
+        for k in range(k0, k0 + 5):
+            m = Odometry()
+            m.header.stamp.sec, m.header.frame_id = k, "robot2/odom"
+            m.pose.pose.position.x, m.pose.pose.orientation.w = 0.1 * k, 1.0
+            odom.publish(m)
+            ros.spin(0.05)
+    drive(1)
+    ros.wait_for(lambda: poses, what="robot2's coop/pose")
+    assert ros.node.count_publishers("/robot3/coop/pose") == 0
+
+    def set_low(names):
+        v = ParameterValue(type=ParameterType.PARAMETER_STRING_ARRAY, string_array_value=names)
+        r = ros.call(SetParameters, "/coop_pf/set_parameters",
+                     SetParameters.Request(parameters=[Parameter(name="low_level", value=v)]))
+        assert r.results[0].successful, r.results[0].reason
+    set_low(["robot3"])
+    ros.wait_for(lambda: ros.node.count_publishers("/robot3/coop/pose") == 1, what="robot3 joining")
+    ros.wait_for(lambda: "robot2 left the team" in output(coop), what="robot2 leaving")
+    poses.clear()
+    drive(10)
+    ros.spin(1.5)
+    assert not poses  # robot2's filter is gone: its odometry is no longer fused
+    assert "robot3 joined as low-level" in output(coop) and coop.poll() is None
