@@ -9,7 +9,6 @@
 
 mod config;
 
-use std::collections::HashMap;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
@@ -22,7 +21,7 @@ use multibot_msgs::geometry_msgs::{
 };
 use multibot_msgs::nav_msgs::{Odometry, Path};
 use multibot_msgs::std_msgs::{Float64MultiArray, Header, MultiArrayDimension, MultiArrayLayout};
-use multibot_ros::{qos, RosNode};
+use multibot_ros::{qos, RosNode, Warnings};
 use nalgebra::Isometry2;
 use ros2_client::Publisher;
 
@@ -38,24 +37,6 @@ const ERROR_LABELS: [&str; 7] = [
     "effort_right_nm",
     "effort_left_nm",
 ];
-
-/// Warnings by key, at most one per key every 2 s.
-#[derive(Default)]
-struct Warnings(HashMap<&'static str, Instant>);
-
-impl Warnings {
-    fn warn(&mut self, key: &'static str, msg: impl std::fmt::Display) {
-        let now = Instant::now();
-        if self
-            .0
-            .get(key)
-            .is_none_or(|t| now.duration_since(*t) > Duration::from_secs(2))
-        {
-            log::warn!("{msg}");
-            self.0.insert(key, now);
-        }
-    }
-}
 
 fn pose2(p: &Pose) -> Pose2 {
     let iso: Isometry2<f64> = p.into();

@@ -10,9 +10,9 @@
 mod config;
 mod sequencer;
 
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet};
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use multibot_coop_pf::{Measurement, Outcome, Pose2, PoseEstimate, RelativeObservation, Team};
 use multibot_msgs::builtin_interfaces::Time;
@@ -23,7 +23,7 @@ use multibot_msgs::multibot_msgs::RelativeObservations;
 use multibot_msgs::nav_msgs::Odometry;
 use multibot_msgs::std_msgs::Header;
 use multibot_ros::tf::{transform_stamped, TfBroadcaster};
-use multibot_ros::{qos, RosNode};
+use multibot_ros::{qos, RosNode, Warnings};
 use nalgebra::{Isometry2, Matrix3, Vector2};
 use rand::SeedableRng;
 use ros2_client::Publisher;
@@ -38,24 +38,6 @@ enum Event {
     Odom(String, Box<Odometry>),
     Pose(String, Box<PoseWithCovarianceStamped>),
     Relative(String, Box<RelativeObservations>),
-}
-
-/// Warnings by key, at most one per key every 2 s.
-#[derive(Default)]
-struct Warnings(HashMap<String, Instant>);
-
-impl Warnings {
-    fn warn(&mut self, key: &str, msg: impl std::fmt::Display) {
-        let now = Instant::now();
-        if self
-            .0
-            .get(key)
-            .is_none_or(|t| now.duration_since(*t) > Duration::from_secs(2))
-        {
-            log::warn!("{msg}");
-            self.0.insert(key.to_string(), now);
-        }
-    }
 }
 
 /// One low-level robot's outputs.

@@ -10,7 +10,6 @@ mod config;
 
 use std::collections::HashMap;
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
 
 use multibot_localizer::{Bearing, Estimate, Localizer, Method};
 use multibot_msgs::builtin_interfaces::Time;
@@ -19,29 +18,11 @@ use multibot_msgs::multibot_msgs::LandmarkBearings;
 use multibot_msgs::nav_msgs::Odometry;
 use multibot_msgs::std_msgs::Header;
 use multibot_ros::tf::transform_stamped;
-use multibot_ros::{qos, RosNode};
+use multibot_ros::{qos, RosNode, Warnings};
 use nalgebra::{Isometry2, Vector2};
 use ros2_client::Publisher;
 
 use config::Config;
-
-/// Warnings by key, at most one per key every 2 s.
-#[derive(Default)]
-struct Warnings(HashMap<String, Instant>);
-
-impl Warnings {
-    fn warn(&mut self, key: &str, msg: impl std::fmt::Display) {
-        let now = Instant::now();
-        if self
-            .0
-            .get(key)
-            .is_none_or(|t| now.duration_since(*t) > Duration::from_secs(2))
-        {
-            log::warn!("{msg}");
-            self.0.insert(key.to_string(), now);
-        }
-    }
-}
 
 struct Node {
     cfg: Config,

@@ -23,8 +23,10 @@ pub mod node;
 pub mod params;
 pub mod qos;
 pub mod tf;
+pub mod throttle;
 
 pub use clock::Clock;
 pub use error::GlueError;
 pub use node::{run, RosNode, Subscriber};
 pub use params::{require, ArrayKind, Invalid, NoConfig, NodeConfig};
+pub use throttle::Warnings;

@@ -9,10 +9,9 @@
 
 mod config;
 
-use std::collections::HashMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use multibot_msgs::builtin_interfaces::Time;
 use multibot_msgs::geometry_msgs::{
@@ -24,30 +23,12 @@ use multibot_msgs::sensor_msgs::LaserScan;
 use multibot_msgs::std_msgs::{ColorRGBA, Header};
 use multibot_msgs::visualization_msgs::{Marker, MarkerArray};
 use multibot_ros::tf::{transform_stamped, TfBroadcaster};
-use multibot_ros::{qos, RosNode};
+use multibot_ros::{qos, RosNode, Warnings};
 use multibot_slam::{EdgeKind, Slam};
 use nalgebra::{Isometry2, Matrix3};
 use ros2_client::Publisher;
 
 use config::Config;
-
-/// Warnings by key, at most one per key every 2 s.
-#[derive(Default)]
-struct Warnings(HashMap<&'static str, Instant>);
-
-impl Warnings {
-    fn warn(&mut self, key: &'static str, msg: impl std::fmt::Display) {
-        let now = Instant::now();
-        if self
-            .0
-            .get(key)
-            .is_none_or(|t| now.duration_since(*t) > Duration::from_secs(2))
-        {
-            log::warn!("{msg}");
-            self.0.insert(key, now);
-        }
-    }
-}
 
 struct Node {
     cfg: Config,
