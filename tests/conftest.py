@@ -3,6 +3,7 @@ context in it, and a launcher for the Rust node binaries (stopped with SIGINT af
 import itertools
 import os
 import signal
+import sys
 import subprocess
 import time
 from pathlib import Path
@@ -35,13 +36,22 @@ class Ros:
 
     def __init__(self, domain):
         self.domain = domain
+        self.procs = []
+        self._join()
+
+    def _join(self):
+        """A fresh rclpy context and node in the test's domain."""
         self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=domain)
-        self.node = rclpy.create_node(f"test_{os.getpid()}_{domain}", context=self.context)
+        rclpy.init(context=self.context, domain_id=self.domain)
+        self.node = rclpy.create_node(f"test_{os.getpid()}_{self.domain}", context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
-        self.procs = []
         self.clients = {}
+
+    def _leave(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
 
     def env(self, **extra):
         env = dict(os.environ)
@@ -93,9 +103,32 @@ class Ros:
         self.procs.append(p)
         return p
 
+    def _fresh_view(self):
+        r = subprocess.run([sys.executable, str(ROOT / "launch_scripts" / "ros2.py"), "node", "list"],
+                           capture_output=True, text=True, env=self.env(), timeout=30)
+        return r.stdout.split()
+
     def wait_node(self, name, namespace="/", timeout=20.0):
-        return self.wait_for(lambda: (name, namespace) in self.node.get_node_names_and_namespaces(),
-                             timeout, f"node {namespace} {name}")
+        """Waits until this test's rclpy node sees the node. Call it before creating
+        subscriptions: on a loaded machine the test's participant now and then never learns
+        of a participant that started next to others while a fresh participant does (Fast
+        DDS graph cache vs RustDDS discovery, see README "Known limitations"); then the
+        test's node rejoins the domain once, afresh, and waits again."""
+        seen = lambda: (name, namespace) in self.node.get_node_names_and_namespaces()
+        fqn = f"{namespace.rstrip('/')}/{name}"
+        try:
+            return self.wait_for(seen, timeout, f"node {fqn}")
+        except AssertionError:
+            if fqn in self._fresh_view() and not self.clients:
+                print(f"[conftest] {fqn} is in the graph but not seen by the test node: rejoining the domain")
+                self._leave()
+                self._join()
+                try:
+                    return self.wait_for(seen, timeout, f"node {fqn}")
+                except AssertionError:
+                    pass
+            raise AssertionError(f"timed out after {timeout} s waiting for node {fqn}; this node sees "
+                                 f"{self.node.get_node_names_and_namespaces()}; a fresh one sees {self._fresh_view()}")
 
     def stop(self, p, sig=signal.SIGINT, timeout=10.0):
         if p.poll() is None:
@@ -111,9 +144,7 @@ class Ros:
         for p in self.procs:
             self.stop(p)
             p.log.close()
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.shutdown(context=self.context)
+        self._leave()
 
 
 def output(p):

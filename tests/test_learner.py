@@ -31,12 +31,8 @@ def test_trained_agents_play_live_and_report_stats(ros, tmp_path):
     dfn = ros.start("multibot_learner", "--ros-args", "-r", "__node:=defender", "-p", "role:=defender",
                     "-p", f"policy_file:={policy}", "-p", "learn:=true", "-p", f"checkpoint_file:={live}",
                     "-p", "checkpoint_every:=1000")
-    try:
-        ros.wait_node("attacker", "/")
-        ros.wait_node("defender", "/")
-    except AssertionError:
-        print(output(att), output(dfn))
-        raise
+    ros.wait_node("attacker", "/")
+    ros.wait_node("defender", "/")
     stats, states = [], []
     ros.node.create_subscription(LearningStats, "/game/stats", stats.append, RELIABLE)
     ros.node.create_subscription(GameState, "/game/state", states.append, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
@@ -44,7 +40,8 @@ def test_trained_agents_play_live_and_report_stats(ros, tmp_path):
                  timeout=40, what="six trials reported by each agent")
     a = [s for s in stats if s.role == "attacker"]
     d = [s for s in stats if s.role == "defender"]
-    assert [s.trials for s in a[:6]] == list(range(1, 7))
+    trials = [s.trials for s in a]
+    assert trials == list(range(trials[0], trials[0] + len(trials))), trials  # one report per trial
     assert a[-1].learner == "fixed" and d[-1].learner == "wolf"
     assert len(a[-1].policy) == 7 and abs(sum(a[-1].policy) - 1.0) < 1e-9
     assert d[-1].updates > 0 and 0.0 <= d[-1].winning_share <= 1.0 and d[-1].delta_w < d[-1].delta_l

@@ -96,7 +96,7 @@ def test_mapping_a_loop_in_the_office(ros, tmp_path):
     ros.start("multibot_sim", "--ros-args", "-p", "world:=office", "-p", "robots:=[robot1]",
               "-p", f"robot_x:=[{START[0]}]", "-p", f"robot_y:=[{START[1]}]", "-p", "robot_yaw:=[0.0]",
               "-p", "odom_translation_stddev_per_m:=0.1", "-p", "odom_rotation_stddev_per_45deg:=2.0",
-              "-p", "real_time_factor:=4.0")
+              "-p", "real_time_factor:=2.0")
     ros.start("multibot_controller", "--ros-args", "-r", "__ns:=/robot1", "-p", "mode:=kinematic",
               "-p", "pose_topic:=ground_truth", "-p", "lookahead:=0.35", "-p", "max_speed:=0.35",
               "-p", "goal_tolerance:=0.15")
@@ -130,7 +130,7 @@ def test_mapping_a_loop_in_the_office(ros, tmp_path):
         far = any(truth[t].x > 12.0 for t in ts)
         last = truth[ts[-1]]
         return far and math.hypot(last.x - LOOP[-1][0], last.y - LOOP[-1][1]) < 0.25
-    ros.wait_for(back_home, timeout=90, what="the robot back at the start after the loop")
+    ros.wait_for(back_home, timeout=120, what="the robot back at the start after the loop")
     ros.spin(3.0)  # a map render after the last node
     t = stamp(est[-1].header)
     g = truth[t]

@@ -168,6 +168,15 @@ impl<C: NodeConfig> RosNode<C> {
             }
         });
         let mut tasks = Vec::new();
+        // Node info on ros_discovery_info can be lost when participants start together
+        // (vendor/README.md): say it again at 1, 2, 4, 8 s, then every 10 s.
+        let discovery = context.clone();
+        tasks.push(tokio::spawn(async move {
+            for wait in [1, 1, 2, 4].into_iter().chain(std::iter::repeat(10)) {
+                tokio::time::sleep(Duration::from_secs(wait)).await;
+                discovery.rebroadcast_node_infos();
+            }
+        }));
         if args.rosout_logs {
             crate::logging::attach_rosout(node.logging_handle());
         }
@@ -435,20 +444,44 @@ impl<M: RosMessage> Subscriber<M> {
     }
 }
 
-/// Resolves on SIGINT or SIGTERM with the signal's name.
-pub async fn shutdown_signal() -> &'static str {
-    use tokio::signal::unix::{signal, SignalKind};
-    let (Ok(mut int), Ok(mut term)) = (
-        signal(SignalKind::interrupt()),
-        signal(SignalKind::terminate()),
-    ) else {
-        std::future::pending::<()>().await;
-        unreachable!()
-    };
-    tokio::select! {
-        _ = int.recv() => "SIGINT",
-        _ = term.recv() => "SIGTERM",
+/// SIGINT and SIGTERM listeners. Create them before anything slow: a signal that arrives
+/// before its listener exists is lost once tokio has installed its handler (a node told to
+/// stop during start-up then never stopped).
+pub struct ShutdownSignals {
+    int: Option<tokio::signal::unix::Signal>,
+    term: Option<tokio::signal::unix::Signal>,
+}
+
+impl ShutdownSignals {
+    /// Installs the listeners (inside a tokio runtime).
+    pub fn install() -> Self {
+        use tokio::signal::unix::{signal, SignalKind};
+        ShutdownSignals {
+            int: signal(SignalKind::interrupt()).ok(),
+            term: signal(SignalKind::terminate()).ok(),
+        }
     }
+
+    /// Resolves on SIGINT or SIGTERM with the signal's name.
+    pub async fn recv(&mut self) -> &'static str {
+        async fn next(s: &mut Option<tokio::signal::unix::Signal>) {
+            match s {
+                Some(s) => {
+                    s.recv().await;
+                }
+                None => std::future::pending().await,
+            }
+        }
+        tokio::select! {
+            _ = next(&mut self.int) => "SIGINT",
+            _ = next(&mut self.term) => "SIGTERM",
+        }
+    }
+}
+
+/// Resolves on SIGINT or SIGTERM with the signal's name (listeners installed now).
+pub async fn shutdown_signal() -> &'static str {
+    ShutdownSignals::install().recv().await
 }
 
 /// The `main` of a node binary: builds the runtime, creates the node from the process
@@ -474,6 +507,7 @@ where
         }
     };
     let code = rt.block_on(async {
+        let mut signals = ShutdownSignals::install();
         let node = match RosNode::<C>::new(default_name, std::env::args()) {
             Ok(n) => n,
             Err(e) => {
@@ -488,7 +522,7 @@ where
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => { log::error!("{e:#}"); ExitCode::from(1) }
             },
-            sig = shutdown_signal() => { log::info!("{sig}: shutting down {fqn}"); ExitCode::SUCCESS }
+            sig = signals.recv() => { log::info!("{sig}: shutting down {fqn}"); ExitCode::SUCCESS }
         };
         // The node has been dropped with the body future; let the spinner see it and the
         // participant send its dispose messages.
