@@ -13,6 +13,7 @@ declare -A BENCHES=(
   [coop_pf]="the PDPSO-PF paper's lab experiment: PF, PSO-PF, PDPSO-PF at equal particles and equal time (coop_pf_bench)"
   [learning]="GraWoLF: 4000 self-play trials x 9 repeats, L/R evaluations, challengers for WoLF/Slow/Fast, winning shares, stochasticity, throughput (learning_bench)"
   [slam]="graph SLAM: trajectory error with/without loop closure vs odometry on office and cave, scans/s, Manhattan g2o graphs 1k-10k, --g2o FILE (slam_bench)"
+  [explore]="the exploration paper's experiment in-process: SH, A/D/E-opt Renyi, nearest frontier on office and cave, uncertainty percentiles, map accuracy, planning-cycle time (explore_bench)"
   [controller]="the paper's tracking tasks on the dynamic model: SFSMNN, SMC, PID side by side, PNG plots (controller_bench)"
 )
 if [ $# -eq 0 ]; then
@@ -33,5 +34,6 @@ case "$name" in
   coop_pf) exec target/release/coop_pf_bench "$@" ;;
   learning) exec target/release/learning_bench "$@" ;;
   slam) exec target/release/slam_bench "$@" ;;
+  explore) exec target/release/explore_bench "$@" ;;
   controller) exec target/release/controller_bench "$@" ;;
 esac
