@@ -75,3 +75,22 @@ def test_missing_or_corrupt_policy_is_a_clear_error(ros, tmp_path):
     p = ros.start("multibot_learner", "--ros-args", "-p", f"policy_file:={good}")
     assert p.wait(20) == 1
     print(output(p).splitlines()[-1])
+
+
+def test_interrupted_training_keeps_what_was_learned(tmp_path):
+    """Ctrl-C during learning_train saves the checkpoint; --resume continues from it."""
+    import signal
+    import time
+    path = tmp_path / "long.mbgw"
+    p = subprocess.Popen([str(BIN / "learning_train"), "--out", str(path), "--trials", "10000000", "--every", "100000"],
+                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    time.sleep(1.5)
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=30)
+    assert p.returncode == 130, out
+    assert "interrupted" in out and path.exists(), out
+    saved = int(out.split("checkpoint saved at trial")[1].split()[0])
+    assert saved > 100, out
+    r = subprocess.run([str(BIN / "learning_train"), "--out", str(path), "--trials", "50", "--every", "50", "--resume"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and f"from trial {saved}" in r.stdout and f"trial {saved + 50:>6}" in r.stdout, r.stdout
