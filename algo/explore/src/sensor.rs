@@ -65,53 +65,13 @@ impl SensorModel {
         for b in 0..self.beams {
             let a = pose.2 - self.fov / 2.0 + self.fov * b as f64 / (self.beams - 1) as f64;
             let (dy, dx) = a.sin_cos();
-            let (mut ix, mut iy) = (sx.floor() as i64, sy.floor() as i64);
-            let step_x: i64 = if dx > 0.0 { 1 } else { -1 };
-            let step_y: i64 = if dy > 0.0 { 1 } else { -1 };
-            let t_dx = if dx != 0.0 {
-                (1.0 / dx).abs()
-            } else {
-                f64::INFINITY
-            };
-            let t_dy = if dy != 0.0 {
-                (1.0 / dy).abs()
-            } else {
-                f64::INFINITY
-            };
-            let mut t_x = if dx > 0.0 {
-                (ix as f64 + 1.0 - sx) * t_dx
-            } else if dx < 0.0 {
-                (sx - ix as f64) * t_dx
-            } else {
-                f64::INFINITY
-            };
-            let mut t_y = if dy > 0.0 {
-                (iy as f64 + 1.0 - sy) * t_dy
-            } else if dy < 0.0 {
-                (sy - iy as f64) * t_dy
-            } else {
-                f64::INFINITY
-            };
-            loop {
+            for (ix, iy) in multibot_slam::CellWalk::new(sx, sy, dx, dy, max_t) {
                 if !grid.contains(ix, iy) {
                     break;
                 }
                 visit(grid.index(ix, iy));
                 if grid.state(ix, iy, t) == CellState::Occupied {
                     break;
-                }
-                if t_x < t_y {
-                    if t_x > max_t {
-                        break;
-                    }
-                    ix += step_x;
-                    t_x += t_dx;
-                } else {
-                    if t_y > max_t {
-                        break;
-                    }
-                    iy += step_y;
-                    t_y += t_dy;
                 }
             }
         }

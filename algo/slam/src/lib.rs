@@ -35,3 +35,5 @@ pub mod slam;
 pub use loop_closure::{verify_closure, LoopClosureConfig, Rejection, Verdict};
 pub use slam::{ClosureReport, OdometryReport, PoseEstimate, ScanReport, Slam, SlamConfig};
 pub mod scenario;
+pub mod walk;
+pub use walk::CellWalk;

@@ -14,6 +14,7 @@ use nalgebra::Point2;
 use crate::error::{check, positive, Result, SlamError};
 use crate::scan::{KeyScan, ScanGeometry};
 use crate::se2::Pose2;
+use crate::walk::CellWalk;
 
 /// map_server's standard thresholds (nav2 map_saver defaults).
 pub const OCCUPIED_THRESH: f64 = 0.65;
@@ -204,64 +205,19 @@ impl OccupancyGrid {
         let (dx, dy) = (a.cos(), a.sin());
         let fx = (x - self.origin.0) / res;
         let fy = (y - self.origin.1) / res;
-        let (mut ix, mut iy) = (fx.floor() as i64, fy.floor() as i64);
         let ex = ((x + dx * len - self.origin.0) / res).floor() as i64;
         let ey = ((y + dy * len - self.origin.1) / res).floor() as i64;
-        let step_x = if dx > 0.0 { 1 } else { -1 };
-        let step_y = if dy > 0.0 { 1 } else { -1 };
-        let t_dx = if dx != 0.0 {
-            (1.0 / dx).abs()
-        } else {
-            f64::INFINITY
-        };
-        let t_dy = if dy != 0.0 {
-            (1.0 / dy).abs()
-        } else {
-            f64::INFINITY
-        };
-        let mut t_x = if dx > 0.0 {
-            (ix as f64 + 1.0 - fx) * t_dx
-        } else if dx < 0.0 {
-            (fx - ix as f64) * t_dx
-        } else {
-            f64::INFINITY
-        };
-        let mut t_y = if dy > 0.0 {
-            (iy as f64 + 1.0 - fy) * t_dy
-        } else if dy < 0.0 {
-            (fy - iy as f64) * t_dy
-        } else {
-            f64::INFINITY
-        };
-        let max_t = len / res;
-        loop {
+        for (ix, iy) in CellWalk::new(fx, fy, dx, dy, len / res + 1.0) {
             if ix == ex && iy == ey {
-                self.add(
-                    ix,
-                    iy,
-                    if hit {
-                        config.l_occupied
-                    } else {
-                        config.l_free
-                    },
-                    config,
-                );
+                let l = if hit {
+                    config.l_occupied
+                } else {
+                    config.l_free
+                };
+                self.add(ix, iy, l, config);
                 return;
             }
             self.add(ix, iy, config.l_free, config);
-            if t_x < t_y {
-                if t_x > max_t + 1.0 {
-                    return;
-                }
-                t_x += t_dx;
-                ix += step_x;
-            } else {
-                if t_y > max_t + 1.0 {
-                    return;
-                }
-                t_y += t_dy;
-                iy += step_y;
-            }
         }
     }
 
