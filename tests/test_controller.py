@@ -1,6 +1,6 @@
 """The controller node over DDS against the simulator's dynamic (wheel-torque) drive: a
 robot follows a published path within a stated bound with SFSMNN; tracking_error is
-published; empty paths, NaN teleop references, pose jumps and lost feedback stop or hold
+published; an empty path stops the robot; NaN teleop references, pose jumps and lost feedback stop or hold
 the robot with a warning while the node keeps running."""
 import math
 import time
@@ -99,10 +99,16 @@ def test_bad_input_stops_or_holds_with_a_warning(ros):
     x1 = truth[-1].x
     ros.spin(1.0)
     assert abs(truth[-1].x - x1) < 0.05  # stopped
-    # An empty path is refused and the robot stays stopped.
+    # An empty path is a stop (what a planner with nothing left to do publishes).
+    plan.publish(path_msg(PATH))
+    x2 = truth[-1].x
+    ros.wait_for(lambda: truth[-1].x > x2 + 0.2, what="motion along the path")
     plan.publish(path_msg([]))
+    ros.wait_for(lambda: "empty plan: stopping" in output(ctl), what="the stop")
+    ros.spin(1.5)
+    x3 = (truth[-1].x, truth[-1].y)
     ros.spin(1.0)
-    assert "plan refused (the path is empty)" in output(ctl)
+    assert math.hypot(truth[-1].x - x3[0], truth[-1].y - x3[1]) < 0.05  # stopped
     # A path in another frame is refused, not followed in the wrong frame.
     plan.publish(path_msg(PATH, frame="robot1/odom"))
     ros.spin(1.0)
@@ -126,4 +132,23 @@ def test_lost_feedback_stops_the_robot(ros):
     ros.wait_for(lambda: "no odometry" in output(ctl), what="the lost-feedback warning")
     ros.spin(0.5)
     assert list(efforts[-1].data) == [0.0, 0.0]
+    assert ctl.poll() is None
+
+
+def test_kinematic_mode_turns_round_to_a_path_behind(ros):
+    """cmd_vel mode: a path that starts behind the robot (it faces +x, the path runs -x)
+    makes it turn in place, then follow; it arrives at the end."""
+    ros.start("multibot_sim", "--ros-args", "-p", "world:=lab", "-p", "robots:=[robot1]", "-p", "robot_x:=[3.5]",
+              "-p", "robot_y:=[1.0]", "-p", "robot_yaw:=[0.0]", "-p", "real_time_factor:=3.0")
+    ctl = ros.start("multibot_controller", "--ros-args", "-r", "__ns:=/robot1", "-p", "use_sim_time:=true",
+                    "-p", "mode:=kinematic", "-p", "pose_topic:=ground_truth")
+    ros.wait_node("controller", "/robot1")
+    truth = []
+    ros.node.create_subscription(Odometry, "/robot1/ground_truth", lambda m: truth.append(m.pose.pose.position), RELIABLE)
+    pub = ros.node.create_publisher(Path, "/robot1/plan", LATCHED)
+    ros.wait_for(lambda: pub.get_subscription_count() > 0 and truth, what="controller and simulator")
+    back = [(3.5, 1.0), (2.0, 1.0), (1.0, 1.5)]
+    pub.publish(path_msg(back))
+    ros.wait_for(lambda: math.hypot(truth[-1].x - 1.0, truth[-1].y - 1.5) < 0.2, timeout=30,
+                 what="arrival at the end of a path behind the robot")
     assert ctl.poll() is None

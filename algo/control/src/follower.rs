@@ -189,6 +189,11 @@ impl PathFollower {
         self.hold_azimuth = None;
     }
 
+    /// The path being followed (empty when idle).
+    pub fn path(&self) -> &[(f64, f64)] {
+        &self.path
+    }
+
     /// Current status.
     pub fn status(&self) -> FollowStatus {
         self.status

@@ -214,6 +214,40 @@ impl ProbabilityGrid {
         }
         (f, o, self.p.len() - f - o)
     }
+
+    /// The explored share seen from `start` (a cell): of the cells reachable from it
+    /// through non-occupied cells (4-connected, inside the grid), the fraction that is
+    /// known free. 1 when the robot's surroundings are closed by mapped walls and fully
+    /// seen; small while unknown space is open to it. 0 if `start` is outside or occupied.
+    pub fn explored_share(&self, t: &CellThresholds, start: (i64, i64)) -> f64 {
+        if !self.contains(start.0, start.1)
+            || self.state(start.0, start.1, t) == CellState::Occupied
+        {
+            return 0.0;
+        }
+        let mut seen = vec![false; self.p.len()];
+        let mut stack = vec![start];
+        seen[self.index(start.0, start.1)] = true;
+        let (mut reached, mut free) = (0usize, 0usize);
+        while let Some((x, y)) = stack.pop() {
+            reached += 1;
+            if self.state(x, y, t) == CellState::Free {
+                free += 1;
+            }
+            for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                let (nx, ny) = (x + dx, y + dy);
+                if !self.contains(nx, ny) {
+                    continue;
+                }
+                let i = self.index(nx, ny);
+                if !seen[i] && self.p[i] < t.occupied_above {
+                    seen[i] = true;
+                    stack.push((nx, ny));
+                }
+            }
+        }
+        free as f64 / reached as f64
+    }
 }
 
 /// The 8 neighbour offsets.
@@ -227,3 +261,40 @@ pub(crate) const NEIGHBOURS8: [(i64, i64); 8] = [
     (-1, 1),
     (-1, -1),
 ];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 10 x 10 room (walls on the border) whose interior is free for x < `known_to`.
+    fn room(known_to: i64) -> ProbabilityGrid {
+        let mut g = ProbabilityGrid::unknown(10, 10, 0.1, (0.0, 0.0)).unwrap();
+        for y in 0..10 {
+            for x in 0..10 {
+                let border = x == 0 || y == 0 || x == 9 || y == 9;
+                if border {
+                    g.set(x, y, 0.9);
+                } else if x < known_to {
+                    g.set(x, y, 0.1);
+                }
+            }
+        }
+        g
+    }
+
+    #[test]
+    fn explored_share_counts_known_free_among_the_reachable_cells() {
+        let t = CellThresholds::default();
+        assert_eq!(room(9).explored_share(&t, (4, 4)), 1.0);
+        // Interior 8 x 8: columns 1..=4 known (4 of 8).
+        assert!((room(5).explored_share(&t, (2, 2)) - 0.5).abs() < 1e-12);
+        // A gap in the wall opens the unknown outside... which is outside the grid here:
+        // the share only counts cells of the grid.
+        let mut g = room(5);
+        g.set(0, 4, 0.1);
+        assert!((g.explored_share(&t, (2, 2)) - 33.0 / 65.0).abs() < 1e-12);
+        // Outside or in a wall: 0.
+        assert_eq!(room(9).explored_share(&t, (0, 0)), 0.0);
+        assert_eq!(room(9).explored_share(&t, (20, 3)), 0.0);
+    }
+}

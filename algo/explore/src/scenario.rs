@@ -19,15 +19,13 @@ use nalgebra::DMatrix;
 
 use crate::entropy::Optimality;
 use crate::error::{ExploreError, Result};
+use crate::executive::{Executive, ExecutiveConfig};
 use crate::grid::{CellState, CellThresholds, ProbabilityGrid};
-use crate::planner::{NodeEstimate, PlanResult, Planner, PlannerConfig, RobotEstimate, Status};
+use crate::planner::{NodeEstimate, PlannerConfig, RobotEstimate, Status};
 use crate::utility::Utility;
 
 /// Minimum sim seconds between full map re-renders after loop closures.
 const RERENDER_PERIOD: f64 = 15.0;
-
-/// The action being executed: (candidate index in the plan, waypoints, goal).
-type Action = (usize, Vec<(f64, f64)>, (f64, f64));
 
 /// One exploration run's settings.
 #[derive(Debug, Clone)]
@@ -165,7 +163,6 @@ pub fn run(
     let mut sim = Sim::new(world.clone(), vec![robot], scenario.seed).map_err(|e| sim_err(&e))?;
     let mut pc = *planner_config;
     pc.utility = scenario.utility;
-    let mut planner = Planner::new(pc)?;
     let map_cfg = MapConfig::default();
     let (ox, oy) = world.grid.origin();
     let margin = 1.0;
@@ -183,23 +180,28 @@ pub fn run(
     let dt = 0.05;
     let steps = (scenario.duration / dt).round() as usize;
     let mut ranges = Vec::new();
-    let mut plan: Option<PlanResult> = None;
-    let mut action: Option<Action> = None;
-    let mut action_start = 0.0;
-    let mut last_cycle = f64::NEG_INFINITY;
-    let mut best_dist = f64::INFINITY;
-    let mut best_dist_t = 0.0;
+    let exec_cfg = ExecutiveConfig {
+        replan_period: scenario.replan_period,
+        early_failure: scenario.early_failure,
+        ..ExecutiveConfig::default()
+    };
+    let mut exec = Executive::new(pc, exec_cfg)?;
+    let mut followed = 0u64;
     let mut target = 0usize;
     let mut estimate = pose(scenario.start.0, scenario.start.1, scenario.start.2);
     let mut hist_sum = 0.0;
     let mut last_true = sim.robots()[0].pose;
-    let mut need_cycle = true;
     let mut last_render = f64::NEG_INFINITY;
     for step in 1..=steps {
         let t = step as f64 * dt;
         // Follow the current action on the estimate.
-        let cmd = match &action {
-            Some((_, path, _)) if !path.is_empty() => {
+        let cmd = match exec.action() {
+            Some(a) if !a.path.is_empty() => {
+                if a.version != followed {
+                    followed = a.version;
+                    target = 0;
+                }
+                let path = &a.path;
                 let p = estimate;
                 let (px, py) = (p.translation.x, p.translation.y);
                 while target + 1 < path.len()
@@ -252,49 +254,14 @@ pub fn run(
         rec.history_uncertainty
             .push(hist_sum / rec.pose_uncertainty.len() as f64);
         let pos = (estimate.translation.x, estimate.translation.y);
-        planner.notify_position(pos);
-        // Action progress.
-        if let Some((idx, _, goal)) = &action {
-            let d = (goal.0 - pos.0).hypot(goal.1 - pos.1);
-            if d < 0.3 {
-                need_cycle = true;
-            } else if d < best_dist - 0.2 {
-                best_dist = d;
-                best_dist_t = t;
-            } else if t - best_dist_t > 6.0 {
-                rec.failures += 1;
-                if t - action_start < scenario.early_failure {
-                    let next = plan
-                        .as_ref()
-                        .and_then(|p| planner.next_best(p, *idx).cloned().map(|c| (p, c)));
-                    match next {
-                        Some((p, c)) => {
-                            let i = p
-                                .candidates
-                                .iter()
-                                .position(|q| q.goal == c.goal)
-                                .unwrap_or(0);
-                            action = Some((i, c.path.clone(), c.goal));
-                            action_start = t;
-                            best_dist = f64::INFINITY;
-                            best_dist_t = t;
-                            target = 0;
-                        }
-                        None => need_cycle = true,
-                    }
-                } else {
-                    planner.blacklist_goal(*goal);
-                    need_cycle = true;
-                }
-            }
-        }
-        if !(need_cycle || t - last_cycle >= scenario.replan_period || rep.node.is_some()) {
+        exec.on_position(t, pos);
+        let cycle_due = exec.cycle_due(t);
+        if !(cycle_due || rep.node.is_some()) {
             continue;
         }
         // Map update: incremental; after loop closures a full re-render from the optimised
         // poses, at a planning cycle and at most every `RERENDER_PERIOD` (a re-render costs
         // all key scans again; between them the map is at most that stale).
-        let cycle_due = need_cycle || t - last_cycle >= scenario.replan_period;
         if dirty && cycle_due && t - last_render >= RERENDER_PERIOD {
             map = blank.clone();
             inserted = 0;
@@ -315,22 +282,9 @@ pub fn run(
         }
         if !cycle_due {
             // Only check whether the current path became blocked.
-            if let Some((_, path, goal)) = &action {
-                let grid = ProbabilityGrid::from_occupancy(&map)?;
-                let ahead = &path[target.min(path.len())..];
-                if planner.first_blocked(&grid, pos, ahead).is_some() {
-                    match planner.replan(&grid, pos, *goal) {
-                        Some(p) => {
-                            let g = *goal;
-                            let i = action.as_ref().map(|a| a.0).unwrap_or(0);
-                            action = Some((i, p, g));
-                            target = 0;
-                        }
-                        None => need_cycle = true,
-                    }
-                }
-            }
-            if !need_cycle {
+            let grid = ProbabilityGrid::from_occupancy(&map)?;
+            exec.check_path(&grid, t, pos);
+            if !exec.cycle_due(t) {
                 continue;
             }
         }
@@ -339,7 +293,7 @@ pub fn run(
         let grid = ProbabilityGrid::from_occupancy(&map)?;
         let graph = slam.graph_mut();
         let ids: Vec<usize> = (0..graph.len()).collect();
-        let covs = if planner.config().utility.needs_prediction() {
+        let covs = if exec.planner().config().utility.needs_prediction() {
             graph.marginals(&ids)?
         } else {
             vec![nalgebra::Matrix3::identity(); ids.len()]
@@ -353,28 +307,18 @@ pub fn run(
                 covariance: c,
             })
             .collect();
-        let result = planner.plan(
-            &grid,
-            &RobotEstimate {
-                pose: estimate,
-                covariance: est.covariance,
-            },
-            &nodes,
-        )?;
+        let robot = RobotEstimate {
+            pose: estimate,
+            covariance: est.covariance,
+        };
+        let status = exec.cycle(t, &grid, &robot, &nodes, &[])?.status;
         rec.planning_seconds += clock() - t0;
-        rec.cycles += 1;
-        rec.final_status = Some(result.status);
+        rec.final_status = Some(status);
         rec.explored
             .push((t, accuracy(&world, &grid, &pc.thresholds).free));
-        action = result.best().map(|c| (0, c.path.clone(), c.goal));
-        plan = Some(result);
-        action_start = t;
-        last_cycle = t;
-        best_dist = f64::INFINITY;
-        best_dist_t = t;
-        target = 0;
-        need_cycle = false;
     }
+    rec.cycles = exec.cycles();
+    rec.failures = exec.failures();
     // Final map from all optimised poses.
     let mut final_map = blank;
     let scans = slam.key_scans();

@@ -5,9 +5,13 @@
 //! through the same loops; in `kinematic` mode the references go out as `cmd_vel`.
 //! Feedback: `odom` (speed, yaw rate; and the pose unless `pose_topic` names another).
 //! Publishes `tracking_error` (std_msgs/Float64MultiArray, labelled). Stale feedback or
-//! teleop, NaN, empty paths and pose jumps stop or hold the robot with a warning.
+//! teleop, NaN and pose jumps stop or hold the robot with a warning; an empty `plan` is a
+//! stop; a `goal` equal to the current plan's end is that plan's goal (ignored).
 
 mod config;
+
+/// Kinematic mode, turning in place: yaw rate per radian of azimuth error (1/s).
+const TURN_GAIN: f64 = 2.0;
 
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -94,6 +98,13 @@ impl Node {
             .iter()
             .map(|p| (p.pose.position.x, p.pose.position.y))
             .collect();
+        if pts.is_empty() {
+            // An empty plan is a stop (a planner with nothing left to do, a cancel).
+            self.follower.clear();
+            self.teleop_cmd = None;
+            log::info!("empty plan: stopping");
+            return;
+        }
         match self.follower.set_path(&pts) {
             Ok(()) => {
                 self.teleop_cmd = None;
@@ -112,6 +123,13 @@ impl Node {
             return;
         }
         let g = (m.pose.position.x, m.pose.position.y);
+        // A planner publishes its goal beside its plan: the plan's own end is not a new
+        // goal (driving straight to it would cut through walls).
+        if let Some(end) = self.follower.path().last() {
+            if self.follower.path().len() > 1 && (end.0 - g.0).hypot(end.1 - g.1) < 1e-3 {
+                return;
+            }
+        }
         match self.follower.set_goal(g) {
             Ok(()) => self.teleop_cmd = None,
             Err(e) => {
@@ -236,6 +254,13 @@ impl Node {
         if let Some(p) = &self.cmd_vel {
             let (v, w) = if idle {
                 (0.0, 0.0)
+            } else if reference.v == 0.0 {
+                // Turning in place towards the path: the follower's yaw rate is v * kappa = 0
+                // there, so the azimuth error sets the rate (the dynamic mode's azimuth loop
+                // does this on its own).
+                let err = multibot_control::wrap_angle(reference.azimuth - pose.yaw);
+                let w_max = self.cfg.max_yaw_rate;
+                (0.0, (TURN_GAIN * err).clamp(-w_max, w_max))
             } else {
                 (reference.v, reference.yaw_rate)
             };

@@ -1,0 +1,484 @@
+//! The exploration executive: when to plan, which action to run, and what to do when an
+//! action fails. It wraps a [`Planner`] and is driven by the robot's position over time
+//! (time is always an argument), so the in-process scenario and the ROS node share one
+//! behaviour:
+//!
+//! - A planning cycle is due at the start, when the goal is reached (`goal_tolerance`),
+//!   every `replan_period` while an action runs, and after a failure with no fallback.
+//! - Between cycles, [`Executive::check_path`] replans the current goal with A* when the
+//!   rest of the path became blocked on the new map (a cycle is due if no path is left).
+//! - No progress (`progress_distance` less path still to go: the distance to the nearest
+//!   waypoint ahead plus the path length from it) for `progress_timeout` is a failure: within `early_failure` of the action's start the next-best candidate of the
+//!   same plan is taken (the failed goal blacklisted), later a fresh cycle runs with the
+//!   goal blacklisted.
+//! - Team coordination: candidates whose goal lies within `team_radius` of a teammate's
+//!   current goal are ranked after all others (robots do not chase the same frontier unless
+//!   nothing else is left).
+
+use crate::error::{check, positive, Result};
+use crate::grid::ProbabilityGrid;
+use crate::planner::{Candidate, NodeEstimate, PlanResult, Planner, PlannerConfig, RobotEstimate};
+
+/// Timing and tolerances of the executive.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ExecutiveConfig {
+    /// Seconds between planning cycles while an action runs; 8 (the map changes little in
+    /// less at 0.4 m/s, and a cycle costs tens of milliseconds).
+    pub replan_period: f64,
+    /// Distance to the goal that counts as reached (m); 0.3 (the controller's arrival radius).
+    pub goal_tolerance: f64,
+    /// Getting this much closer to the goal along the path is progress (m); 0.2.
+    pub progress_distance: f64,
+    /// Seconds without progress that make a failure; 6.
+    pub progress_timeout: f64,
+    /// A failure within this many seconds of the action's start takes the next-best
+    /// candidate of the same plan; 10.
+    pub early_failure: f64,
+    /// Goals within this distance of a teammate's goal are ranked last (m); 2.
+    pub team_radius: f64,
+}
+
+impl Default for ExecutiveConfig {
+    fn default() -> Self {
+        ExecutiveConfig {
+            replan_period: 8.0,
+            goal_tolerance: 0.3,
+            progress_distance: 0.2,
+            progress_timeout: 6.0,
+            early_failure: 10.0,
+            team_radius: 2.0,
+        }
+    }
+}
+
+impl ExecutiveConfig {
+    /// Validates every field, naming the bad one.
+    pub fn validate(&self) -> Result<()> {
+        positive(self.replan_period, "replan_period")?;
+        positive(self.goal_tolerance, "goal_tolerance")?;
+        positive(self.progress_distance, "progress_distance")?;
+        positive(self.progress_timeout, "progress_timeout")?;
+        positive(self.early_failure, "early_failure")?;
+        check(
+            self.team_radius >= 0.0 && self.team_radius.is_finite(),
+            "team_radius",
+            || format!("must be finite and >= 0, got {}", self.team_radius),
+        )
+    }
+}
+
+/// The action being executed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Action {
+    /// Index of its candidate in the last plan.
+    pub candidate: usize,
+    /// Waypoints (m).
+    pub path: Vec<(f64, f64)>,
+    /// Goal (m).
+    pub goal: (f64, f64),
+    /// Increases every time the action (or its path) changes.
+    pub version: u64,
+}
+
+/// (candidate index, waypoints, goal) of an action to start.
+type NewAction = (usize, Vec<(f64, f64)>, (f64, f64));
+
+/// What [`Executive::on_position`] concluded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Progress {
+    /// Nothing changed.
+    Running,
+    /// The goal was reached; a cycle is due.
+    Reached,
+    /// The action failed early; the next-best candidate now runs.
+    NextBest,
+    /// The action failed; a cycle is due (goal blacklisted).
+    Failed,
+}
+
+/// The executive (see the module docs).
+#[derive(Debug, Clone)]
+pub struct Executive {
+    planner: Planner,
+    config: ExecutiveConfig,
+    plan: Option<PlanResult>,
+    action: Option<Action>,
+    version: u64,
+    action_start: f64,
+    last_cycle: f64,
+    best_dist: f64,
+    best_dist_t: f64,
+    /// Index of the waypoint the robot is nearest to (monotonic within an action).
+    progress_index: usize,
+    /// Path length from each waypoint of the action to its end (m).
+    remaining: Vec<f64>,
+    need_cycle: bool,
+    failures: usize,
+    cycles: usize,
+}
+
+impl Executive {
+    /// An executive with validated configurations.
+    pub fn new(planner: PlannerConfig, config: ExecutiveConfig) -> Result<Executive> {
+        config.validate()?;
+        Ok(Executive {
+            planner: Planner::new(planner)?,
+            config,
+            plan: None,
+            action: None,
+            version: 0,
+            action_start: 0.0,
+            last_cycle: f64::NEG_INFINITY,
+            best_dist: f64::INFINITY,
+            best_dist_t: 0.0,
+            progress_index: 0,
+            remaining: vec![],
+            need_cycle: true,
+            failures: 0,
+            cycles: 0,
+        })
+    }
+
+    /// The planner.
+    pub fn planner(&self) -> &Planner {
+        &self.planner
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &ExecutiveConfig {
+        &self.config
+    }
+
+    /// The current action, if any.
+    pub fn action(&self) -> Option<&Action> {
+        self.action.as_ref()
+    }
+
+    /// The last planning cycle's result.
+    pub fn last_plan(&self) -> Option<&PlanResult> {
+        self.plan.as_ref()
+    }
+
+    /// Actions abandoned so far.
+    pub fn failures(&self) -> usize {
+        self.failures
+    }
+
+    /// Planning cycles run so far.
+    pub fn cycles(&self) -> usize {
+        self.cycles
+    }
+
+    /// Forgets the plan and the action (a reset: time went back, the map restarted); the
+    /// blacklist is kept only if `keep_blacklist`.
+    pub fn reset(&mut self, keep_blacklist: bool) {
+        let cfg = *self.planner.config();
+        if !keep_blacklist {
+            // Planner::new cannot fail on a configuration it already accepted.
+            if let Ok(p) = Planner::new(cfg) {
+                self.planner = p;
+            }
+        }
+        self.plan = None;
+        self.set_action(None, 0.0);
+        self.last_cycle = f64::NEG_INFINITY;
+        self.need_cycle = true;
+    }
+
+    fn set_action(&mut self, action: Option<NewAction>, t: f64) {
+        self.version += 1;
+        self.remaining = match &action {
+            Some((_, path, _)) => {
+                let mut r = vec![0.0; path.len()];
+                for k in (0..path.len().saturating_sub(1)).rev() {
+                    let (a, b) = (path[k], path[k + 1]);
+                    r[k] = r[k + 1] + (b.0 - a.0).hypot(b.1 - a.1);
+                }
+                r
+            }
+            None => vec![],
+        };
+        self.action = action.map(|(candidate, path, goal)| Action {
+            candidate,
+            path,
+            goal,
+            version: self.version,
+        });
+        self.action_start = t;
+        self.best_dist = f64::INFINITY;
+        self.best_dist_t = t;
+        self.progress_index = 0;
+    }
+
+    /// The robot is at `pos` (m) at time `t` (s): progress bookkeeping, failure handling.
+    pub fn on_position(&mut self, t: f64, pos: (f64, f64)) -> Progress {
+        self.planner.notify_position(pos);
+        let Some(a) = &self.action else {
+            return Progress::Running;
+        };
+        // Advance the progress index to the nearest waypoint ahead.
+        let mut i = self.progress_index;
+        let d = |p: &(f64, f64)| (p.0 - pos.0).hypot(p.1 - pos.1);
+        while i + 1 < a.path.len() && d(&a.path[i + 1]) <= d(&a.path[i]) {
+            i += 1;
+        }
+        self.progress_index = i;
+        let (idx, goal) = (a.candidate, a.goal);
+        if d(&goal) < self.config.goal_tolerance {
+            self.need_cycle = true;
+            return Progress::Reached;
+        }
+        // Distance still to go along the path (a detour away from the goal is progress).
+        let dist = match a.path.get(i) {
+            Some(p) => d(p) + self.remaining.get(i).copied().unwrap_or(0.0),
+            None => d(&goal),
+        };
+        if dist < self.best_dist - self.config.progress_distance {
+            self.best_dist = dist;
+            self.best_dist_t = t;
+            return Progress::Running;
+        }
+        if t - self.best_dist_t <= self.config.progress_timeout {
+            return Progress::Running;
+        }
+        self.failures += 1;
+        if t - self.action_start < self.config.early_failure {
+            let next = self.plan.as_ref().and_then(|p| {
+                let c = self.planner.next_best(p, idx)?;
+                let i = p.candidates.iter().position(|q| q.goal == c.goal)?;
+                Some((i, c.path.clone(), c.goal))
+            });
+            if let Some(n) = next {
+                self.set_action(Some(n), t);
+                return Progress::NextBest;
+            }
+        } else {
+            self.planner.blacklist_goal(goal);
+        }
+        self.set_action(None, t);
+        self.need_cycle = true;
+        Progress::Failed
+    }
+
+    /// Whether a planning cycle is due at `t`.
+    pub fn cycle_due(&self, t: f64) -> bool {
+        self.need_cycle || t - self.last_cycle >= self.config.replan_period
+    }
+
+    /// Between cycles: if the rest of the current path is blocked on `grid`, replans the
+    /// same goal (the action's version changes) or, with no path left, makes a cycle due.
+    /// Returns whether the action changed or was dropped.
+    pub fn check_path(&mut self, grid: &ProbabilityGrid, t: f64, pos: (f64, f64)) -> bool {
+        let Some(a) = &self.action else { return false };
+        let ahead = &a.path[self.progress_index.min(a.path.len())..];
+        if self.planner.first_blocked(grid, pos, ahead).is_none() {
+            return false;
+        }
+        let (idx, goal) = (a.candidate, a.goal);
+        match self.planner.replan(grid, pos, goal) {
+            Some(p) => {
+                // Same goal, same clock for progress: a detour is not a new action.
+                let (start, best, best_t) = (self.action_start, self.best_dist, self.best_dist_t);
+                self.set_action(Some((idx, p, goal)), t);
+                self.action_start = start;
+                self.best_dist = best;
+                self.best_dist_t = best_t;
+            }
+            None => {
+                self.set_action(None, t);
+                self.need_cycle = true;
+            }
+        }
+        true
+    }
+
+    /// One planning cycle at `t`: plans, ranks candidates near `teammate_goals` last, and
+    /// starts the best candidate (or no action). Errors only on invalid input.
+    pub fn cycle(
+        &mut self,
+        t: f64,
+        grid: &ProbabilityGrid,
+        robot: &RobotEstimate,
+        nodes: &[NodeEstimate],
+        teammate_goals: &[(f64, f64)],
+    ) -> Result<&PlanResult> {
+        let mut result = self.planner.plan(grid, robot, nodes)?;
+        deconflict(
+            &mut result.candidates,
+            teammate_goals,
+            self.config.team_radius,
+        );
+        self.cycles += 1;
+        self.last_cycle = t;
+        self.need_cycle = false;
+        let best = result.best().map(|c| (0, c.path.clone(), c.goal));
+        self.set_action(best, t);
+        Ok(self.plan.insert(result))
+    }
+}
+
+/// Stable partition: candidates farther than `radius` from every teammate goal first (in
+/// their order), then the others (in their order).
+pub fn deconflict(candidates: &mut Vec<Candidate>, teammate_goals: &[(f64, f64)], radius: f64) {
+    if teammate_goals.is_empty() || radius <= 0.0 {
+        return;
+    }
+    let near = |c: &Candidate| {
+        teammate_goals
+            .iter()
+            .any(|g| (g.0 - c.goal.0).hypot(g.1 - c.goal.1) <= radius)
+    };
+    let (far, close): (Vec<Candidate>, Vec<Candidate>) = std::mem::take(candidates)
+        .into_iter()
+        .partition(|c| !near(c));
+    candidates.extend(far);
+    candidates.extend(close);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::ProbabilityGrid;
+    use multibot_slam::se2::pose;
+    use nalgebra::Matrix3;
+
+    /// An 8 m x 3 m room at 5 cm, closed by walls, free up to x = 4 m and unknown beyond;
+    /// a wall stub at x = 4 m splits the frontier into two regions.
+    fn room() -> ProbabilityGrid {
+        let (w, h) = (160, 60);
+        let mut p = vec![0.1; w * h];
+        for j in 0..h {
+            for i in 0..w {
+                let wall = i == 0 || j == 0 || j == h - 1 || (i == 80 && (20..40).contains(&j));
+                if wall {
+                    p[j * w + i] = 0.95;
+                } else if i >= 80 {
+                    p[j * w + i] = 0.5;
+                }
+            }
+        }
+        ProbabilityGrid::new(w, h, 0.05, (0.0, 0.0), p).unwrap()
+    }
+
+    fn robot(x: f64, y: f64) -> RobotEstimate {
+        RobotEstimate {
+            pose: pose(x, y, 0.0),
+            covariance: Matrix3::identity() * 0.01,
+        }
+    }
+
+    fn exec() -> Executive {
+        let pc = PlannerConfig {
+            utility: crate::Utility::NearestFrontier,
+            ..Default::default()
+        };
+        Executive::new(pc, ExecutiveConfig::default()).unwrap()
+    }
+
+    #[test]
+    fn a_cycle_starts_the_best_action_and_reaching_it_makes_a_cycle_due() {
+        let mut e = exec();
+        assert!(e.cycle_due(0.0));
+        let g = room();
+        let r = e.cycle(0.0, &g, &robot(1.0, 1.5), &[], &[]).unwrap();
+        assert_eq!(r.status, crate::Status::Exploring);
+        let a = e.action().unwrap().clone();
+        assert!(
+            a.goal.0 > 3.5 && a.goal.0 < 4.05,
+            "goal at the frontier: {:?}",
+            a.goal
+        );
+        assert!(!e.cycle_due(1.0));
+        assert!(e.cycle_due(8.0), "replan period");
+        assert_eq!(e.on_position(1.0, (2.0, 1.5)), Progress::Running);
+        assert_eq!(e.on_position(2.0, a.goal), Progress::Reached);
+        assert!(e.cycle_due(2.0));
+    }
+
+    #[test]
+    fn no_progress_fails_over_to_the_next_best_then_blacklists() {
+        let mut e = exec();
+        let g = room();
+        e.cycle(0.0, &g, &robot(1.0, 1.5), &[], &[]).unwrap();
+        let first = e.action().unwrap().clone();
+        let n = e.last_plan().unwrap().candidates.len();
+        assert_eq!(e.on_position(0.0, (1.0, 1.5)), Progress::Running);
+        // Standing still for longer than the timeout, early in the action.
+        let p = e.on_position(6.5, (1.0, 1.5));
+        assert!(n >= 2, "two frontier regions: {n}");
+        assert_eq!(p, Progress::NextBest);
+        let a = e.action().unwrap();
+        assert_ne!(a.goal, first.goal);
+        assert!(a.version > first.version);
+        assert_eq!(e.planner().blacklist(), &[first.goal]);
+        assert_eq!(e.failures(), 1);
+        // A late failure: no fallback, a cycle, the goal blacklisted.
+        let mut e = exec();
+        e.cycle(0.0, &g, &robot(1.0, 1.5), &[], &[]).unwrap();
+        e.on_position(0.0, (1.0, 1.5));
+        e.on_position(5.0, (1.0, 1.5));
+        // Progress at 5 s, then none until 20 s (after early_failure).
+        e.on_position(5.5, (1.5, 1.5));
+        assert_eq!(e.on_position(12.0, (1.5, 1.5)), Progress::Failed);
+        assert!(e.action().is_none());
+        assert!(e.cycle_due(12.0));
+        assert_eq!(e.planner().blacklist().len(), 1);
+    }
+
+    #[test]
+    fn a_blocked_path_is_replanned_or_dropped() {
+        let mut e = exec();
+        let mut g = room();
+        e.cycle(0.0, &g, &robot(0.5, 1.5), &[], &[]).unwrap();
+        let v0 = e.action().unwrap().version;
+        assert!(!e.check_path(&g, 1.0, (0.5, 1.5)), "nothing changed");
+        // A wall across the room with a gap at the top: replanned through the gap.
+        for j in 1..31 {
+            g.set(40, j, 0.95);
+        }
+        assert!(e.check_path(&g, 1.0, (0.5, 1.5)));
+        let a = e.action().unwrap();
+        assert!(a.version > v0);
+        assert!(
+            a.path.iter().any(|p| p.1 > 1.75),
+            "through the gap: {:?}",
+            a.path
+        );
+        // Closed: no path, a cycle is due.
+        for j in 31..59 {
+            g.set(40, j, 0.95);
+        }
+        assert!(e.check_path(&g, 2.0, (0.5, 1.5)));
+        assert!(e.action().is_none());
+        assert!(e.cycle_due(2.0));
+    }
+
+    #[test]
+    fn candidates_near_teammate_goals_go_last() {
+        let c = |x: f64| Candidate {
+            goal: (x, 0.0),
+            region_cells: 10,
+            path: vec![],
+            length: x,
+            utility: -x,
+            shannon: 0.0,
+            sigma: None,
+            alpha: None,
+            closures: 0,
+        };
+        let mut v = vec![c(1.0), c(2.0), c(5.0), c(9.0)];
+        deconflict(&mut v, &[(1.5, 0.0)], 1.0);
+        let order: Vec<f64> = v.iter().map(|c| c.goal.0).collect();
+        assert_eq!(order, vec![5.0, 9.0, 1.0, 2.0]);
+        let mut w = vec![c(1.0), c(2.0)];
+        deconflict(&mut w, &[], 1.0);
+        assert_eq!(w[0].goal.0, 1.0);
+        assert!(ExecutiveConfig {
+            team_radius: f64::NAN,
+            ..Default::default()
+        }
+        .validate()
+        .is_err());
+    }
+}

@@ -1,0 +1,180 @@
+//! Parameters of the explorer node (every field is a ROS parameter).
+
+use multibot_explore::{
+    CostmapConfig, CovarianceMode, ExecutiveConfig, Optimality, PlannerConfig, Utility,
+};
+use multibot_ros::{require, ArrayKind, Invalid, NodeConfig};
+use serde::{Deserialize, Serialize};
+
+/// Explorer node configuration; planner and executive defaults are those of
+/// `multibot-explore` (documented there).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    /// `shannon_renyi` (the paper's proposed utility), `shannon` (SH) or `nearest`
+    /// (nearest frontier).
+    pub utility: String,
+    /// sigma of the predicted covariance for `shannon_renyi`: `a`, `d` or `e` (A-, D-,
+    /// E-optimality).
+    pub criterion: String,
+    /// Which covariance gives sigma: `full` (the joint of the whole plan) or `per_node`.
+    pub covariance: String,
+    /// The map frame (the map, the pose and the plan must be in it).
+    pub map_frame: String,
+    /// Other robots' namespaces (e.g. `[robot2, robot3]`): their `goal` topics are read and
+    /// frontiers within `team_radius` of those goals are ranked last.
+    pub team: Vec<String>,
+    /// See `ExecutiveConfig`.
+    pub team_radius: f64,
+    pub replan_period: f64,
+    pub goal_tolerance: f64,
+    pub progress_timeout: f64,
+    pub early_failure: f64,
+    /// Clearance from walls on the planning grid (m).
+    pub inflation_radius: f64,
+    /// Most candidates evaluated per cycle (nearest first).
+    pub max_candidates: usize,
+    /// Blacklist radius around failed goals (m).
+    pub blacklist_radius: f64,
+    /// The published plan keeps a waypoint every this many metres (and the last one) (m).
+    pub plan_spacing: f64,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        let p = PlannerConfig::default();
+        let e = ExecutiveConfig::default();
+        Config {
+            utility: "shannon_renyi".into(),
+            criterion: "a".into(),
+            covariance: "full".into(),
+            map_frame: "map".into(),
+            team: vec![],
+            team_radius: e.team_radius,
+            replan_period: e.replan_period,
+            goal_tolerance: e.goal_tolerance,
+            progress_timeout: e.progress_timeout,
+            early_failure: e.early_failure,
+            inflation_radius: p.costmap.inflation_radius,
+            max_candidates: p.max_candidates,
+            blacklist_radius: p.blacklist_radius,
+            plan_spacing: 0.25,
+        }
+    }
+}
+
+impl Config {
+    /// The utility the parameters name.
+    pub fn utility(&self) -> Option<Utility> {
+        let criterion = match self.criterion.as_str() {
+            "a" | "A" => Optimality::A,
+            "d" | "D" => Optimality::D,
+            "e" | "E" => Optimality::E,
+            _ => return None,
+        };
+        let mode = match self.covariance.as_str() {
+            "full" => CovarianceMode::Full,
+            "per_node" => CovarianceMode::PerNode,
+            _ => return None,
+        };
+        match self.utility.as_str() {
+            "shannon_renyi" | "renyi" => Some(Utility::Renyi { criterion, mode }),
+            "shannon" => Some(Utility::Shannon),
+            "nearest" => Some(Utility::NearestFrontier),
+            _ => None,
+        }
+    }
+
+    /// The planner configuration.
+    pub fn planner(&self) -> PlannerConfig {
+        let d = PlannerConfig::default();
+        PlannerConfig {
+            utility: self.utility().unwrap_or(d.utility),
+            costmap: CostmapConfig {
+                inflation_radius: self.inflation_radius,
+                ..d.costmap
+            },
+            max_candidates: self.max_candidates,
+            blacklist_radius: self.blacklist_radius,
+            ..d
+        }
+    }
+
+    /// The executive configuration.
+    pub fn executive(&self) -> ExecutiveConfig {
+        ExecutiveConfig {
+            replan_period: self.replan_period,
+            goal_tolerance: self.goal_tolerance,
+            progress_timeout: self.progress_timeout,
+            early_failure: self.early_failure,
+            team_radius: self.team_radius,
+            ..ExecutiveConfig::default()
+        }
+    }
+
+    /// The label of the selected utility (`exploration/status`'s `utility`).
+    pub fn utility_label(&self) -> String {
+        match self.utility() {
+            Some(Utility::Renyi { .. }) => format!(
+                "shannon_renyi ({}-opt, {})",
+                self.criterion.to_uppercase(),
+                self.covariance
+            ),
+            Some(Utility::Shannon) => "shannon".into(),
+            Some(Utility::NearestFrontier) => "nearest".into(),
+            None => self.utility.clone(),
+        }
+    }
+}
+
+impl NodeConfig for Config {
+    fn validate(&self) -> Result<(), Invalid> {
+        require(
+            matches!(
+                self.utility.as_str(),
+                "shannon_renyi" | "renyi" | "shannon" | "nearest"
+            ),
+            "utility",
+            "must be shannon_renyi, shannon or nearest",
+        )?;
+        require(
+            matches!(self.criterion.as_str(), "a" | "d" | "e" | "A" | "D" | "E"),
+            "criterion",
+            "must be a, d or e",
+        )?;
+        require(
+            matches!(self.covariance.as_str(), "full" | "per_node"),
+            "covariance",
+            "must be full or per_node",
+        )?;
+        require(!self.map_frame.is_empty(), "map_frame", "must not be empty")?;
+        for r in &self.team {
+            require(
+                !r.is_empty() && r.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'),
+                "team",
+                format!("'{r}' is not a namespace name"),
+            )?;
+        }
+        require(
+            self.plan_spacing > 0.0 && self.plan_spacing.is_finite(),
+            "plan_spacing",
+            "must be a positive number",
+        )?;
+        let named = |e: multibot_explore::ExploreError| match e {
+            multibot_explore::ExploreError::BadParameter { name, reason } => Invalid {
+                param: name.into(),
+                reason,
+            },
+            e => Invalid {
+                param: "explorer".into(),
+                reason: e.to_string(),
+            },
+        };
+        self.planner().validate().map_err(named)?;
+        self.executive().validate().map_err(named)
+    }
+
+    fn array_kinds() -> Vec<(&'static str, ArrayKind)> {
+        vec![("team", ArrayKind::String)]
+    }
+}
