@@ -37,6 +37,9 @@ pub enum SlamError {
     /// The normal equations are singular (e.g. a node with no constraint).
     #[error("the information matrix is not positive definite: {0}")]
     Singular(String),
+    /// Maps that cannot be merged (empty, wrong size, mismatched resolution, bad values).
+    #[error("bad map: {0}")]
+    BadMap(String),
     /// A g2o or map file cannot be parsed.
     #[error("{path}:{line}: {reason}")]
     Parse {

@@ -6,7 +6,8 @@
 //!   ([`PoseGraph::optimize`]), marginal covariances ([`PoseGraph::marginal`]); also the
 //!   planner's covariance predictor.
 //! - [`match_scan`]: point-to-line ICP with covariance; [`verify_closure`]: loop-closure test.
-//! - [`OccupancyGrid`]: log-odds map, map_server save/load.
+//! - [`OccupancyGrid`]: log-odds map, map_server save/load; [`merge_maps`]: team map fusion
+//!   with known start poses.
 //! - [`g2o`] files and [`manhattan()`] test graphs; [`scenario`]: simulator runs for tests and
 //!   the bench.
 
@@ -28,6 +29,8 @@ pub mod icp;
 pub mod scan;
 pub use icp::{match_scan, IcpConfig, MatchResult, Reference};
 pub use scan::{scan_points, thin, KeyScan, ScanGeometry};
+pub mod merge;
+pub use merge::{merge_maps, MapLayer, MergedMap};
 pub mod occupancy;
 pub use occupancy::{MapConfig, OccupancyGrid, Trinary};
 pub mod loop_closure;
