@@ -66,6 +66,35 @@ impl Marker {
     pub const DELETEALL: i32 = 3;
 }
 
+impl Marker {
+    /// An ADD marker at the identity pose with a uniform `scale` (m) and a colour; set
+    /// `points`, `pose` or `text` on the result as the type needs.
+    pub fn uniform(
+        header: Header,
+        ns: &str,
+        id: i32,
+        kind: i32,
+        scale: f64,
+        color: ColorRGBA,
+    ) -> Marker {
+        Marker {
+            header,
+            ns: ns.into(),
+            id,
+            r#type: kind,
+            action: Marker::ADD,
+            pose: Pose::planar(0.0, 0.0, 0.0),
+            scale: Vector3 {
+                x: scale,
+                y: scale,
+                z: scale,
+            },
+            color,
+            ..Marker::default()
+        }
+    }
+}
+
 ros_message! {
     /// `visualization_msgs/MarkerArray`.
     "visualization_msgs" / "MarkerArray" => pub struct MarkerArray {

@@ -1,7 +1,7 @@
 //! Parameters of the cooperative PF node (every field is a ROS parameter).
 
 use multibot_coop_pf::{Algorithm, FilterConfig, TeamConfig};
-use multibot_ros::{require, ArrayKind, Invalid, NodeConfig};
+use multibot_ros::{require, require_namespace_names, ArrayKind, Invalid, NodeConfig};
 use serde::{Deserialize, Serialize};
 
 /// Cooperative PF node configuration; filter defaults are those of `multibot-coop-pf`.
@@ -101,20 +101,8 @@ impl NodeConfig for Config {
             "particles",
             "must be in [1, 100000]",
         )?;
-        let names = |v: &Vec<String>| {
-            v.iter()
-                .all(|r| !r.is_empty() && r.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'))
-        };
-        require(
-            names(&self.low_level),
-            "low_level",
-            "entries must be namespace names",
-        )?;
-        require(
-            names(&self.high_level),
-            "high_level",
-            "entries must be namespace names",
-        )?;
+        require_namespace_names(&self.low_level, "low_level")?;
+        require_namespace_names(&self.high_level, "high_level")?;
         require(
             !self.low_level.iter().any(|r| self.high_level.contains(r)),
             "low_level",

@@ -3,7 +3,7 @@
 use multibot_explore::{
     CostmapConfig, CovarianceMode, ExecutiveConfig, Optimality, PlannerConfig, Utility,
 };
-use multibot_ros::{require, ArrayKind, Invalid, NodeConfig};
+use multibot_ros::{require, require_namespace_names, ArrayKind, Invalid, NodeConfig};
 use serde::{Deserialize, Serialize};
 
 /// Explorer node configuration; planner and executive defaults are those of
@@ -148,13 +148,7 @@ impl NodeConfig for Config {
             "must be full or per_node",
         )?;
         require(!self.map_frame.is_empty(), "map_frame", "must not be empty")?;
-        for r in &self.team {
-            require(
-                !r.is_empty() && r.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'),
-                "team",
-                format!("'{r}' is not a namespace name"),
-            )?;
-        }
+        require_namespace_names(&self.team, "team")?;
         require(
             self.plan_spacing > 0.0 && self.plan_spacing.is_finite(),
             "plan_spacing",

@@ -2,7 +2,7 @@
 
 use multibot_explore::{Candidate, FrontierRegion, NodeEstimate, ProbabilityGrid, RobotEstimate};
 use multibot_msgs::convert::planar_covariance;
-use multibot_msgs::geometry_msgs::{Point, Pose, PoseStamped, PoseWithCovariance, Vector3};
+use multibot_msgs::geometry_msgs::{Point, Pose, PoseStamped, PoseWithCovariance};
 use multibot_msgs::multibot_msgs::{FrontierCandidate, PoseGraph};
 use multibot_msgs::nav_msgs::{OccupancyGrid, Path};
 use multibot_msgs::std_msgs::{ColorRGBA, Header};
@@ -163,20 +163,8 @@ pub fn frontier_markers(
     let res = grid.resolution();
     let pt = |(x, y): (f64, f64)| Point { x, y, z: 0.0 };
     let color = |r, g, b| ColorRGBA { r, g, b, a: 0.9 };
-    let marker = |ns: &str, id, kind, scale: f64, c: ColorRGBA| Marker {
-        header: header.clone(),
-        ns: ns.into(),
-        id,
-        r#type: kind,
-        action: Marker::ADD,
-        pose: Pose::planar(0.0, 0.0, 0.0),
-        scale: Vector3 {
-            x: scale,
-            y: scale,
-            z: scale,
-        },
-        color: c,
-        ..Marker::default()
+    let marker = |ns: &str, id, kind, scale: f64, c: ColorRGBA| {
+        Marker::uniform(header.clone(), ns, id, kind, scale, c)
     };
     let mut out = vec![Marker {
         header: header.clone(),

@@ -13,7 +13,9 @@ use std::time::{Duration, Instant};
 use multibot_msgs::geometry_msgs::Pose;
 use multibot_msgs::nav_msgs::{MapMetaData, OccupancyGrid};
 use multibot_msgs::std_msgs::Header;
-use multibot_ros::{qos, require, ArrayKind, Invalid, NodeConfig, RosNode, Warnings};
+use multibot_ros::{
+    qos, require, require_namespace_names, ArrayKind, Invalid, NodeConfig, RosNode, Warnings,
+};
 use multibot_slam::{merge_maps, MapLayer};
 use nalgebra::Isometry2;
 use serde::{Deserialize, Serialize};
@@ -55,13 +57,7 @@ impl NodeConfig for Config {
             "robots",
             "name at least one robot namespace",
         )?;
-        for r in &self.robots {
-            require(
-                !r.is_empty() && r.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'),
-                "robots",
-                format!("'{r}' is not a namespace name"),
-            )?;
-        }
+        require_namespace_names(&self.robots, "robots")?;
         require(!self.map_topic.is_empty(), "map_topic", "must not be empty")?;
         require(
             !self.merged_topic.is_empty(),

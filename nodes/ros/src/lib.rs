@@ -28,5 +28,5 @@ pub mod throttle;
 pub use clock::Clock;
 pub use error::GlueError;
 pub use node::{run, RosNode, Subscriber};
-pub use params::{require, ArrayKind, Invalid, NoConfig, NodeConfig};
+pub use params::{require, require_namespace_names, ArrayKind, Invalid, NoConfig, NodeConfig};
 pub use throttle::Warnings;

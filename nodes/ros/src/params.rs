@@ -52,6 +52,19 @@ pub fn require(ok: bool, param: &str, reason: impl Into<String>) -> Result<(), I
     }
 }
 
+/// `Err(Invalid)` naming `param` unless every entry of `names` is a robot namespace name
+/// (non-empty, ASCII letters, digits and `_`: `robot1`, `scout_2`).
+pub fn require_namespace_names(names: &[String], param: &str) -> Result<(), Invalid> {
+    for n in names {
+        require(
+            !n.is_empty() && n.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'),
+            param,
+            format!("'{n}' is not a namespace name"),
+        )?;
+    }
+    Ok(())
+}
+
 /// Element type of an array parameter whose default is empty (serde cannot tell it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ArrayKind {
