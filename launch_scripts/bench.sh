@@ -15,6 +15,7 @@ declare -A BENCHES=(
   [slam]="graph SLAM: trajectory error with/without loop closure vs odometry on office and cave, scans/s, Manhattan g2o graphs 1k-10k, --g2o FILE (slam_bench)"
   [explore]="the exploration paper's experiment in-process: SH, A/D/E-opt Renyi, nearest frontier on office and cave, uncertainty percentiles, map accuracy, planning-cycle time (explore_bench)"
   [controller]="the paper's tracking tasks on the dynamic model: SFSMNN, SMC, PID side by side, PNG plots (controller_bench)"
+  [system]="the main scenario end to end through launch.py (explore, 60 s simulated): wall time per simulated second, peak memory (multibot_launch/bench.py)"
 )
 if [ $# -eq 0 ]; then
   echo "usage: launch_scripts/bench.sh NAME [ARGS]"
@@ -36,4 +37,5 @@ case "$name" in
   slam) exec target/release/slam_bench "$@" ;;
   explore) exec target/release/explore_bench "$@" ;;
   controller) exec target/release/controller_bench "$@" ;;
+  system) exec python launch_scripts/multibot_launch/bench.py "$@" ;;
 esac

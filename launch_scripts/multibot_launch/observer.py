@@ -1,0 +1,172 @@
+"""The launcher's own rclpy node in the run's domain: the graph (which nodes are up, which
+topics they publish), raw subscriptions (one per topic, serving both the recorder and the
+collector), service calls. Raw subscriptions hand over the CDR bytes unchanged; consumers
+that need the message deserialize it themselves."""
+import importlib
+import time
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from rclpy.signals import SignalHandlerOptions
+
+RELIABLE = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
+BEST_EFFORT = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def msg_class(type_name):
+    """`pkg/msg/Name` -> the rclpy class, or None when the package is not importable."""
+    try:
+        pkg, kind, name = type_name.split("/")
+        return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+    except (ValueError, ImportError, AttributeError):
+        return None
+
+
+class Topic:
+    """One subscription and its consumers: raw handlers (bytes) and decoded handlers (msg)."""
+
+    def __init__(self, name, type_name, cls, qos):
+        self.name, self.type_name, self.cls, self.qos = name, type_name, cls, qos
+        self.raw = []
+        self.decoded = []
+        self.sub = None
+        self.count = 0
+        self.decode_every = 1     # decode one message in N for the decoded handlers
+        # Latched topics keep their last message for consumers that join later (the recorder).
+        self.latched = qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
+        self.last = None
+
+
+    def __call__(self, data):
+        self.count += 1
+        if self.latched:
+            self.last = data
+        for h in self.raw:
+            h(self, data)
+        if self.decoded and self.count % self.decode_every == 0:
+            msg = deserialize_message(data, self.cls)
+            for h in self.decoded:
+                h(msg)
+
+
+class Observer:
+    def __init__(self, domain, name="multibot_launch"):
+        self.domain = domain
+        self.name = name
+        self.topics = {}
+        self._join()
+
+    def _join(self):
+        self.context = rclpy.Context()
+        # The launcher handles SIGINT/SIGTERM itself (a clean stop of every node first).
+        rclpy.init(context=self.context, domain_id=self.domain, signal_handler_options=SignalHandlerOptions.NO)
+        self.node = rclpy.create_node(self.name, context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.clients = {}
+        for t in self.topics.values():
+            self._create(t)
+
+    def _create(self, t):
+        t.sub = self.node.create_subscription(t.cls, t.name, t, t.qos, raw=True)
+
+    def rejoin(self):
+        """A fresh participant (see README "Known limitations": an rclpy participant that was
+        already running now and then never lists a Rust node that a later one sees)."""
+        self.close()
+        self._join()
+
+    def close(self):
+        try:
+            self.executor.shutdown()
+            self.node.destroy_node()
+            rclpy.shutdown(context=self.context)
+        except Exception:  # noqa: BLE001 (best effort at shutdown)
+            pass
+
+    def topic(self, name, type_name, qos):
+        """The subscription of `name` (created on first use; the first QoS stays)."""
+        t = self.topics.get(name)
+        if t is None:
+            cls = msg_class(type_name)
+            if cls is None:
+                return None
+            t = Topic(name, type_name, cls, qos)
+            self._create(t)
+            self.topics[name] = t
+        return t
+
+    def on_message(self, name, type_name, qos, handler):
+        """Calls `handler(msg)` with each decoded message of `name`."""
+        t = self.topic(name, type_name, qos)
+        if t is not None:
+            t.decoded.append(handler)
+        return t
+
+    def spin(self, seconds):
+        end = time.monotonic() + seconds
+        while True:
+            left = end - time.monotonic()
+            if left <= 0:
+                return
+            self.executor.spin_once(timeout_sec=min(0.05, left))
+
+    # --- graph ------------------------------------------------------------------------
+    def nodes(self):
+        return {f"{ns.rstrip('/')}/{n}" for n, ns in self.node.get_node_names_and_namespaces()}
+
+    def publishes(self, fqn, topics):
+        """Whether the node `fqn` publishes every topic of `topics` (as the graph says)."""
+        if not topics:
+            return True
+        ns, _, name = fqn.rpartition("/")
+        try:
+            have = {t for t, _ in self.node.get_publisher_names_and_types_by_node(name, ns or "/")}
+        except Exception:  # noqa: BLE001 (node left the graph meanwhile)
+            return False
+        return set(topics) <= have
+
+    def topic_types(self):
+        return {name: types[0] for name, types in self.node.get_topic_names_and_types() if types}
+
+    def qos_for(self, topic):
+        """A QoS that matches every publisher of `topic`: best-effort if any publisher is,
+        transient-local (latched data) if all are."""
+        pubs = self.node.get_publishers_info_by_topic(topic)
+        if not pubs:
+            return None
+        best_effort = any(p.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT for p in pubs)
+        latched = all(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs)
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST,
+                          depth=10 if (best_effort or latched) else 200,
+                          reliability=ReliabilityPolicy.BEST_EFFORT if best_effort else ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+
+    def client(self, srv_type, name):
+        """The client of service `name` (kept: create it early, so that by the first call the
+        server has long matched its response reader)."""
+        if name not in self.clients:
+            self.clients[name] = self.node.create_client(srv_type, name)
+        return self.clients[name]
+
+    def call(self, srv_type, name, request, timeout=10.0, tries=3):
+        """A service call with retries (a request sent before the server has matched this
+        client's response reader gets an answer nobody receives); None on failure."""
+        client = self.client(srv_type, name)
+        end = time.monotonic() + timeout
+        while not client.service_is_ready() and time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.05)
+        if not client.service_is_ready():
+            return None
+        for _ in range(tries):
+            fut = client.call_async(request)
+            stop = time.monotonic() + 3.0
+            while not fut.done() and time.monotonic() < stop:
+                self.executor.spin_once(timeout_sec=0.05)
+            if fut.done():
+                return fut.result()
+            client.remove_pending_request(fut)
+        return None

@@ -1,0 +1,384 @@
+"""One run of a scenario: start, wait until up, supervise, end, stop, report.
+
+Exit status: 0 the scenario ended (its duration in simulated seconds or its end condition);
+1 a node died, did not come up, or simulated time stopped (the node, the reason and the tail
+of its log are printed); 2 a usage error (unknown scenario, bad option or params file,
+missing binary, or a node refusing its parameters at start-up); 130 (SIGINT) or 143
+(SIGTERM): interrupted, after a clean stop and the report of what ran. A second Ctrl-C skips
+the report and kills the nodes at once."""
+import argparse
+import json
+import os
+import resource
+import signal
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+from .scenario import ROOT, UsageError, known_scenarios, load
+from .supervisor import Supervisor, describe_exit, tail
+
+LOG = "[launch]"
+# Wall seconds before the launcher's participant rejoins the domain afresh while nodes are
+# still missing from its graph (README "Known limitations": now and then an rclpy participant
+# never lists a Rust node that started next to others, while a fresh participant does).
+REJOIN_AFTER = 5.0
+
+
+def say(*parts):
+    print(LOG, *parts, flush=True)
+
+
+def parse(argv):
+    ap = argparse.ArgumentParser(
+        prog="launch.py", description="Scripted bringup of a multibot scenario (run `. launch_scripts/env.sh` "
+        "first, or let launch.py re-run itself in the venv).",
+        epilog=f"scenarios: {', '.join(known_scenarios())}. Exit status: 0 done, 1 a node died or the run failed, "
+               "2 usage error, 130 interrupted (SIGINT; 143 SIGTERM).")
+    ap.add_argument("scenario", nargs="?", default="explore", help="scenario name (default: explore)")
+    ap.add_argument("--params", metavar="FILE.yaml", help="overrides: launch: options and ROS params-file sections")
+    ap.add_argument("--run-dir", metavar="DIR", help="run folder (default runs/YYYYmmdd-HHMMSS-SCENARIO)")
+    ap.add_argument("--duration", type=float, metavar="S", help="simulated seconds (0: until Ctrl-C or the end condition)")
+    ap.add_argument("--rtf", type=float, metavar="X", help="the simulator's real-time factor (> 0)")
+    ap.add_argument("--no-record", action="store_true", help="no rosbag2 recording")
+    ap.add_argument("--domain", type=int, metavar="N", help="ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID, else 0)")
+    return ap.parse_args(argv)
+
+
+class Interrupts:
+    def __init__(self):
+        self.signal = None
+        self.count = 0
+
+    def __call__(self, signum, _frame):
+        self.count += 1
+        self.signal = self.signal or signum
+        if self.count == 1:
+            say(f"{signal.Signals(signum).name}: stopping (again to kill at once)")
+
+
+class Run:
+    def __init__(self, args):
+        self.args = args
+        self.t0 = time.monotonic()
+        self.status, self.end_reason, self.exit_code = "completed", "", 0
+        self.maps = {}
+        self.sim_wall = None
+        self.up_s = None          # wall seconds from the launcher's start until every node was up
+        self.end_sim = None       # simulated time at the scenario's end
+
+    def fail(self, reason, code=1):
+        if self.status != "failed":
+            self.status, self.end_reason, self.exit_code = "failed", reason, code
+
+    # ------------------------------------------------------------------------------------
+    def prepare(self):
+        a = self.args
+        domain = a.domain if a.domain is not None else int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
+        if not 0 <= domain <= 232:
+            raise UsageError(f"--domain {domain}: must be in 0..232")
+        self.domain = domain
+        if a.scenario not in known_scenarios():
+            raise UsageError(f"unknown scenario '{a.scenario}' (known: {', '.join(known_scenarios())})")
+        run_dir = Path(a.run_dir) if a.run_dir else \
+            ROOT / "runs" / f"{datetime.now():%Y%m%d-%H%M%S}-{a.scenario}"
+        if run_dir.exists() and any(run_dir.iterdir()):
+            raise UsageError(f"run folder {run_dir} exists and is not empty")
+        self.run_dir = run_dir.resolve()
+        overrides = {"duration": a.duration, "rtf": a.rtf}
+        self.sc = load(a.scenario, a.params, overrides, self.run_dir)
+        self.record = not a.no_record
+        self.sc.write_files()
+        env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+        env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        self.sup = Supervisor(self.run_dir / "logs", env)
+
+    def write_nodes(self):
+        (self.run_dir / "nodes.json").write_text(json.dumps([p.info() for p in self.sup.procs], indent=2) + "\n")
+
+    # ------------------------------------------------------------------------------------
+    def execute(self, interrupts):
+        sc, o = self.sc, self.sc.options
+        say(f"scenario '{sc.name}': {o['description']}".rstrip(": "))
+        say(f"ROS domain {self.domain}, run folder {self.run_dir}, {len(sc.nodes)} nodes, "
+            f"{o['duration']:g} s simulated at rtf {o['rtf']:g}" + ("" if self.record else ", not recording"))
+        for label, argv in sc.pre_steps:
+            say(f"preparing: {label}: {' '.join(argv)}")
+            code, log = self.sup.run_to_end(label, argv, timeout=600)
+            if code != 0:
+                self.fail(f"{label} failed ({code}); see {log}")
+                say(f"ERROR: {label} failed ({code}); last lines of {log}:\n{tail(log)}")
+                return
+            if interrupts.count:
+                self.status, self.end_reason = "interrupted", "interrupted while preparing"
+                return
+        # Imported before the nodes start (rclpy takes a second to import), here since usage
+        # errors need no ROS.
+        from .collect import RunData
+        from .observer import Observer
+        if self.record:
+            from .record import Recorder
+        for spec in sc.nodes:
+            self.sup.start(spec)
+        self.write_nodes()
+        self.obs = Observer(self.domain)
+        self.data = RunData(sc.robots, o["evaluate_poses"])
+        self.data.subscribe(self.obs, game=getattr(sc.module, "GAME", False))
+        self.recorder = None
+        if self.record:
+            self.recorder = Recorder(self.run_dir / "bag", o["record"].get("exclude", []),
+                                     o["record"].get("subsample", {}), o["record"].get("storage", "mcap"))
+        if self.wait_up(interrupts) and self.resume_sim():
+            from multibot_msgs.srv import SaveMap
+            for robot in self.slam_robots():
+                self.obs.client(SaveMap, f"/{robot}/slam/save_map")
+            self.supervise(interrupts)
+
+    def resume_sim(self):
+        """Resumes the simulator, which started paused (`/sim/pause` false)."""
+        if not any(p.spec.binary == "multibot_sim" and p.spec.cli_params.get("paused") for p in self.sup.procs):
+            return True
+        from std_srvs.srv import SetBool
+        r = self.obs.call(SetBool, "/sim/pause", SetBool.Request(data=False), timeout=15.0)
+        if r is None or not r.success:
+            self.fail(f"could not resume the simulator (/sim/pause: {r.message if r else 'no answer'})")
+            say(f"ERROR: {self.end_reason}")
+            return False
+        say("simulation running")
+        return True
+
+    def check_dead(self, starting):
+        for p in self.sup.dead():
+            code = p.code
+            t = f" at {self.data.sim_time:.1f} s simulated" if getattr(self, "data", None) and self.data.sim_time else ""
+            say(f"ERROR: {p.spec.fqn} ({p.spec.binary}, pid {p.pid}) died{t}: {describe_exit(code)}; "
+                f"last lines of {p.log_path}:\n{tail(p.log_path)}")
+            # A node refusing its parameters exits 2 at start-up: a usage error of this run.
+            self.fail(f"node {p.spec.fqn} died: {describe_exit(code)}", 2 if (starting and code == 2) else 1)
+            p.stopped_by = "died"
+            return True
+        return False
+
+    def wait_up(self, interrupts):
+        o = self.sc.options
+        pending = list(self.sup.procs)
+        start = time.monotonic()
+        rejoined = start
+        next_check = 0.0
+        while pending:
+            self.obs.spin(0.1)
+            if self.check_dead(True):
+                return False
+            if interrupts.count:
+                self.status, self.end_reason = "interrupted", "interrupted while starting"
+                return False
+            now = time.monotonic()
+            if now < next_check:
+                continue
+            next_check = now + 0.5
+            seen = self.obs.nodes()
+            pending = [p for p in pending if not (p.spec.fqn in seen and self.obs.publishes(p.spec.fqn, p.spec.wait_topics))]
+            if self.recorder:
+                self.recorder.discover(self.obs)
+            waited = now - start
+            if pending and now - rejoined > REJOIN_AFTER:
+                say(f"still waiting for {', '.join(p.spec.fqn for p in pending)} after {waited:.0f} s: "
+                    "rejoining the domain with a fresh participant")
+                self.obs.rejoin()
+                rejoined = now
+            if pending and waited > o["startup_timeout"]:
+                names = ", ".join(f"{p.spec.fqn} (topics {', '.join(p.spec.wait_topics) or '-'})" for p in pending)
+                say(f"ERROR: not up after {o['startup_timeout']:g} s: {names}")
+                for p in pending:
+                    say(f"last lines of {p.log_path}:\n{tail(p.log_path)}")
+                self.fail(f"not up after {o['startup_timeout']:g} s: {', '.join(p.spec.fqn for p in pending)}")
+                return False
+        self.up_s = time.monotonic() - self.t0
+        say(f"all {len(self.sup.procs)} nodes up after {time.monotonic() - start:.1f} s")
+        return True
+
+    def supervise(self, interrupts):
+        o, d = self.sc.options, self.data
+        duration = float(o["duration"])
+        now = time.monotonic()
+        next_discover, next_check, next_progress = now + 1.0, now + 0.5, now + o["progress_every"]
+        up_at = now
+        last_progress = None
+        while True:
+            self.obs.spin(0.1)
+            if self.check_dead(False):
+                return
+            if interrupts.count:
+                self.status, self.end_reason = "interrupted", f"{signal.Signals(interrupts.signal).name}"
+                self.exit_code = 128 + interrupts.signal
+                return
+            now = time.monotonic()
+            if now >= next_discover and self.recorder:
+                self.recorder.discover(self.obs)
+                next_discover = now + 1.0
+            if now >= next_check:
+                next_check = now + 0.1
+                if duration and d.sim_time is not None and d.sim_time >= duration:
+                    self.end_reason = f"{duration:g} s simulated"
+                    return
+                for cond in self.sc.end_conditions:
+                    why = cond(d)
+                    if why:
+                        self.end_reason = why
+                        return
+                last = d.last_clock_advance or up_at
+                if now - last > o["stall_timeout"]:
+                    self.fail(f"simulated time did not advance for {o['stall_timeout']:g} s" if d.sim_time is not None
+                              else f"no /clock within {o['stall_timeout']:g} s")
+                    say(f"ERROR: {self.end_reason}")
+                    return
+            if now >= next_progress:
+                next_progress = now + o["progress_every"]
+                last_progress = self.progress(last_progress)
+
+    def progress(self, last):
+        from .report import explored_shares
+        d = self.data
+        self.sup.sample_memory()
+        now = time.monotonic()
+        parts = []
+        if d.sim_time is not None:
+            dur = self.sc.options["duration"]
+            parts.append(f"sim {d.sim_time:7.1f}" + (f"/{dur:g} s" if dur else " s"))
+            if last:
+                parts.append(f"rtf {(d.sim_time - last[1]) / max(now - last[0], 1e-9):4.2f}")
+        team, _ = explored_shares(d.world, d.maps)
+        if team is not None:
+            d.explored.append((d.sim_time or 0.0, team))
+            parts.append(f"explored {100 * team:5.1f} %")
+        if d.game_seen:
+            parts.append(f"trial {d.game_trial}")
+        if self.recorder:
+            parts.append(f"recorded {sum(self.recorder.counts().values())} msgs")
+        say("  ".join(parts) or "waiting for /clock")
+        return (now, d.sim_time or 0.0)
+
+    # ------------------------------------------------------------------------------------
+    def save_maps(self):
+        """Asks each SLAM node for its map (slam/save_map); the latched `map` topic is the
+        fallback. The ground-truth world is written beside them."""
+        from multibot_msgs.srv import SaveMap
+        maps_dir = self.run_dir / "maps"
+        maps_dir.mkdir(exist_ok=True)
+        t0 = time.monotonic()
+        for robot in self.slam_robots():
+            stem = maps_dir / robot
+            r = self.obs.call(SaveMap, f"/{robot}/slam/save_map", SaveMap.Request(path=str(stem)), timeout=5.0)
+            if r is not None and r.success and stem.with_suffix(".yaml").exists():
+                self.maps[robot] = {"yaml": str(stem.with_suffix(".yaml")), "from": "slam/save_map"}
+            else:
+                say(f"WARNING: {robot}/slam/save_map failed ({r.message if r else 'no answer'}); "
+                    "writing the map from the map topic")
+        if self.maps:
+            say(f"{len(self.maps)} SLAM maps saved in {time.monotonic() - t0:.1f} s")
+
+    def slam_robots(self):
+        """Robots whose SLAM node is running."""
+        return [p.spec.fqn.strip("/").split("/")[0] for p in self.sup.procs
+                if p.spec.binary == "multibot_slam" and p.code is None]
+
+    def write_fallback_maps(self):
+        from .report import write_map
+        maps_dir = self.run_dir / "maps"
+        maps_dir.mkdir(exist_ok=True)
+        for robot, msg in self.data.maps.items():
+            if robot not in self.maps:
+                write_map(msg, maps_dir / robot)
+                self.maps[robot] = {"yaml": str(maps_dir / f"{robot}.yaml"), "from": "map topic"}
+        if self.data.team_map is not None:
+            write_map(self.data.team_map, maps_dir / "team")
+            self.maps["team"] = {"yaml": str(maps_dir / "team.yaml"), "from": "/map (multibot_map_merge)"}
+        if self.data.world is not None:
+            write_map(self.data.world, maps_dir / "world")
+            self.maps["world"] = {"yaml": str(maps_dir / "world.yaml"), "from": "/sim/world (ground truth)"}
+
+    def finish(self, interrupts):
+        """Maps, recording closed, nodes stopped, then the report."""
+        started = hasattr(self, "obs")
+        if started:
+            from .report import explored_shares
+            team, _ = explored_shares(self.data.world, self.data.maps)
+            if team is not None:
+                self.data.explored.append((self.data.sim_time or 0.0, team))
+            self.data.frozen = True   # the metrics describe the run up to its end
+            self.end_wall = time.monotonic()
+        if started and self.data.first_clock:
+            # Wall and simulated time from the first /clock received to the end.
+            self.sim_wall = (self.end_wall - self.data.first_clock[0], self.data.sim_time - self.data.first_clock[1])
+        if started and interrupts.count < 2:
+            self.save_maps()
+        if started and self.recorder:
+            self.recorder.close()
+        if interrupts.count >= 2:
+            self.sup.kill_all()
+        else:
+            killed = self.sup.stop_all(self.sc.options["stop_timeout"],
+                                       on_wait=lambda: interrupts.count >= 2 and self.sup.kill_all())
+            for label in killed:
+                say(f"WARNING: {label} did not stop within {self.sc.options['stop_timeout']:g} s of SIGINT: killed")
+            for p in self.sup.procs:
+                if p.stopped_by == "sigint" and p.code not in (0, None):
+                    say(f"WARNING: {p.spec.fqn} exited with {describe_exit(p.code)} after SIGINT; "
+                        f"last lines of {p.log_path}:\n{tail(p.log_path, 5)}")
+        self.write_nodes()
+        if started:
+            self.obs.close()
+        if not started or interrupts.count >= 2:
+            return
+        self.report()
+
+    def report(self):
+        from . import report
+        self.write_fallback_maps()
+        rec = None
+        if self.recorder:
+            counts = self.recorder.counts()
+            rec = {"path": str(self.recorder.path), "storage": self.recorder.storage, "messages": sum(counts.values()),
+                   "topics": counts, "skipped": self.recorder.skipped}
+        run = {"status": self.status, "end_reason": self.end_reason, "domain": self.domain,
+               "wall_s": time.monotonic() - self.t0, "sim_wall_s": self.sim_wall and self.sim_wall[0],
+               "sim_span_s": self.sim_wall and self.sim_wall[1], "startup_s": self.up_s,
+               "stop_s": time.monotonic() - self.end_wall if hasattr(self, "end_wall") else None,
+               "nodes": [p.info() for p in self.sup.procs], "maps": self.maps, "recording": rec}
+        m = report.metrics(self.data, self.sc, run)
+        own = resource.getrusage(resource.RUSAGE_SELF)
+        m["launcher"] = {"cpu_s": round(own.ru_utime + own.ru_stime, 2), "peak_rss_mb": round(own.ru_maxrss / 1024, 1)}
+        try:
+            m["plots"] = report.plots(self.data, self.sc, self.run_dir)
+        except Exception as e:  # noqa: BLE001 (a plot must not lose the metrics)
+            say(f"WARNING: plots failed: {e!r}")
+            m["plots"] = []
+        report.write_metrics(m, self.run_dir / "metrics.json")
+        print(report.summary(m, self.run_dir), flush=True)
+
+
+def main(argv=None):
+    args = parse(argv)
+    run = Run(args)
+    try:
+        run.prepare()
+    except UsageError as e:
+        print(f"launch.py: error: {e}", file=sys.stderr, flush=True)
+        return 2
+    interrupts = Interrupts()
+    old = {s: signal.signal(s, interrupts) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        try:
+            run.execute(interrupts)
+        finally:
+            run.finish(interrupts)
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+    if run.status == "failed":
+        say(f"FAILED: {run.end_reason}")
+        return run.exit_code
+    if run.status == "interrupted":
+        return 128 + (interrupts.signal or signal.SIGINT)
+    return 0

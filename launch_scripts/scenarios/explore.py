@@ -1,0 +1,57 @@
+"""explore (the main scenario): the simulator with a team in the office world (dynamic,
+wheel-torque drive), faster than real time; per robot a localizer (RTLS and KF, evaluated
+only), graph SLAM (the map -> odom authority), the controller (SFSMNN torque loops following
+the explorer's plan on slam/pose) and the explorer (Shannon-Renyi utility); one cooperative
+PF for the team (its estimates evaluated, not the authority); the team map (multibot_map_merge
+fusing the SLAM maps into /map), on which every explorer plans. A missing explorer binary
+(multibot_explorer) is skipped with a warning: the rest runs, the robots then stand still.
+Ends after the duration, when the team has explored `explored_share` of the free space, or
+when every explorer reports that nothing is left to explore."""
+
+OPTIONS = {
+    # End once the team's maps know this share of the ground-truth free cells (0: off).
+    "explored_share": 0.0,
+}
+
+DONE, NO_REACHABLE_FRONTIER = 2, 3   # multibot_msgs/ExplorationStatus states
+
+
+def build(sc):
+    o = sc.options
+    sc.sim()
+    high = [r for r in sc.robots if r.high_level]
+    low = [r for r in sc.robots if not r.high_level]
+    explorers = []
+    for r in sc.robots:
+        sc.node("multibot_localizer", "localizer", ns=r.name, params={"initial_yaw": r.yaw}, wait=["rtls/pose"])
+        # The SLAM map frame is the world's: the map starts at the robot's spawn pose.
+        sc.node("multibot_slam", "slam", ns=r.name, params={"initial_x": r.x, "initial_y": r.y, "initial_yaw": r.yaw},
+                wait=["map", "slam/pose"])
+        sc.node("multibot_controller", "controller", ns=r.name, params={"mode": r.drive}, wait=["tracking_error"])
+        # Every explorer plans on the team map (/map, below) and reads its teammates' goals,
+        # so that the robots share what they map and spread out.
+        e = sc.node("multibot_explorer", "explorer", ns=r.name, optional=True, rename=True,
+                    params={"team": [t.name for t in sc.robots if t is not r]},
+                    remaps={"map": "/map"} if len(sc.robots) > 1 else None)
+        if e:
+            explorers.append(r.name)
+    if len(sc.robots) > 1:
+        sc.node("multibot_map_merge", "map_merge", params={"robots": [r.name for r in sc.robots]}, wait=["/map"])
+    if high and low:
+        sc.node("multibot_coop_pf", "coop_pf", params={
+            "low_level": [r.name for r in low], "high_level": [r.name for r in high],
+            "initial_x": [r.x for r in low], "initial_y": [r.y for r in low], "initial_yaw": [r.yaw for r in low],
+        }, wait=[f"/{r.name}/coop/pose" for r in low])
+
+    def explored(data):
+        share = o["explored_share"]
+        if share and data.explored and data.explored[-1][1] >= share:
+            return f"{100 * data.explored[-1][1]:.1f} % explored"
+        return None
+
+    def explorers_done(data):
+        if explorers and all(data.explorer.get(r, (None,))[0] in (DONE, NO_REACHABLE_FRONTIER) for r in explorers):
+            return "every explorer reports nothing left to explore"
+        return None
+    sc.end_when(explored)
+    sc.end_when(explorers_done)

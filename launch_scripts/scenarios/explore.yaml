@@ -1,0 +1,29 @@
+# Scenario explore (the default): overrides only (the defaults live in each node's Rust Default).
+launch:
+  description: three robots explore the office (sim, localizer, SLAM, SFSMNN controller, explorer each; coop PF)
+  duration: 120.0
+  rtf: 2.0                 # faster than real time; progress lines show what the machine achieves
+  world: office
+  robots:                  # the office's first three spawn poses (corridor, facing +x), wheel-torque drive
+    - {name: robot1, x: 1.5, y: 8.0, yaw: 0.0, drive: dynamic, high_level: true}
+    - {name: robot2, x: 3.0, y: 8.0, yaw: 0.0, drive: dynamic}
+    - {name: robot3, x: 4.5, y: 8.0, yaw: 0.0, drive: dynamic}
+  record:
+    exclude: ["*/scan", "*/particles"]   # the heavy topics (1080-beam scans, particle clouds)
+    subsample: {"/clock": 10}            # 10 Hz of simulated time is plenty to replay
+# Node parameters (ROS 2 params-file sections, passed to every node with --params-file).
+# Exactly one map -> odom authority per robot: SLAM (its tf_authority default, true).
+/**/localizer:
+  ros__parameters:
+    tf_authority: none
+/coop_pf:
+  ros__parameters:
+    tf_authority: false
+/**/controller:
+  ros__parameters:
+    controller: sfsmnn
+    pose_topic: slam/pose                # follow the explorer's map-frame plan on SLAM's pose
+    pose_type: pose_with_covariance
+/**/explorer:
+  ros__parameters:
+    utility: shannon_renyi

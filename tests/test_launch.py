@@ -1,0 +1,277 @@
+"""The scripted bringup (launch_scripts/launch.py) as a user runs it, each run in its own ROS
+domain: short runs of every scenario end by themselves with exit status 0 and a complete
+run folder (a log per node, metrics.json with finite values in sane ranges, maps in
+map_server format, PNG plots that are valid images, a rosbag2 bag that rosbags' Reader opens
+with /clock and pose messages in plausible numbers); a node killed with SIGKILL makes the
+launcher stop the rest and exit 1 naming it; SIGINT stops every node cleanly (exit 130, no
+process left); bad scenario names, options, params files and refused node parameters give
+a clear error and exit status 2."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from conftest import ROOT, next_domain
+
+LAUNCH = ROOT / "launch_scripts" / "launch.py"
+
+
+class Launcher:
+    """launch.py in a subprocess, its output collected by a thread."""
+
+    def __init__(self, *args, run_dir, domain=None):
+        self.run_dir = Path(run_dir)
+        self.p = subprocess.Popen([sys.executable, str(LAUNCH), *map(str, args), "--run-dir", str(run_dir),
+                                   "--domain", str(domain or next_domain())],
+                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
+        self.lines = []
+        self._t = threading.Thread(target=lambda: self.lines.extend(iter(self.p.stdout.readline, "")), daemon=True)
+        self._t.start()
+
+    @property
+    def output(self):
+        return "".join(self.lines)
+
+    def wait_for(self, text, timeout):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if text in self.output:
+                return
+            if self.p.poll() is not None:
+                self._t.join(5)
+                break
+            time.sleep(0.1)
+        raise AssertionError(f"no '{text}' within {timeout} s; output:\n{self.output}")
+
+    def wait(self, timeout):
+        try:
+            code = self.p.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.p.kill()
+            raise AssertionError(f"launch.py still running after {timeout} s; output:\n{self.output}")
+        self._t.join(5)
+        return code
+
+    def nodes(self):
+        return json.loads((self.run_dir / "nodes.json").read_text())
+
+
+def leftover_processes(run_dir):
+    """Processes whose command line names the run folder (every node's --params-file does)."""
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit() and d.name != str(os.getpid()):
+            try:
+                cmd = (d / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+            except OSError:
+                continue
+            if str(run_dir) in cmd and "launch.py" not in cmd:
+                out.append((int(d.name), cmd))
+    return out
+
+
+def strict_json(path):
+    def refuse(c):
+        raise ValueError(f"{path}: non-finite number {c}")
+    return json.loads(Path(path).read_text(), parse_constant=refuse)
+
+
+def check_png(path):
+    from PIL import Image
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", path
+    with Image.open(path) as im:
+        im.verify()
+    with Image.open(path) as im:
+        assert im.size[0] > 200 and im.size[1] > 150, (path, im.size)
+
+
+def check_map(yaml_path):
+    import yaml
+    y = yaml.safe_load(Path(yaml_path).read_text())
+    pgm = Path(yaml_path).parent / y["image"]
+    data = pgm.read_bytes()
+    assert data.startswith(b"P5"), pgm
+    fields = [line for line in data.split(b"\n")[:4] if not line.startswith(b"#")]
+    w, h = map(int, fields[1].split())
+    assert w > 10 and h > 10 and len(data) >= w * h, (pgm, w, h)
+    assert y["resolution"] > 0 and len(y["origin"]) == 3
+
+
+def read_bag(bag):
+    """{topic: [(bag time, message)]} for the /clock and pose topics, via rosbags."""
+    sys.path.insert(0, str(ROOT / "launch_scripts"))
+    from multibot_launch.record import typestore
+    from rosbags.rosbag2 import Reader
+    ts = typestore()
+    out, counts = {}, {}
+    with Reader(bag) as r:
+        for c in r.connections:
+            counts[c.topic] = counts.get(c.topic, 0) + c.msgcount
+        wanted = [c for c in r.connections if c.topic == "/clock" or c.topic.endswith("/pose")]
+        for c, t, raw in r.messages(connections=wanted):
+            out.setdefault(c.topic, []).append((t, ts.deserialize_cdr(raw, c.msgtype)))
+    return counts, out
+
+
+# Each scenario's short run: command-line arguments, and the pose topics whose errors must stay
+# within a bound (m, mean) over the run.
+SHORT_RUNS = {
+    "explore": (["--duration", "12"], {"robot1": {"slam": 0.3}, "robot2": {"slam": 0.3}, "robot3": {"slam": 0.3}}),
+    "coop_localization": (["--duration", "20"], {"robot1": {"rtls": 0.2}, "robot2": {"coop": 0.4},
+                                                 "robot3": {"coop": 0.4}}),
+    "rtls": (["--duration", "15"], {"robot1": {"rtls": 0.2, "kf": 0.2}, "robot2": {"rtls": 0.2, "kf": 0.2}}),
+    "tracking": (["--duration", "60"], {}),
+    "game": (["--duration", "25"], {}),
+}
+
+
+@pytest.mark.parametrize("scenario", list(SHORT_RUNS))
+def test_a_short_run_ends_by_itself_with_a_complete_run_folder(scenario, tmp_path):
+    args, bounds = SHORT_RUNS[scenario]
+    run_dir = tmp_path / "run"
+    extra = []
+    if scenario == "game":   # a quick policy; end after two trials of at most 4 s
+        (tmp_path / "p.yaml").write_text("launch: {train_trials: 300, trials: 2}\n"
+                                         "/sim: {ros__parameters: {game_trial_duration: 4.0}}\n")
+        extra = ["--params", tmp_path / "p.yaml"]
+    la = Launcher(scenario, *args, *extra, run_dir=run_dir)
+    code = la.wait(240)
+    print(la.output)
+    assert code == 0, la.output
+    assert f"{scenario}: completed" in la.output
+    assert not leftover_processes(run_dir)
+    # Every node has its log and stopped cleanly on SIGINT.
+    nodes = la.nodes()
+    assert nodes and all(n["exit_code"] == 0 and n["stopped_by"] == "sigint" for n in nodes), nodes
+    for n in nodes:
+        log = Path(n["log"])
+        assert log.parent == run_dir / "logs" and log.stat().st_size > 0
+        if n["binary"].startswith("multibot_"):
+            assert "started" in log.read_text(), log
+    m = strict_json(run_dir / "metrics.json")
+    assert m["status"] == "completed" and m["scenario"] == scenario
+    assert 0.2 < m["rtf"] < 10 and m["sim_time_s"] > 5 and 0 < m["peak_rss_mb_sum"] < 8000
+    for r, estimators in m["pose_errors"].items():
+        for e, s in estimators.items():
+            assert s["count"] > 10 and 0 <= s["mean"] <= s["rms"] <= s["max"] + 1e-12, (r, e, s)
+            assert 0 <= s["final"] <= s["max"] + 1e-12
+    for r, es in bounds.items():
+        for e, bound in es.items():
+            assert m["pose_errors"][r][e]["mean"] < bound, (r, e, m["pose_errors"][r][e])
+    for p in m["plots"]:
+        check_png(run_dir / p)
+    assert "map.png" in m["plots"]
+    check_map(run_dir / "maps" / "world.yaml")
+    # The bag: rosbags opens it; /clock (1 in 10 recorded) and the poses in plausible numbers.
+    counts, msgs = read_bag(run_dir / "bag")
+    assert set(counts) == set(m["recording"]["topics"]) and not any(t.endswith("/scan") for t in counts)
+    clocks = [c.clock.sec + c.clock.nanosec * 1e-9 for _, c in msgs["/clock"]]
+    span = clocks[-1] - clocks[0]
+    assert span > 0.5 * m["sim_time_s"] and all(b >= a for a, b in zip(clocks, clocks[1:]))
+    assert 0.3 * span * 10 < len(clocks) < 1.2 * span * 10 + 5, (len(clocks), span)
+    assert counts["/tf_static"] >= 1 and counts["/sim/world"] >= 1   # latched: recorded though sent before
+    if scenario in ("rtls", "coop_localization", "explore"):
+        topic = "/robot1/slam/pose" if scenario == "explore" else "/robot1/rtls/pose"
+        # rtls/pose at >= 10 Hz of message time; SLAM publishes a pose per scan (10 Hz).
+        assert len(msgs[topic]) > 0.5 * 10 * span, (topic, len(msgs[topic]), span)
+        assert msgs[topic][-1][1].header.frame_id == "map"
+    if scenario == "explore":
+        e = m["exploration"]
+        assert 0.05 < e["explored_share"] <= 1.0 and set(e["per_robot"]) == {"robot1", "robot2", "robot3"}
+        for r in ("robot1", "robot2", "robot3"):
+            a = m["map_accuracy"][r]
+            assert 0.6 < a["balanced"] <= 1.0 and 0 <= a["free"] <= 1 and 0 <= a["occupied"] <= 1, (r, a)
+            assert m["maps"][r]["from"] == "slam/save_map"
+            check_map(run_dir / "maps" / f"{r}.yaml")
+        assert "explored.png" in m["plots"]
+        # Exactly one map -> odom authority per robot: SLAM.
+        params = (run_dir / "params.yaml").read_text()
+        assert "tf_authority: none" in params and "tf_authority: false" in params
+    if scenario == "tracking":
+        assert "reached the end of the path" in m["end_reason"]
+        t = m["tracking"]
+        # (Control quality is test_controller's; here a loose bound: the run is judged by the report.)
+        assert t["final_distance_to_end"] < 0.2 and t["cross_track"]["max"] < 0.5 and t["travelled"] > 5.0, t
+    if scenario == "game":
+        g = m["game"]
+        assert g["trials_with_outcome"] >= 2 and g["attacker_scored"] + g["timeouts"] == g["trials_with_outcome"]
+        assert g["agents"]["defender"]["learner"] == "wolf" and g["agents"]["attacker"]["learner"] == "fixed"
+        assert (run_dir / "policy.mbgw").exists() and (run_dir / "defender_live.mbgw").exists()
+
+
+def test_a_killed_node_stops_the_rest_and_fails_the_run(tmp_path):
+    run_dir = tmp_path / "run"
+    la = Launcher("rtls", "--duration", "600", "--no-record", run_dir=run_dir)
+    la.wait_for("nodes up", 90)
+    victim = next(n for n in la.nodes() if n["node"] == "/robot2/localizer")
+    os.kill(victim["pid"], signal.SIGKILL)
+    code = la.wait(60)
+    print(la.output)
+    assert code == 1
+    assert "/robot2/localizer (multibot_localizer" in la.output and "died" in la.output
+    assert "killed by SIGKILL" in la.output and "FAILED: node /robot2/localizer died" in la.output
+    assert not leftover_processes(run_dir)
+    nodes = {n["node"]: n for n in la.nodes()}
+    assert nodes["/robot2/localizer"]["stopped_by"] == "died" and nodes["/robot2/localizer"]["exit_code"] == -9
+    assert all(n["stopped_by"] == "sigint" and n["exit_code"] == 0 for k, n in nodes.items() if k != "/robot2/localizer")
+    assert strict_json(run_dir / "metrics.json")["status"] == "failed"
+
+
+def test_sigint_stops_every_node_cleanly(tmp_path):
+    run_dir = tmp_path / "run"
+    la = Launcher("coop_localization", "--duration", "600", run_dir=run_dir)
+    la.wait_for("nodes up", 90)
+    pids = [n["pid"] for n in la.nodes()]
+    time.sleep(2.0)
+    la.p.send_signal(signal.SIGINT)
+    code = la.wait(60)
+    print(la.output)
+    assert code == 130   # interrupted (the documented choice), after a clean stop and the report
+    assert not leftover_processes(run_dir)
+    for pid in pids:
+        assert not Path(f"/proc/{pid}").exists(), pid
+    nodes = la.nodes()
+    assert all(n["stopped_by"] == "sigint" and n["exit_code"] == 0 for n in nodes), nodes
+    m = strict_json(run_dir / "metrics.json")
+    assert m["status"] == "interrupted" and m["end_reason"] == "SIGINT"
+    assert m["recording"]["messages"] > 100
+
+
+@pytest.mark.parametrize("case", ["unknown scenario", "unknown option", "not YAML", "missing file",
+                                  "no ros__parameters", "bad robot", "two authorities"])
+def test_bad_usage_is_a_clear_error_with_status_2(case, tmp_path):
+    f = tmp_path / "p.yaml"
+    scenario, content, message = {
+        "unknown scenario": ("nosuch", None, "unknown scenario 'nosuch'"),
+        "unknown option": ("rtls", "launch: {durration: 3}\n", "unknown launch option 'durration'"),
+        "not YAML": ("rtls", "launch: [\n", "is not valid YAML"),
+        "missing file": ("rtls", None, "cannot read params file"),
+        "no ros__parameters": ("rtls", "/sim:\n  world: lab\n", "must be a mapping with a ros__parameters key"),
+        "bad robot": ("rtls", "launch: {robots: [{x: 1}]}\n", "robots[0] must be a mapping with name"),
+        "two authorities": ("explore", "/**/localizer:\n  ros__parameters:\n    tf_authority: rtls\n",
+                            "more than one map -> odom authority"),
+    }[case]
+    args = [scenario]
+    if content is not None:
+        f.write_text(content)
+    if case != "unknown scenario":
+        args += ["--params", f]
+    r = subprocess.run([sys.executable, str(LAUNCH), *map(str, args), "--run-dir", str(tmp_path / "run"),
+                        "--domain", str(next_domain())], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert message in r.stderr, r.stderr
+    assert not (tmp_path / "run").exists()   # nothing started, no run folder
+
+
+def test_a_node_refusing_its_parameters_is_a_usage_error(tmp_path):
+    (tmp_path / "p.yaml").write_text("/sim:\n  ros__parameters:\n    lockstep_timeout: -1.0\n")
+    la = Launcher("rtls", "--params", tmp_path / "p.yaml", "--no-record", run_dir=tmp_path / "run")
+    assert la.wait(60) == 2, la.output
+    assert "/sim (multibot_sim" in la.output and "lockstep_timeout" in la.output and "exit status 2" in la.output
+    assert not leftover_processes(tmp_path / "run")
