@@ -247,7 +247,8 @@ impl Localizer {
         self.last_fix.map(|(d, t)| (t, d))
     }
 
-    /// The estimate of `method` at the newest odometry, if there is any odometry.
+    /// The estimate of `method` at the newest odometry; `None` before any odometry and, for
+    /// RTLS, before its first solution.
     pub fn estimate(&self, method: Method) -> Option<Estimate> {
         let (_, odom_pose) = self.odom.latest()?;
         let cap = self.cfg.max_stddev.powi(2);
@@ -257,7 +258,9 @@ impl Localizer {
                     let (cov, deg) = self.rtls_covariance(&p0);
                     (p0, cov, deg || self.rtls.degenerate())
                 }
-                None => (Vector2::zeros(), Matrix2::identity() * cap, true),
+                // No solution yet (too few independent rows): nothing to publish, rather
+                // than the origin with a huge covariance.
+                None => return None,
             },
             Method::Kf => {
                 let (x, p) = self.kf.state();

@@ -80,7 +80,7 @@ fn bad_input_is_skipped_or_refused_and_nothing_is_lost() {
         loc.on_bearings(5.0, &b),
         Err(multibot_localizer::Error::OutsideHistory { .. })
     ));
-    assert_eq!(loc.estimate(Method::Rtls).unwrap().rows, 2);
+    assert_eq!(loc.estimate(Method::Kf).unwrap().rows, 2);
     // Bad parameters name themselves.
     let bad = LocalizerConfig {
         forgetting: 1.5,
