@@ -288,6 +288,19 @@ impl Agent {
         &self.motion
     }
 
+    /// Moves the goal circle (the state is relative to it, so a policy plays in any arena
+    /// placement): the live arena's centre comes from `/game/state`, which need not be where
+    /// the policy was trained. Refuses a non-finite centre.
+    pub fn set_goal_center(&mut self, center: Vector2<f64>) -> Result<()> {
+        if !center.iter().all(|x| x.is_finite()) {
+            return Err(LearningError::NonFinite {
+                what: "goal_center",
+            });
+        }
+        self.motion.goal_center = center;
+        Ok(())
+    }
+
     /// The tile coder.
     pub fn coder(&self) -> &TileCoder {
         &self.coder

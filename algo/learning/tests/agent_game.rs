@@ -150,3 +150,39 @@ fn self_play_learning_improves_on_the_random_policy_for_both_sides() {
         "defender did not improve: R v L {rl} vs R v R {rr}"
     );
 }
+
+#[test]
+fn a_moved_goal_circle_moves_the_actions_with_it() {
+    // The same agent (same seed) on an arena translated by `shift`: with the goal centre
+    // moved too, every target is the translated one; without, the play differs.
+    let shift = Vector2::new(-4.0, -3.0);
+    let mut g = Game::new(GameConfig::default(), ChaCha8Rng::seed_from_u64(5));
+    let mut a = agent(Role::Attacker, AgentConfig::default(), 0.05);
+    let mut b = agent(Role::Attacker, AgentConfig::default(), 0.05);
+    let mut c = agent(Role::Attacker, AgentConfig::default(), 0.05);
+    b.set_goal_center(g.config().goal_center + shift).unwrap();
+    let moved = |s: &RobotState| RobotState {
+        position: s.position + shift,
+        velocity: s.velocity,
+    };
+    let (mut same, mut differs) = (0, 0);
+    for _ in 0..40 {
+        let t = g.trial_time;
+        let (at, de) = states(&g);
+        let ta = a.act(t, &at, &de).unwrap();
+        let tb = b.act(t, &moved(&at), &moved(&de)).unwrap();
+        let tc = c.act(t, &moved(&at), &moved(&de)).unwrap();
+        if let (Some(ta), Some(tb), Some(tc)) = (ta, tb, tc) {
+            assert!((tb - (ta + shift)).norm() < 1e-9, "{ta} vs {tb}");
+            same += 1;
+            differs += ((tc - (ta + shift)).norm() > 1e-3) as usize;
+            g.command(Role::Attacker, ta).unwrap();
+        }
+        g.step(0.05);
+    }
+    assert!(
+        same > 5 && differs > 0,
+        "{same} decisions, {differs} differ without the move"
+    );
+    assert!(b.set_goal_center(Vector2::new(f64::NAN, 0.0)).is_err());
+}
