@@ -9,7 +9,7 @@ use rand_distr::{Distribution, StandardNormal};
 
 use crate::drive::{integrate, limit_velocity, DriveLimits, Twist2};
 use crate::dynamics::{self, WheelParams, WheelState};
-use crate::grid::RayCaster;
+use crate::grid::{fan_directions, RayCaster};
 use crate::odometry::{Odometry, OdometryNoise};
 use crate::sensors::{Bearing, BearingSensor, RelativeObservation, RelativeSensor};
 use crate::world::World;
@@ -430,13 +430,12 @@ impl Sim {
         let origin = r.pose * Point2::new(l.mount_x, 0.0);
         let yaw = r.pose.rotation.angle();
         out.resize(l.beams, 0.0);
-        self.caster.cast_fan(
-            origin.x,
-            origin.y,
-            yaw + l.angle_min(),
-            l.angle_increment(),
-            out,
-        );
+        // Beam directions once per scan, by rotation (within ~1 ulp of sin_cos of each beam
+        // angle; see multibot_grid::fan_directions), shared by the grid cast and the
+        // robot-disc test below.
+        let mut dirs = vec![[0.0; 2]; l.beams];
+        fan_directions(yaw + l.angle_min(), l.angle_increment(), &mut dirs);
+        self.caster.cast_fan_dirs(origin.x, origin.y, &dirs, out);
         let others: Vec<(Vector2<f64>, f64)> = self
             .robots
             .iter()
@@ -444,9 +443,8 @@ impl Sim {
             .filter(|(j, _)| *j != i)
             .map(|(_, o)| (o.pose.translation.vector, o.config.radius))
             .collect();
-        for (k, range) in out.iter_mut().enumerate() {
-            let a = yaw + l.angle_min() + k as f64 * l.angle_increment();
-            let dir = Vector2::new(a.cos(), a.sin());
+        for (range, &[dx, dy]) in out.iter_mut().zip(&dirs) {
+            let dir = Vector2::new(dx, dy);
             let mut d = (*range as f64).min(l.max_range);
             for (c, rad) in &others {
                 // Ray-disc entry: |o + t dir - c| = rad.

@@ -1,6 +1,8 @@
 //! `raycast_worlds`: ray-casting throughput on the embedded worlds and on any map_server map
 //! (`--map FILE.yaml`), fast caster beside the plain DDA caster in the same run, single
 //! thread, random (x, y, theta) queries in free cells, 10 m range; exactness against DDA.
+//! Rays are given by unit direction vector (drawn once, the same vectors for both casters:
+//! the figure) and, labelled `angle`, by heading (`sin_cos` inside each caster).
 
 use multibot_sim::grid::raycast::bench::{bench_grid, random_free_queries};
 use multibot_sim::World;
@@ -31,17 +33,29 @@ fn main() {
         }
     }
     println!(
-        "{:>8} {:>9} {:>11} {:>13} {:>13} {:>7} {:>10}",
-        "world", "cells", "mean range", "DDA rays/s", "fast rays/s", "ratio", "mismatch"
+        "{:>8} {:>9} {:>11} {:>11} {:>11} {:>6} {:>11} {:>11} {:>6} {:>9}",
+        "world",
+        "cells",
+        "mean range",
+        "DDA dir/s",
+        "fast dir/s",
+        "ratio",
+        "DDA ang/s",
+        "fast ang/s",
+        "ratio",
+        "mismatch"
     );
     for w in &worlds {
         let q = random_free_queries(&w.grid, rays, 7);
         let f = bench_grid(&w.grid, &q, range);
         println!(
-            "{:>8} {:>9} {:>9.2} m {:>13.3e} {:>13.3e} {:>7.2} {:>10}",
+            "{:>8} {:>9} {:>9.2} m {:>11.3e} {:>11.3e} {:>6.2} {:>11.3e} {:>11.3e} {:>6.2} {:>9}",
             w.name,
             w.grid.width() * w.grid.height(),
             f.mean_range,
+            f.dda_dir_rays_per_s,
+            f.fast_dir_rays_per_s,
+            f.dir_ratio,
             f.dda_rays_per_s,
             f.fast_rays_per_s,
             f.ratio,

@@ -1,9 +1,11 @@
-//! Benchmarks the reference DDA caster against `RayCaster` on synthetic 5 cm worlds.
+//! Benchmarks the reference DDA caster against `RayCaster` on synthetic 5 cm worlds: random
+//! single rays by direction vector (the figure) and by angle, and 1080-beam fans.
 //!
 //! `cargo run -p multibot-grid --release --bin raycast_bench -- [--rays N] [--range M]`
 
 use clap::Parser;
 use multibot_grid::raycast::{bench, maps};
+use multibot_grid::{RayCaster, RayCasterConfig};
 
 #[derive(Parser)]
 #[command(about = "Ray casting benchmark: reference DDA vs RayCaster, single-threaded")]
@@ -23,42 +25,71 @@ struct Args {
     /// Query seed.
     #[arg(long, default_value_t = 7)]
     seed: u64,
+    /// Direction slices per octant of the fast caster (default: the library default).
+    #[arg(long)]
+    sectors_per_octant: Option<usize>,
+    /// Smallest jump (cells) of the fast caster (default: the library default).
+    #[arg(long)]
+    jump_min: Option<u8>,
+    /// Fans per map (1080 beams over 270 degrees each).
+    #[arg(long, default_value_t = 1000)]
+    fans: usize,
 }
 
 fn main() {
     let a = Args::parse();
+    let mut config = RayCasterConfig::default();
+    if let Some(n) = a.sectors_per_octant {
+        config.sectors_per_octant = n;
+    }
+    if let Some(j) = a.jump_min {
+        config.jump_min = j;
+    }
+    if let Err(e) = config.validate() {
+        eprintln!("raycast_bench: {e}");
+        std::process::exit(2);
+    }
     let worlds = [
         ("office", maps::office(a.size, a.resolution, 1)),
         ("cave", maps::cave(a.size, a.resolution, 2)),
         ("arena", maps::arena(a.size, a.resolution, 3)),
     ];
     println!(
-        "{} rays/map, max range {} m, {} m cells, {} x {} m maps, single thread",
-        a.rays, a.range, a.resolution, a.size, a.size
+        "{} rays/map, max range {} m, {} m cells, {} x {} m maps, single thread, {:?}",
+        a.rays, a.range, a.resolution, a.size, a.size, config
     );
+    println!("dir = rays given by unit direction vector (same vectors for both casters);");
+    println!("angle = rays given by heading, sin_cos inside each caster");
     println!(
-        "{:<8} {:>8} {:>10} {:>12} {:>12} {:>7} {:>10} {:>8} {:>8} {:>9}",
+        "{:<7} {:>6} {:>7} {:>10} {:>10} {:>6} {:>10} {:>10} {:>6} {:>5} {:>5} {:>6} {:>7}",
         "map",
-        "blocked",
+        "block",
         "mean_m",
-        "dda_ray/s",
-        "fast_ray/s",
+        "dda_dir/s",
+        "fast_dir/s",
         "ratio",
-        "mismatch",
-        "inexact",
-        "build_s",
+        "dda_ang/s",
+        "fast_ang/s",
+        "ratio",
+        "mism",
+        "inex",
+        "build",
         "mem_KiB"
     );
     let mut bad = 0;
+    let mut fans = Vec::new();
     for (name, g) in &worlds {
         let q = bench::random_free_queries(g, a.rays, a.seed);
-        let f = bench::bench_grid(g, &q, a.range);
-        bad += f.mismatches;
+        let f = bench::bench_grid_with(g, &q, a.range, &config);
+        bad += f.mismatches + f.inexact;
         println!(
-            "{:<8} {:>8.3} {:>10.3} {:>12.3e} {:>12.3e} {:>7.2} {:>10} {:>8} {:>8.3} {:>9}",
+            "{:<7} {:>6.3} {:>7.3} {:>10.3e} {:>10.3e} {:>6.2} {:>10.3e} {:>10.3e} {:>6.2} {:>5} {:>5} {:>6.2} {:>7}",
             name,
             g.blocked_share(),
             f.mean_range,
+            f.dda_dir_rays_per_s,
+            f.fast_dir_rays_per_s,
+            f.dir_ratio,
             f.dda_rays_per_s,
             f.fast_rays_per_s,
             f.ratio,
@@ -66,6 +97,22 @@ fn main() {
             f.inexact,
             f.build_s,
             f.memory_bytes / 1024
+        );
+        let caster = RayCaster::with_config(g, a.range, &config).expect("validated");
+        let fq = bench::random_free_queries(g, a.fans, a.seed + 1);
+        let inc = 1.5 * std::f64::consts::PI / 1080.0;
+        fans.push((*name, bench::bench_fans(g, &caster, &fq, 1080, inc)));
+    }
+    println!("fans: 1080 beams over 270 deg; reference = same beam vectors through the DDA");
+    println!(
+        "{:<7} {:>10} {:>12} {:>12} {:>6} {:>9}",
+        "map", "beams", "dda_beam/s", "fast_beam/s", "ratio", "mismatch"
+    );
+    for (name, f) in &fans {
+        bad += f.mismatches;
+        println!(
+            "{:<7} {:>10} {:>12.3e} {:>12.3e} {:>6.2} {:>9}",
+            name, f.beams, f.dda_beams_per_s, f.fast_beams_per_s, f.ratio, f.mismatches
         );
     }
     if bad > 0 {

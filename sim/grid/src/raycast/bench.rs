@@ -1,18 +1,30 @@
-//! A single-threaded benchmark of [`cast_dda`] against [`RayCaster`], reusable by binaries.
+//! Single-threaded benchmarks of the reference DDA caster against [`RayCaster`], reusable by
+//! binaries: random single rays (by angle and by direction vector) and laser fans.
 
-use super::{cast_dda, cast_dda_cell, RayCaster};
+use super::{
+    cast_dda, cast_dda_cell, cast_dda_dir, cast_dda_dir_cell, fan_directions, RayCaster,
+    RayCasterConfig,
+};
 use crate::Grid;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 use std::time::Instant;
 
-/// A ray query: start (m, map frame) and heading (rad).
+/// A ray query: start (m, map frame), heading (rad) and its unit direction
+/// `(dx, dy) = (cos theta, sin theta)`, computed once when the query is drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Query {
+    /// Start x (m).
     pub x: f64,
+    /// Start y (m).
     pub y: f64,
+    /// Heading (rad).
     pub theta: f64,
+    /// `cos theta`.
+    pub dx: f64,
+    /// `sin theta`.
+    pub dy: f64,
 }
 
 /// `n` queries uniform over the free cells' area, headings uniform in [-pi, pi)
@@ -35,30 +47,41 @@ pub fn random_free_queries(grid: &Grid, n: usize, seed: u64) -> Vec<Query> {
         .map(|_| {
             let i = free[rng.random_range(0..free.len())];
             let (ix, iy) = (i % grid.width(), i / grid.width());
+            let theta = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+            let (dy, dx) = theta.sin_cos();
             Query {
                 x: ox + (ix as f64 + rng.random::<f64>()) * res,
                 y: oy + (iy as f64 + rng.random::<f64>()) * res,
-                theta: rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+                theta,
+                dx,
+                dy,
             }
         })
         .collect()
 }
 
-/// Timing rounds per caster in [`bench_grid`] (the best round counts).
-pub const ROUNDS: usize = 3;
+/// Timing rounds per caster in the benchmarks (the best round counts).
+pub const ROUNDS: usize = 5;
 
 /// What [`bench_grid`] measured.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BenchFigures {
     /// Rays cast by each caster.
     pub rays: usize,
-    /// Reference DDA rays per second (one thread).
+    /// Reference rays per second by direction vector ([`cast_dda_dir`], one thread).
+    pub dda_dir_rays_per_s: f64,
+    /// [`RayCaster::cast_dir`] rays per second (one thread).
+    pub fast_dir_rays_per_s: f64,
+    /// `fast_dir_rays_per_s / dda_dir_rays_per_s`: the figure.
+    pub dir_ratio: f64,
+    /// Reference rays per second by angle ([`cast_dda`], includes `sin_cos`).
     pub dda_rays_per_s: f64,
-    /// [`RayCaster`] rays per second (one thread).
+    /// [`RayCaster::cast`] rays per second (by angle, includes `sin_cos`).
     pub fast_rays_per_s: f64,
     /// `fast_rays_per_s / dda_rays_per_s`.
     pub ratio: f64,
-    /// Rays whose hit cell differs or whose distances differ by more than 1e-9 m.
+    /// Rays whose hit cell differs or whose distances differ by more than 1e-9 m (angle and
+    /// direction APIs together).
     pub mismatches: usize,
     /// Rays whose distances are not bit-identical (informative; expected 0).
     pub inexact: usize,
@@ -70,30 +93,67 @@ pub struct BenchFigures {
     pub memory_bytes: usize,
 }
 
-/// Times both casters over `queries` at `max_range` (m) and compares every ray.
-pub fn bench_grid(grid: &Grid, queries: &[Query], max_range: f64) -> BenchFigures {
+/// Time (s) of one run of `f`, which fills `out` afresh.
+fn timed(out: &mut Vec<f64>, f: impl FnOnce(&mut Vec<f64>)) -> f64 {
+    out.clear();
     let t0 = Instant::now();
-    let caster = RayCaster::new(grid, max_range);
+    f(out);
+    t0.elapsed().as_secs_f64()
+}
+
+/// Times both casters over `queries` at `max_range` (m) with the default configuration and
+/// compares every ray.
+pub fn bench_grid(grid: &Grid, queries: &[Query], max_range: f64) -> BenchFigures {
+    bench_grid_with(grid, queries, max_range, &RayCasterConfig::default())
+}
+
+/// [`bench_grid`] with a caster configuration (an invalid one falls back to the default).
+pub fn bench_grid_with(
+    grid: &Grid,
+    queries: &[Query],
+    max_range: f64,
+    config: &RayCasterConfig,
+) -> BenchFigures {
+    let t0 = Instant::now();
+    let caster = RayCaster::with_config(grid, max_range, config)
+        .unwrap_or_else(|_| RayCaster::new(grid, max_range));
     let build_s = t0.elapsed().as_secs_f64();
 
-    // Alternate the casters over ROUNDS rounds and keep each one's best time: the figures
-    // come from one run, and a burst of load from other processes hits both alike.
-    let mut dda = Vec::with_capacity(queries.len());
-    let mut fast = Vec::with_capacity(queries.len());
-    let (mut dda_s, mut fast_s) = (f64::INFINITY, f64::INFINITY);
+    // The casters take turns, each API ROUNDS times, and the best round counts: a burst of
+    // load from other processes on a shared machine then hits every figure alike.
+    let (mut dda, mut fast, mut dda_dir, mut fast_dir) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut t_dda, mut t_fast, mut t_dda_dir, mut t_fast_dir) =
+        (f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::INFINITY);
     for _ in 0..ROUNDS {
-        dda.clear();
-        let t0 = Instant::now();
-        for q in queries {
-            dda.push(cast_dda(grid, black_box(q.x), q.y, q.theta, max_range));
-        }
-        dda_s = dda_s.min(t0.elapsed().as_secs_f64());
-        fast.clear();
-        let t0 = Instant::now();
-        for q in queries {
-            fast.push(caster.cast(black_box(q.x), q.y, q.theta));
-        }
-        fast_s = fast_s.min(t0.elapsed().as_secs_f64());
+        t_dda_dir = t_dda_dir.min(timed(&mut dda_dir, |o| {
+            o.extend(
+                queries
+                    .iter()
+                    .map(|q| cast_dda_dir(grid, black_box(q.x), q.y, q.dx, q.dy, max_range)),
+            )
+        }));
+        t_fast_dir = t_fast_dir.min(timed(&mut fast_dir, |o| {
+            o.extend(
+                queries
+                    .iter()
+                    .map(|q| caster.cast_dir(black_box(q.x), q.y, q.dx, q.dy)),
+            )
+        }));
+        t_dda = t_dda.min(timed(&mut dda, |o| {
+            o.extend(
+                queries
+                    .iter()
+                    .map(|q| cast_dda(grid, black_box(q.x), q.y, q.theta, max_range)),
+            )
+        }));
+        t_fast = t_fast.min(timed(&mut fast, |o| {
+            o.extend(
+                queries
+                    .iter()
+                    .map(|q| caster.cast(black_box(q.x), q.y, q.theta)),
+            )
+        }));
     }
 
     let mut mismatches = 0;
@@ -101,26 +161,96 @@ pub fn bench_grid(grid: &Grid, queries: &[Query], max_range: f64) -> BenchFigure
     for (i, q) in queries.iter().enumerate() {
         let (dr, cr) = cast_dda_cell(grid, q.x, q.y, q.theta, max_range);
         let (df, cf) = caster.cast_cell(q.x, q.y, q.theta);
-        if cr != cf || (dr - df).abs() > 1e-9 || (dda[i] - fast[i]).abs() > 1e-9 {
+        let (drd, crd) = cast_dda_dir_cell(grid, q.x, q.y, q.dx, q.dy, max_range);
+        let (dfd, cfd) = caster.cast_dir_cell(q.x, q.y, q.dx, q.dy);
+        if cr != cf
+            || crd != cfd
+            || (dr - df).abs() > 1e-9
+            || (drd - dfd).abs() > 1e-9
+            || (dda[i] - fast[i]).abs() > 1e-9
+            || (dda_dir[i] - fast_dir[i]).abs() > 1e-9
+        {
             mismatches += 1;
         }
-        if dda[i].to_bits() != fast[i].to_bits() {
+        if dda[i].to_bits() != fast[i].to_bits() || dda_dir[i].to_bits() != fast_dir[i].to_bits() {
             inexact += 1;
         }
     }
     let rays = queries.len();
-    let mean_range = dda.iter().sum::<f64>() / rays.max(1) as f64;
-    let dda_rays_per_s = rays as f64 / dda_s;
-    let fast_rays_per_s = rays as f64 / fast_s;
+    let per_s = |t: f64| rays as f64 / t;
     BenchFigures {
         rays,
-        dda_rays_per_s,
-        fast_rays_per_s,
-        ratio: fast_rays_per_s / dda_rays_per_s,
+        dda_dir_rays_per_s: per_s(t_dda_dir),
+        fast_dir_rays_per_s: per_s(t_fast_dir),
+        dir_ratio: t_dda_dir / t_fast_dir,
+        dda_rays_per_s: per_s(t_dda),
+        fast_rays_per_s: per_s(t_fast),
+        ratio: t_dda / t_fast,
         mismatches,
         inexact,
-        mean_range,
+        mean_range: dda.iter().sum::<f64>() / rays.max(1) as f64,
         build_s,
         memory_bytes: caster.memory_bytes(),
+    }
+}
+
+/// What [`bench_fans`] measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FanFigures {
+    /// Beams cast by each side.
+    pub beams: usize,
+    /// Reference: [`fan_directions`] then [`cast_dda_dir`] per beam (beams/s, one thread).
+    pub dda_beams_per_s: f64,
+    /// [`RayCaster::cast_fan_f64`] beams/s (one thread, directions included).
+    pub fast_beams_per_s: f64,
+    /// `fast_beams_per_s / dda_beams_per_s`.
+    pub ratio: f64,
+    /// Beams whose distance is not bit-identical to the reference's.
+    pub mismatches: usize,
+}
+
+/// Times fans of `beams` beams spaced `inc` (rad) from each query's start, first beam at its
+/// heading, on `caster` against the DDA reference on the same direction vectors.
+pub fn bench_fans(
+    grid: &Grid,
+    caster: &RayCaster,
+    queries: &[Query],
+    beams: usize,
+    inc: f64,
+) -> FanFigures {
+    let range = caster.max_range();
+    let mut dirs = vec![[0.0; 2]; beams];
+    let mut buf = vec![0.0; beams];
+    let (mut dda, mut fast) = (Vec::new(), Vec::new());
+    let (mut t_dda, mut t_fast) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..ROUNDS {
+        t_dda = t_dda.min(timed(&mut dda, |o| {
+            for q in queries {
+                fan_directions(black_box(q.theta), inc, &mut dirs);
+                o.extend(
+                    dirs.iter()
+                        .map(|&[dx, dy]| cast_dda_dir(grid, q.x, q.y, dx, dy, range)),
+                );
+            }
+        }));
+        t_fast = t_fast.min(timed(&mut fast, |o| {
+            for q in queries {
+                caster.cast_fan_f64(q.x, q.y, black_box(q.theta), inc, &mut buf);
+                o.extend_from_slice(&buf);
+            }
+        }));
+    }
+    let mismatches = dda
+        .iter()
+        .zip(&fast)
+        .filter(|(a, b)| a.to_bits() != b.to_bits())
+        .count();
+    let n = dda.len();
+    FanFigures {
+        beams: n,
+        dda_beams_per_s: n as f64 / t_dda,
+        fast_beams_per_s: n as f64 / t_fast,
+        ratio: t_dda / t_fast,
+        mismatches,
     }
 }

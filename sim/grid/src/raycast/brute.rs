@@ -1,7 +1,7 @@
 //! Brute-force reference for tests: the entry parameter of the ray into every blocking cell
 //! (slab method on half-open squares), minimised.
 
-use super::dda::{clean_range, metres, ray_axes, Axis};
+use super::dda::{clean_range, metres, ray_axes_dir, Axis};
 use crate::Grid;
 
 /// The t interval (cell units) during which the ray is inside cell `i` of an axis.
@@ -31,7 +31,20 @@ pub fn cast_brute(
     theta: f64,
     max_range: f64,
 ) -> (f64, Option<(i64, i64)>) {
-    let Some((ax, ay)) = ray_axes(grid, x, y, theta) else {
+    let (s, c) = theta.sin_cos();
+    cast_brute_dir(grid, x, y, c, s, max_range)
+}
+
+/// [`cast_brute`] for a unit direction vector (same contract as `cast_dda_dir_cell`).
+pub fn cast_brute_dir(
+    grid: &Grid,
+    x: f64,
+    y: f64,
+    dx: f64,
+    dy: f64,
+    max_range: f64,
+) -> (f64, Option<(i64, i64)>) {
+    let Some((ax, ay)) = ray_axes_dir(grid, x, y, dx, dy) else {
         return (0.0, None);
     };
     let max_range = clean_range(max_range);

@@ -4,8 +4,15 @@
 //!
 //! The ray is worked in *cell units*: `u = (x - origin_x) / resolution`,
 //! `v = (y - origin_y) / resolution` (the same expressions as [`Grid::cell_of`], so the start
-//! cell is `(floor(u), floor(v))`), direction `(cos theta, sin theta)`. The parameter `t` is
-//! the distance along the ray in cells; the returned distance is `t * resolution` metres.
+//! cell is `(floor(u), floor(v))`), direction `(dx, dy)`: a unit vector given by the caller
+//! ([`cast_dda_dir`]), or `(cos theta, sin theta)` from `theta.sin_cos()` ([`cast_dda`], which
+//! is exactly [`cast_dda_dir`] on that vector). The parameter `t` is the distance along the ray
+//! in cells; the returned distance is `t * resolution` metres.
+//!
+//! A direction vector is accepted when `|dx^2 + dy^2 - 1| <= UNIT_TOLERANCE` (1e-9): any
+//! rotation or normalisation in f64 gives that. Others (zero, non-finite, or far from unit
+//! length, which would make `t` something other than a distance) are treated like non-finite
+//! input: distance 0, no cell.
 //!
 //! The ray crosses the grid line `k` of an axis at `t = (k - u) * (1 / cos theta)` (resp.
 //! `v`, `sin theta`); every caster evaluates exactly this expression, so their results are
@@ -33,8 +40,6 @@ pub(crate) fn floor_i64(x: f64) -> i64 {
 pub(crate) struct Axis {
     /// Ray start (cell units).
     pub origin: f64,
-    /// Direction component.
-    pub dir: f64,
     /// `1 / dir`.
     pub inv: f64,
     /// +1, -1, or 0 (the component is exactly 0).
@@ -55,7 +60,6 @@ impl Axis {
         };
         Axis {
             origin,
-            dir,
             inv: 1.0 / dir,
             step,
             start: floor_i64(origin),
@@ -81,40 +85,28 @@ impl Axis {
             (self.exit_line(cell) - self.origin) * self.inv
         }
     }
-
-    /// The cell of this axis the traversal is in just after it has crossed every line with
-    /// crossing parameter `<= t` (for `t >= 0`): the cell a DDA started at `t = 0` is in at
-    /// `t`. Exact with respect to [`Axis::exit_t`] (a float estimate, then corrected).
-    #[inline(always)]
-    pub fn cell_at(&self, t: f64) -> i64 {
-        if self.step == 0 {
-            return self.start;
-        }
-        let mut e = floor_i64(self.origin + t * self.dir);
-        // Never behind the start cell.
-        if (e - self.start) * self.step < 0 {
-            e = self.start;
-        }
-        while self.exit_t(e) <= t {
-            e += self.step;
-        }
-        while e != self.start && self.exit_t(e - self.step) > t {
-            e -= self.step;
-        }
-        e
-    }
 }
 
-/// The two axes of a ray in cell units, or `None` for non-finite input.
+/// Largest accepted `|dx^2 + dy^2 - 1|` of a direction vector (see the module docs). The fast
+/// caster's jump margin (1e-6 cells) covers the length error this allows (< 1e-9 relative).
+pub const UNIT_TOLERANCE: f64 = 1e-9;
+
+/// Whether `(dx, dy)` is an accepted direction vector (false for NaN and infinities).
 #[inline(always)]
-pub(crate) fn ray_axes(grid: &Grid, x: f64, y: f64, theta: f64) -> Option<(Axis, Axis)> {
-    if !(x.is_finite() && y.is_finite() && theta.is_finite()) {
+pub(crate) fn is_unit(dx: f64, dy: f64) -> bool {
+    ((dx * dx + dy * dy) - 1.0).abs() <= UNIT_TOLERANCE
+}
+
+/// The two axes of a ray in cell units for a unit direction `(dx, dy)`, or `None` for
+/// non-finite input or a direction that is not unit length.
+#[inline(always)]
+pub(crate) fn ray_axes_dir(grid: &Grid, x: f64, y: f64, dx: f64, dy: f64) -> Option<(Axis, Axis)> {
+    if !(x.is_finite() && y.is_finite() && is_unit(dx, dy)) {
         return None;
     }
     let (ox, oy) = grid.origin();
     let res = grid.resolution();
-    let (s, c) = theta.sin_cos();
-    Some((Axis::new((x - ox) / res, c), Axis::new((y - oy) / res, s)))
+    Some((Axis::new((x - ox) / res, dx), Axis::new((y - oy) / res, dy)))
 }
 
 /// Clamps a user range to a usable one (NaN and negative give 0).
@@ -181,7 +173,27 @@ pub fn cast_dda_cell(
     theta: f64,
     max_range: f64,
 ) -> (f64, Option<(i64, i64)>) {
-    let Some((ax, ay)) = ray_axes(grid, x, y, theta) else {
+    // A non-finite theta gives a NaN vector, which is rejected like any bad direction.
+    let (s, c) = theta.sin_cos();
+    cast_dda_dir_cell(grid, x, y, c, s, max_range)
+}
+
+/// Distance (m) from (x, y) along the unit direction `(dx, dy)` to the first blocking cell,
+/// at most `max_range` (m); 0 for non-finite input or a non-unit direction.
+pub fn cast_dda_dir(grid: &Grid, x: f64, y: f64, dx: f64, dy: f64, max_range: f64) -> f64 {
+    cast_dda_dir_cell(grid, x, y, dx, dy, max_range).0
+}
+
+/// [`cast_dda_dir`], also returning the blocking cell entered, as [`cast_dda_cell`].
+pub fn cast_dda_dir_cell(
+    grid: &Grid,
+    x: f64,
+    y: f64,
+    dx: f64,
+    dy: f64,
+    max_range: f64,
+) -> (f64, Option<(i64, i64)>) {
+    let Some((ax, ay)) = ray_axes_dir(grid, x, y, dx, dy) else {
         return (0.0, None);
     };
     let max_range = clean_range(max_range);

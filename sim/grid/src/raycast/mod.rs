@@ -1,9 +1,12 @@
 //! Exact 2D ray casting on a [`Grid`](crate::Grid): the reference Amanatides-Woo caster
-//! ([`cast_dda`]) and the fast [`RayCaster`], which returns the same hit cell and the same
-//! distance. Conventions (cell units, half-open cells, corners) are in the `dda` module's docs.
+//! ([`cast_dda`], [`cast_dda_dir`]) and the fast [`RayCaster`], which returns the same hit
+//! cell and the same distance on the same direction vector. Conventions (cell units,
+//! half-open cells, corners, direction vectors) are in the `dda` module's docs.
 
 pub mod bench;
 mod dda;
+mod edt;
+mod fan;
 mod fast;
 pub mod maps;
 mod sector;
@@ -12,6 +15,9 @@ mod sector;
 mod brute;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_dir;
 
-pub use dda::{cast_dda, cast_dda_cell};
-pub use fast::RayCaster;
+pub use dda::{cast_dda, cast_dda_cell, cast_dda_dir, cast_dda_dir_cell, UNIT_TOLERANCE};
+pub use fan::{fan_directions, FAN_BLOCK};
+pub use fast::{RayCastError, RayCaster, RayCasterConfig};

@@ -21,22 +21,22 @@
 //! leaves the mask). Every ray is then free in columns `i .. i + K - 1`, so before it can
 //! enter a blocking cell its X must grow by at least `K - 1` (it starts at most at `i + 1`),
 //! a path length of at least `(K - 1) sqrt(1 + m0^2)`. The slopes carry a 1e-9 slack against
-//! float error in the sector choice, far more than the error of `Y / X`.
+//! float error in the sector choice, far more than the error of the caster's slope
+//! `|minor| * (1 / |major|)` (2 ulp).
 
 use super::dda::floor_i64;
 
 /// Slack on the slice slopes.
 const SLOPE_EPS: f64 = 1e-9;
 
-/// Canonical orientation `o` (bits: flip x, flip y, swap) of the unit heading `(c, s)`,
-/// and its canonical slope in `[0, 1]`.
+/// Canonical orientation `o` (bits: flip x, flip y, swap) of the heading `(c, s)`, and
+/// whether the axes are swapped (`|s| > |c|`; the canonical slope is then `|c| / |s|`, else
+/// `|s| / |c|`).
 #[inline(always)]
-pub(crate) fn orientation(c: f64, s: f64) -> (usize, f64) {
-    let (ac, as_) = (c.abs(), s.abs());
-    let swap = as_ > ac;
+pub(crate) fn orientation(c: f64, s: f64) -> (usize, bool) {
+    let swap = s.abs() > c.abs();
     let o = ((c < 0.0) as usize) << 2 | ((s < 0.0) as usize) << 1 | swap as usize;
-    let m = if swap { ac / as_ } else { as_ / ac };
-    (o, m)
+    (o, swap)
 }
 
 /// Summed-area table of a `w` x `h` mask: `sat[(y) * (w + 1) + x]` counts blocked cells with

@@ -1,5 +1,7 @@
 use super::brute::cast_brute;
-use super::{cast_dda, cast_dda_cell, maps, RayCaster};
+use super::{
+    cast_dda, cast_dda_cell, cast_dda_dir, cast_dda_dir_cell, fan_directions, maps, RayCaster,
+};
 use crate::{Cell, Grid};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -18,7 +20,7 @@ const SPECIAL: [f64; 9] = [
 ];
 
 /// A random start: anywhere (some outside), on cell lines, on corners, or next to a wall.
-fn start(g: &Grid, rng: &mut ChaCha8Rng) -> (f64, f64) {
+pub(super) fn start(g: &Grid, rng: &mut ChaCha8Rng) -> (f64, f64) {
     let (ox, oy) = g.origin();
     let r = g.resolution();
     let (w, h) = (g.width() as f64, g.height() as f64);
@@ -51,7 +53,7 @@ fn start(g: &Grid, rng: &mut ChaCha8Rng) -> (f64, f64) {
     }
 }
 
-fn heading(rng: &mut ChaCha8Rng) -> f64 {
+pub(super) fn heading(rng: &mut ChaCha8Rng) -> f64 {
     if rng.random_bool(0.25) {
         SPECIAL[rng.random_range(0..SPECIAL.len())]
     } else {
@@ -210,25 +212,29 @@ fn max_range_is_respected() {
 }
 
 #[test]
-fn fan_equals_single_casts() {
+fn fan_equals_dda_on_the_same_vectors() {
     let g = maps::office(20.0, 0.05, 1);
     let rc = RayCaster::new(&g, 10.0);
     let (n, inc) = (1080, 1.5 * PI / 1080.0);
     let mut out = vec![0f32; n];
     let mut out64 = vec![0f64; n];
-    let mut rng = ChaCha8Rng::seed_from_u64(15);
+    let mut out_dirs = vec![0f32; n];
+    let mut dirs = vec![[0.0; 2]; n];
     let mut seen = 0;
     for q in super::bench::random_free_queries(&g, 20, 3) {
         let th0 = q.theta - 0.75 * PI;
         rc.cast_fan(q.x, q.y, th0, inc, &mut out);
         rc.cast_fan_f64(q.x, q.y, th0, inc, &mut out64);
+        fan_directions(th0, inc, &mut dirs);
+        rc.cast_fan_dirs(q.x, q.y, &dirs, &mut out_dirs);
         for i in 0..n {
-            let want = cast_dda(&g, q.x, q.y, th0 + i as f64 * inc, 10.0);
-            assert_eq!(out64[i], want);
-            assert_eq!(out[i], want as f32);
+            let [dx, dy] = dirs[i];
+            let want = cast_dda_dir(&g, q.x, q.y, dx, dy, 10.0);
+            assert_eq!(out64[i].to_bits(), want.to_bits(), "beam {i}");
+            assert_eq!(out[i].to_bits(), (want as f32).to_bits());
+            assert_eq!(out_dirs[i].to_bits(), (want as f32).to_bits());
             seen += (want < 10.0) as usize;
         }
-        let _ = rng.random::<u8>();
     }
     assert!(seen > 1000);
 }
@@ -239,6 +245,28 @@ fn non_finite_input_gives_zero() {
     let rc = RayCaster::new(&g, 5.0);
     assert_eq!(cast_dda_cell(&g, f64::NAN, 0.5, 0.0, 5.0), (0.0, None));
     assert_eq!(rc.cast_cell(0.5, 0.5, f64::INFINITY), (0.0, None));
+    // Direction vectors: zero, non-finite and non-unit ones are rejected by both casters.
+    for (dx, dy) in [
+        (0.0, 0.0),
+        (f64::NAN, 1.0),
+        (f64::INFINITY, 0.0),
+        (2.0, 0.0),
+        (0.6, 0.6),
+        (1.0 + 1e-8, 0.0),
+    ] {
+        assert_eq!(cast_dda_dir_cell(&g, 0.5, 0.5, dx, dy, 5.0), (0.0, None));
+        assert_eq!(rc.cast_dir_cell(0.5, 0.5, dx, dy), (0.0, None));
+    }
+    // Within the tolerance it is accepted (and the same for both).
+    let (dx, dy) = (1.0 + 4e-10, 0.0);
+    let want = cast_dda_dir_cell(&g, 0.55, 0.5, dx, dy, 5.0);
+    assert!((want.0 - 0.45).abs() < 1e-9 && want.1 == Some((10, 5)));
+    assert_eq!(rc.cast_dir_cell(0.55, 0.5, dx, dy), want);
+    let mut out = [1.0f32; 4];
+    rc.cast_fan(f64::NAN, 0.5, 0.0, 0.1, &mut out);
+    assert_eq!(out, [0.0; 4]);
+    rc.cast_fan_dirs(0.5, f64::INFINITY, &[[1.0, 0.0]; 4], &mut out);
+    assert_eq!(out, [0.0; 4]);
 }
 
 #[test]
@@ -247,7 +275,7 @@ fn fans_match_dda_on_noise_maps() {
     // beams exactly on the axes and diagonals (pi / 8 divides them) as well as irregular ones.
     let mut rng = ChaCha8Rng::seed_from_u64(16);
     let incs = [PI / 8.0, PI / 64.0, 1.5 * PI / 1080.0, 0.0123];
-    let mut hits = 0;
+    let (mut hits, mut near, mut beams) = (0, 0, 0);
     for m in 0..24 {
         let (w, h) = (rng.random_range(2..120), rng.random_range(2..120));
         let res = [0.05, 0.1, 0.25][m % 3];
@@ -268,18 +296,30 @@ fn fans_match_dda_on_noise_maps() {
             let mut out64 = vec![0f64; 256];
             rc.cast_fan(x, y, th0, inc, &mut out);
             rc.cast_fan_f64(x, y, th0, inc, &mut out64);
+            let mut dirs = vec![[0.0; 2]; out.len()];
+            fan_directions(th0, inc, &mut dirs);
             for i in 0..out.len() {
-                let th = th0 + i as f64 * inc;
-                let want = cast_dda(&g, x, y, th, range);
+                // The reference is the DDA on the fan's own beam vectors.
+                let [dx, dy] = dirs[i];
+                let want = cast_dda_dir(&g, x, y, dx, dy, range);
                 assert_eq!(
                     out64[i].to_bits(),
                     want.to_bits(),
-                    "map {m} ({x}, {y}, {th})"
+                    "map {m} ({x}, {y}, {dx}, {dy})"
                 );
                 assert_eq!(out[i].to_bits(), (want as f32).to_bits());
+                // And the same beam by angle is within the cell ambiguity of an ulp.
+                let by_angle = cast_dda(&g, x, y, th0 + i as f64 * inc, range);
+                near += ((by_angle - want).abs() < 1e-9) as usize;
                 hits += (want < range) as usize;
+                beams += 1;
             }
         }
     }
     assert!(hits > 10_000, "{hits} hits");
+    // The ~1 ulp direction change moves a hit to another cell only on exact grazes.
+    assert!(
+        near * 1000 >= beams * 995,
+        "{near} of {beams} beams agree with the angle API"
+    );
 }
