@@ -33,9 +33,6 @@ pub enum ControlError {
         /// Index of the first bad point.
         index: usize,
     },
-    /// A plot could not be written.
-    #[error("plot: {0}")]
-    Plot(String),
     /// The simulated plant refused its parameters.
     #[error("plant: {0}")]
     Plant(String),

@@ -8,7 +8,7 @@
 //! * [`follower`]: pure pursuit on a path or goal; [`teleop`]: `(v, w)` commands as
 //!   references.
 //! * [`tracking`]: the paper's tracking tasks on the simulator's dynamic model;
-//!   [`plot`]: font-free PNG plots for the bench.
+//!   [`plot`]: font-free PNG plots for the bench (re-export of `multibot-plot`).
 
 #![warn(missing_docs)]
 

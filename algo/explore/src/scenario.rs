@@ -1,5 +1,5 @@
 //! In-process exploration runs (tests and the bench): the simulator (multibot-sim) drives a
-//! differential-drive robot, multibot-slam maps it, the [`Planner`] chooses actions and a
+//! differential-drive robot, multibot-slam maps it, the [`Planner`](crate::Planner) chooses actions and a
 //! pure-pursuit follower on the SLAM estimate executes them.
 //!
 //! Loop, every 0.05 s of sim time (scans every 0.1 s): odometry and scans into the SLAM;

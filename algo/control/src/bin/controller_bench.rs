@@ -8,9 +8,9 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Parser;
-use multibot_control::plot::{line_plot, PlotStyle, Series};
 use multibot_control::tracking::{run_tracking, PaperPath, TrackingConfig, TrackingRun};
 use multibot_control::{ControllerKind, VelocitySurface, WheelLoopConfig};
+use multibot_plot::{line_plot, PlotStyle, Series};
 use multibot_sim::dynamics::WheelParams;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -134,34 +134,29 @@ fn scaled_sfsmnn(args: &Args, factor: f64, tuning: bool) -> WheelLoopConfig {
 
 fn plots(args: &Args, path: PaperPath, pts: &[(f64, f64)], runs: &[TrackingRun]) -> Result<()> {
     let name = path.name();
-    let mut traj = vec![Series {
-        points: pts.to_vec(),
-        color: [0, 0, 0],
-        thickness: 1,
-    }];
+    let mut traj = vec![Series::new(pts.to_vec(), [0, 0, 0], 1)];
     let mut err = Vec::new();
     let mut torque = Vec::new();
     for (r, color) in runs.iter().zip(COLORS) {
-        traj.push(Series {
-            points: r.trace.iter().map(|s| (s.pose.x, s.pose.y)).collect(),
+        traj.push(Series::new(
+            r.trace.iter().map(|s| (s.pose.x, s.pose.y)).collect(),
             color,
-            thickness: 2,
-        });
-        err.push(Series {
-            points: r.trace.iter().map(|s| (s.t, s.cross_track)).collect(),
+            2,
+        ));
+        err.push(Series::new(
+            r.trace.iter().map(|s| (s.t, s.cross_track)).collect(),
             color,
-            thickness: 2,
-        });
-        torque.push(Series {
-            points: r
-                .trace
+            2,
+        ));
+        torque.push(Series::new(
+            r.trace
                 .iter()
                 .filter(|s| s.t >= 20.0 && s.t < 25.0)
                 .map(|s| (s.t, s.u_right))
                 .collect(),
             color,
-            thickness: 1,
-        });
+            1,
+        ));
     }
     let square = PlotStyle {
         width: 800,

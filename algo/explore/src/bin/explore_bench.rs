@@ -1,9 +1,16 @@
 //! Exploration bench: the paper's simulated experiment in-process (office and cave, several
 //! starts, a sim-time budget, strategies SH, A-opt, D-opt, E-opt and nearest frontier),
 //! uncertainty CDF percentiles, map accuracy, and the planning-cycle time on a 400 x 400
-//! grid (as ratios against nearest frontier measured in the same run).
+//! grid (as ratios against nearest frontier measured in the same run). Prints the tables
+//! and writes, into `--out`, per map `MAP_pose_cdf.png`, `MAP_history_cdf.png` and
+//! `MAP_explored.png`, and for the whole run `explore_results.md` and `explore_results.json`.
 
-use std::path::PathBuf;
+#[path = "explore_bench/plots.rs"]
+mod plots;
+#[path = "explore_bench/report.rs"]
+mod report;
+
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
@@ -16,6 +23,11 @@ use multibot_explore::{
 use multibot_sim::World;
 use multibot_slam::se2::pose;
 use nalgebra::Matrix3;
+use plots::{cdf_figure, colour, explored_figure, Curve};
+use report::{
+    explored_block, markdown, mean_explored, table_header, table_row, time_marks, AOptVsSh,
+    BenchReport, CycleTiming, MapReport, StrategySummary,
+};
 
 #[derive(Parser, Debug)]
 #[command(about = "Exploration bench (Shannon vs Renyi utilities)")]
@@ -29,6 +41,9 @@ struct Args {
     /// Seeds per start location.
     #[arg(long, default_value_t = 1)]
     seeds: u64,
+    /// Directory for the PNG plots and the markdown / JSON result tables.
+    #[arg(long, default_value = "target/bench/explore")]
+    out: PathBuf,
 }
 
 fn strategies() -> Vec<Utility> {
@@ -43,21 +58,6 @@ fn strategies() -> Vec<Utility> {
         r(Optimality::E),
         Utility::NearestFrontier,
     ]
-}
-
-fn percentile(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let k = ((sorted.len() - 1) as f64 * q).round() as usize;
-    sorted[k]
-}
-
-fn mean_sd(v: &[f64]) -> (f64, f64) {
-    let n = v.len().max(1) as f64;
-    let m = v.iter().sum::<f64>() / n;
-    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n;
-    (m, var.sqrt())
 }
 
 fn starts(world: &World, n: usize) -> Vec<(f64, f64, f64)> {
@@ -82,8 +82,10 @@ fn main() -> Result<()> {
         }
         None => vec![World::embedded("office")?, World::embedded("cave")?],
     };
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
     let config = PlannerConfig::default();
-    let mut a_vs_sh = vec![];
+    let mut maps = vec![];
     for world in &worlds {
         let mut jobs = vec![];
         for (si, &start) in starts(world, n_starts).iter().enumerate() {
@@ -128,12 +130,12 @@ fn main() -> Result<()> {
             "== {} ({} starts x {} seeds, {:.0} s budget) ==",
             world.name, n_starts, args.seeds, duration
         );
-        println!(
-            "{:<6} | pose D-opt P50 / P75 / P95      | history P50 / P75 / P95      | free          occupied      BAC    | explored | dist m | closures | fail | plan ms/cycle",
-            "util"
-        );
-        let mut p75 = std::collections::HashMap::new();
-        for (ui, u) in strategies().iter().enumerate() {
+        println!("{}", table_header());
+        let file_marks = time_marks(30.0, duration);
+        let mut per_strategy: Vec<(Utility, Vec<&RunRecord>)> = vec![];
+        let mut summaries = vec![];
+        for (ui, u) in strategies().into_iter().enumerate() {
+            let mut failed = 0;
             let recs: Vec<&RunRecord> = results
                 .iter()
                 .filter(|r| r.0 == ui)
@@ -141,101 +143,137 @@ fn main() -> Result<()> {
                     Ok(rec) => Some(rec),
                     Err(e) => {
                         eprintln!("run failed ({}): {e:#}", u.label());
+                        failed += 1;
                         None
                     }
                 })
                 .collect();
-            let mut pose_u: Vec<f64> = recs
-                .iter()
-                .flat_map(|r| r.pose_uncertainty.clone())
-                .collect();
-            let mut hist_u: Vec<f64> = recs
-                .iter()
-                .flat_map(|r| r.history_uncertainty.clone())
-                .collect();
-            pose_u.sort_by(f64::total_cmp);
-            hist_u.sort_by(f64::total_cmp);
-            let acc =
-                |f: fn(&RunRecord) -> f64| mean_sd(&recs.iter().map(|r| f(r)).collect::<Vec<_>>());
-            let (fm, fs) = acc(|r| r.accuracy.free);
-            let (om, os) = acc(|r| r.accuracy.occupied);
-            let (bm, _) = acc(|r| r.accuracy.balanced);
-            let (em, _) = acc(|r| r.explored.last().map(|e| e.1).unwrap_or(0.0));
-            let (dm, _) = acc(|r| r.distance);
-            let (cm, _) = acc(|r| r.closures as f64);
-            let (xm, _) = acc(|r| r.failures as f64);
-            let cycles: usize = recs.iter().map(|r| r.cycles).sum();
-            let secs: f64 = recs.iter().map(|r| r.planning_seconds).sum();
-            p75.insert(u.label(), percentile(&pose_u, 0.75));
-            println!(
-                "{:<6} | {:.2e} / {:.2e} / {:.2e} | {:.2e} / {:.2e} / {:.2e} | {:5.1}±{:4.1}% {:5.1}±{:4.1}% {:5.1}% | {:6.1}%  | {:6.1} | {:8.1} | {:4.1} | {:6.1}",
-                u.label(),
-                percentile(&pose_u, 0.5),
-                percentile(&pose_u, 0.75),
-                percentile(&pose_u, 0.95),
-                percentile(&hist_u, 0.5),
-                percentile(&hist_u, 0.75),
-                percentile(&hist_u, 0.95),
-                100.0 * fm,
-                100.0 * fs,
-                100.0 * om,
-                100.0 * os,
-                100.0 * bm,
-                100.0 * em,
-                dm,
-                cm,
-                xm,
-                1e3 * secs / cycles.max(1) as f64,
-            );
+            let summary = StrategySummary::from_runs(&u.label(), &recs, failed, &file_marks);
+            println!("{}", table_row(&summary));
+            summaries.push(summary);
+            per_strategy.push((u, recs));
         }
         // Explored share vs time (mean over runs of the last cycle at or before t).
         let marks: Vec<f64> = (1..=6).map(|k| duration * k as f64 / 6.0).collect();
-        let head: Vec<String> = marks.iter().map(|t| format!("{t:>6.0}s")).collect();
-        println!("explored share vs sim time: {}", head.join(" "));
-        for (ui, u) in strategies().iter().enumerate() {
-            let recs: Vec<&RunRecord> = results
-                .iter()
-                .filter(|r| r.0 == ui)
-                .filter_map(|r| r.1.as_ref().ok())
-                .collect();
-            let row: Vec<String> = marks
-                .iter()
-                .map(|&t| {
-                    let v: Vec<f64> = recs
-                        .iter()
-                        .map(|r| {
-                            r.explored
-                                .iter()
-                                .take_while(|e| e.0 <= t + 1e-9)
-                                .last()
-                                .map(|e| e.1)
-                                .unwrap_or(0.0)
-                        })
-                        .collect();
-                    format!("{:6.1}%", 100.0 * mean_sd(&v).0)
-                })
-                .collect();
-            println!("  {:<25} {}", u.label(), row.join(" "));
+        let rows: Vec<(String, Vec<(f64, f64)>)> = per_strategy
+            .iter()
+            .map(|(u, recs)| (u.label(), mean_explored(recs, &marks)))
+            .collect();
+        for line in explored_block(&marks, &rows) {
+            println!("{line}");
         }
-        let (a, sh) = (p75["A-opt"], p75["SH"]);
-        let less = 100.0 * (sh - a) / sh;
-        a_vs_sh.push((world.name.clone(), less));
-        println!(
-            "A-opt vs SH at P75 of current-pose uncertainty: {:.2e} vs {:.2e} -> A-opt {} ({:+.1}% less; paper: 49.7% less)",
-            a,
-            sh,
-            if a < sh { "LESS uncertain" } else { "NOT less uncertain" },
-            less
-        );
+        let find = |l: &str| summaries.iter().find(|s| s.label == l);
+        let a_opt_vs_sh = match (find("A-opt"), find("SH")) {
+            (Some(a), Some(sh)) => Some(AOptVsSh::new(a, sh)),
+            _ => None,
+        };
+        if let Some(v) = &a_opt_vs_sh {
+            println!("{}", v.line());
+        }
+        let plots = write_plots(&args.out, &world.name, n_starts, duration, &per_strategy)?;
+        for p in &plots {
+            println!("wrote {}", p.display());
+        }
+        maps.push(MapReport {
+            map: world.name.clone(),
+            starts: n_starts,
+            seeds: args.seeds,
+            budget_s: duration,
+            strategies: summaries,
+            a_opt_vs_sh,
+            plots: plots
+                .iter()
+                .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+                .collect(),
+        });
     }
-    cycle_timing(&config)?;
-    println!("total wall time {:.1} s", clock());
+    let planning_cycle = cycle_timing(&config)?;
+    let report = BenchReport {
+        quick: args.quick,
+        maps,
+        planning_cycle,
+        total_wall_s: clock(),
+    };
+    println!("total wall time {:.1} s", report.total_wall_s);
+    let md = args.out.join("explore_results.md");
+    std::fs::write(&md, markdown(&report)).with_context(|| format!("writing {}", md.display()))?;
+    let json = args.out.join("explore_results.json");
+    let text = serde_json::to_string_pretty(&report).context("encoding the JSON report")?;
+    std::fs::write(&json, text + "\n").with_context(|| format!("writing {}", json.display()))?;
+    println!("wrote {}", md.display());
+    println!("wrote {}", json.display());
     Ok(())
+}
+
+/// Writes `MAP_pose_cdf.png`, `MAP_history_cdf.png` and `MAP_explored.png` into `dir`.
+fn write_plots(
+    dir: &Path,
+    map: &str,
+    n_starts: usize,
+    duration: f64,
+    per_strategy: &[(Utility, Vec<&RunRecord>)],
+) -> Result<Vec<PathBuf>> {
+    let runs = format!("{n_starts} starts, {duration:.0} s");
+    let samples = |f: fn(&RunRecord) -> &Vec<f64>| -> Vec<Curve<f64>> {
+        per_strategy
+            .iter()
+            .enumerate()
+            .map(|(k, (u, recs))| Curve {
+                label: u.label(),
+                color: colour(k),
+                data: recs.iter().flat_map(|r| f(r).iter().copied()).collect(),
+            })
+            .collect()
+    };
+    let times: Vec<f64> = (0..=duration.round() as usize).map(|t| t as f64).collect();
+    let explored: Vec<Curve<(f64, f64)>> = per_strategy
+        .iter()
+        .enumerate()
+        .map(|(k, (u, recs))| Curve {
+            label: u.label(),
+            color: colour(k),
+            data: mean_explored(recs, &times),
+        })
+        .collect();
+    let figures = [
+        (
+            format!("{map}_pose_cdf.png"),
+            cdf_figure(
+                &format!("{map}: current-pose uncertainty, all scans of {runs} runs"),
+                "current-pose uncertainty det(Sigma)^(1/3), log scale",
+                &samples(|r| &r.pose_uncertainty),
+            )?,
+        ),
+        (
+            format!("{map}_history_cdf.png"),
+            cdf_figure(
+                &format!("{map}: pose-history uncertainty, all scans of {runs} runs"),
+                "pose-history uncertainty (running mean of det(Sigma)^(1/3)), log scale",
+                &samples(|r| &r.history_uncertainty),
+            )?,
+        ),
+        (
+            format!("{map}_explored.png"),
+            explored_figure(
+                &format!("{map}: explored share, mean over {runs} runs"),
+                duration,
+                &explored,
+            ),
+        ),
+    ];
+    let mut written = vec![];
+    for (file, fig) in figures {
+        let path = dir.join(file);
+        fig.save(&path)
+            .with_context(|| format!("writing {}", path.display()))?;
+        written.push(path);
+    }
+    Ok(written)
 }
 
 /// Planning-cycle time on a 400 x 400 grid (20 m x 20 m at 5 cm): the office's ground truth
 /// known within 6 m of two points, unknown elsewhere, 150 SLAM nodes along the corridor.
-fn cycle_timing(config: &PlannerConfig) -> Result<()> {
+fn cycle_timing(config: &PlannerConfig) -> Result<Vec<CycleTiming>> {
     let world = World::embedded("office")?;
     let (w, h, res) = (400usize, 400usize, 0.05);
     let mut p = vec![0.5; w * h];
@@ -270,6 +308,7 @@ fn cycle_timing(config: &PlannerConfig) -> Result<()> {
     println!("== planning cycle on a 400 x 400 grid (frontiers, candidate plans, utilities) ==");
     let reps = 10;
     let mut base = None;
+    let mut rows = vec![];
     let mut list = strategies();
     list.rotate_right(1); // nearest frontier first: the baseline
     list.push(Utility::Renyi {
@@ -289,13 +328,14 @@ fn cycle_timing(config: &PlannerConfig) -> Result<()> {
         }
         let ms = 1e3 * t0.elapsed().as_secs_f64() / reps as f64;
         let b = *base.get_or_insert(ms);
-        println!(
-            "{:<10} {:7.1} ms/cycle  ({:4.1}x nearest frontier)  {} candidates",
-            u.label(),
-            ms,
-            ms / b,
-            n
-        );
+        let row = CycleTiming {
+            label: u.label(),
+            ms_per_cycle: ms,
+            ratio_to_nearest_frontier: ms / b,
+            candidates: n,
+        };
+        println!("{}", row.line());
+        rows.push(row);
     }
-    Ok(())
+    Ok(rows)
 }
