@@ -1,0 +1,73 @@
+"""Discovery between many participants started together on loopback (one ROS domain).
+
+15 `multibot_discovery_probe` processes start at once next to the test's rclpy participant
+(16 participants: DDS participant ids 0..15). Each probe publishes a latched topic every
+0.5 s and subscribes to every other probe's; the rclpy node subscribes to all 15. Every
+(reader, writer) pair must deliver, and the test checks that at least two probes took a DDS
+participant id >= 12, the case that used to fail.
+
+The failure (README "Known limitations", vendor/README.md): RustDDS announced SPDP over
+loopback only to the well-known ports of participant ids 0..11 (plus participants it had
+already heard from), so two Rust participants that both got an id >= 12 never heard from
+each other and never matched, however long they ran.
+
+Measured with this set-up (15 probes + the rclpy node, then with a 15 s window) on this
+2-core machine under other load: before the fix (localhost SPDP slots 0..11) 10 of 10 runs
+failed, 9 of them with exactly the 12 pairs among the four probes with ids >= 12 missing
+(of 210), one with a probe that never exited; after it (all 120 ids) 0 of 10 runs failed,
+and 0 of 4 after the second fix below. The window is now 20 s to cover one lost SPDP
+announcement (10 s period; the reproduction once saw a pair take 10.2 s).
+
+A probe that never exits is most likely the second failure: a deadlock in RustDDS
+discovery (its DB lock held across a blocking notification, vendor/README.md) that freezes
+a participant creating endpoints while discovery is busy. This test meets it only by chance
+and then fails naming the stuck probe. The full reproduction is
+`launch_scripts/bench/discovery.py`.
+"""
+import json
+import sys
+import time
+from pathlib import Path
+
+from geometry_msgs.msg import Point
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from conftest import output
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "launch_scripts" / "bench"))
+import discovery  # noqa: E402  (the reproduction's helpers: ss parsing, participant ids)
+
+PROBES = 15
+DURATION = 20.0  # s; one lost SPDP announcement costs up to its 10 s period
+
+
+def report(p):
+    lines = [line for line in output(p).splitlines() if line.startswith("{")]
+    assert lines, f"probe printed no report:\n{output(p)[-2000:]}"
+    return json.loads(lines[-1])
+
+
+def test_every_pair_of_simultaneous_participants_delivers(ros):
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    heard = set()
+    for j in range(PROBES):
+        ros.node.create_subscription(Point, f"/disc/p{j}", lambda m: heard.add(int(m.x)), latched)
+    probes = [ros.start("multibot_discovery_probe", "--ros-args", "-r", f"__node:=probe{i}", "-p", f"id:={i}",
+                        "-p", f"count:={PROBES}", "-p", f"duration:={DURATION}") for i in range(PROBES)]
+    ros.spin(4.0)
+    ports = discovery.udp_ports_by_pid()
+    ids = {i: discovery.participant_id(ports.get(p.pid, ()), ros.domain) for i, p in enumerate(probes)}
+    end = time.monotonic() + DURATION + 20.0
+    while any(p.poll() is None for p in probes) and time.monotonic() < end:
+        ros.spin(0.2)
+    stuck = {i: output(p)[-1500:] for i, p in enumerate(probes) if p.poll() != 0}
+    assert not stuck, f"probes still running or failed (exit status {[p.poll() for p in probes]}): {stuck}"
+    missing = {i: report(p)["missing"] for i, p in enumerate(probes)}
+    missing = {i: m for i, m in missing.items() if m}
+    assert not missing, (f"probe -> probes it never heard from: {missing}; "
+                         f"DDS participant ids: {ids}")
+    assert heard == set(range(PROBES)), f"rclpy never heard from probes {set(range(PROBES)) - heard}"
+    # The set-up exercised the case that failed: several participants with ids >= 12.
+    if any(v is not None for v in ids.values()):
+        assert sum(1 for v in ids.values() if v is not None and v >= 12) >= 2, ids
