@@ -15,6 +15,8 @@ declare -A BENCHES=(
   [slam]="graph SLAM: trajectory error with/without loop closure vs odometry on office and cave, scans/s, Manhattan g2o graphs 1k-10k, --g2o FILE (slam_bench)"
   [explore]="the exploration paper's experiment in-process: SH, A/D/E-opt Renyi, nearest frontier on office and cave, uncertainty percentiles, map accuracy, planning-cycle time (explore_bench)"
   [controller]="the paper's tracking tasks on the dynamic model: SFSMNN, SMC, PID side by side, PNG plots (controller_bench)"
+  [load]="16 robots in real time (simulator + a localizer each) over DDS: real-time factor, rates, message latency P50/P90/P99 (bench/load.py)"
+  [discovery]="DDS discovery among N Rust and M rclpy participants started together: missing pairs, first-delivery times (bench/discovery.py)"
   [system]="the main scenario end to end through launch.py (explore, 60 s simulated): wall time per simulated second, peak memory (multibot_launch/bench.py)"
 )
 if [ $# -eq 0 ]; then
@@ -37,5 +39,7 @@ case "$name" in
   slam) exec target/release/slam_bench "$@" ;;
   explore) exec target/release/explore_bench "$@" ;;
   controller) exec target/release/controller_bench "$@" ;;
+  load) exec python launch_scripts/bench/load.py "$@" ;;
+  discovery) exec python launch_scripts/bench/discovery.py "$@" ;;
   system) exec python launch_scripts/multibot_launch/bench.py "$@" ;;
 esac

@@ -16,12 +16,28 @@ ROOT = Path(__file__).resolve().parent.parent
 PROFILE = os.environ.get("MULTIBOT_PROFILE", "release")
 BIN = ROOT / "target" / PROFILE
 
-# Domains 1..100, offset by the process id so that two test runs on one machine rarely meet.
-_domains = itertools.count((os.getpid() * 17) % 100)
+# Domains 1..232 (the valid ROS domain ids), starting at an offset from the process id, each
+# claimed with a lock file held for the rest of the run, so that two test runs on one
+# machine never share one (messages of another run would be seen as this run's).
+_domains = itertools.count((os.getpid() * 17) % 232)
+_claims = []
+LOCKS = Path(os.environ.get("MULTIBOT_DOMAIN_LOCKS", "/tmp/multibot-domains"))
 
 
 def next_domain():
-    return 1 + next(_domains) % 100
+    import fcntl
+    LOCKS.mkdir(parents=True, exist_ok=True)
+    for _ in range(232):
+        d = 1 + next(_domains) % 232
+        f = open(LOCKS / f"{d}.lock", "w")
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        _claims.append(f)
+        return d
+    raise RuntimeError("every ROS domain id 1..232 is claimed by a running test")
 
 
 def binary(name):

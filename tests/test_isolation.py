@@ -16,7 +16,7 @@ from conftest import Ros, next_domain
 def test_domains_are_isolated(ros):
     ros.start("multibot_msg_probe", "--ros-args", "-r", "__ns:=/iso", "-p", "sample_period:=0.0")
     ros.wait_node("msg_probe", "/iso")
-    other = Ros(ros.domain % 100 + 1)
+    other = Ros(next_domain())
     try:
         other.spin(3.0)
         assert ("msg_probe", "/iso") not in other.node.get_node_names_and_namespaces()

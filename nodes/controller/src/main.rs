@@ -165,7 +165,10 @@ impl Node {
         if let Some((_, last, _)) = &self.pose {
             let jump = ((p.x - last.x).powi(2) + (p.y - last.y).powi(2)).sqrt();
             if jump > self.cfg.pose_jump {
-                log::warn!("pose jumped {jump:.2} m: holding, loops restarted");
+                self.warnings.warn(
+                    "jump",
+                    format!("pose jumped {jump:.2} m: holding, loops restarted"),
+                );
                 self.loops.reset();
                 self.last_update = None;
                 self.pose = Some((t, p, frame.to_string()));
@@ -178,6 +181,17 @@ impl Node {
 
     fn on_odom(&mut self, m: Odometry) {
         let t = m.header.stamp.as_secs_f64();
+        if self.last_odom.is_some_and(|(last, _)| t < last - 1.0) {
+            // A simulator reset or restart: nothing from before it holds (a teleop
+            // reference stamped then would otherwise look fresh until time caught up).
+            self.warnings.warn(
+                "time back",
+                "odometry time went back (a simulator reset?): loops restarted",
+            );
+            self.teleop_cmd = None;
+            self.last_update = None;
+            self.loops.reset();
+        }
         if self.cfg.pose_topic == "odom" {
             self.on_pose(t, pose2(&m.pose.pose), &m.header.frame_id.clone());
         }

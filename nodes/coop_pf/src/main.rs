@@ -14,7 +14,9 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::process::ExitCode;
 use std::time::Duration;
 
-use multibot_coop_pf::{Measurement, Outcome, Pose2, PoseEstimate, RelativeObservation, Team};
+use multibot_coop_pf::{
+    CoopPfError, Measurement, Outcome, Pose2, PoseEstimate, RelativeObservation, Team,
+};
 use multibot_msgs::builtin_interfaces::Time;
 use multibot_msgs::geometry_msgs::{
     Pose, PoseArray, PoseWithCovariance, PoseWithCovarianceStamped,
@@ -70,6 +72,17 @@ fn iso(p: &Pose2) -> Isometry2<f64> {
     Isometry2::new(Vector2::new(p.x, p.y), p.theta)
 }
 
+/// A robot's stamps going back by more than this (s) mean its input restarted (a simulator
+/// reset or restart, or a bogus stamp from the future before): its filter starts over instead
+/// of refusing everything older than the latest stamp for ever. The sequencer uses the same
+/// bound.
+const TIME_BACK: f64 = 1.0;
+
+/// Whether `e` refuses a stamp that went back by more than [`TIME_BACK`].
+fn went_back(e: &CoopPfError) -> bool {
+    matches!(e, CoopPfError::StaleStamp { stamp, latest, .. } if *stamp < *latest - TIME_BACK)
+}
+
 /// Forwards every message of `sub` into the event channel.
 fn forward<M: multibot_msgs::RosMessage + 'static>(
     mut sub: multibot_ros::Subscriber<M>,
@@ -87,7 +100,62 @@ fn forward<M: multibot_msgs::RosMessage + 'static>(
     })
 }
 
+impl Drop for Node {
+    /// Stops the forwarding tasks with the node: their subscriptions must go before the
+    /// DDS participant does (RustDDS logs an error for every reader left behind).
+    fn drop(&mut self) {
+        for t in self
+            .low
+            .values()
+            .flat_map(|io| &io.tasks)
+            .chain(self.high.values().flatten())
+        {
+            t.abort();
+        }
+    }
+}
+
 impl Node {
+    /// The prior of the `i`-th low-level robot (`initial_x/y/yaw`), if given.
+    fn prior(&self, i: usize) -> Option<PoseEstimate> {
+        let (&x, &y) = (self.cfg.initial_x.get(i)?, self.cfg.initial_y.get(i)?);
+        let yaw = self.cfg.initial_yaw.get(i).copied().unwrap_or(0.0);
+        let (sxy, syaw) = (self.cfg.initial_stddev_xy, self.cfg.initial_stddev_yaw);
+        Some(PoseEstimate {
+            mean: Pose2::new(x, y, yaw),
+            covariance: Matrix3::from_diagonal(&nalgebra::Vector3::new(
+                sxy * sxy,
+                sxy * sxy,
+                syaw * syaw,
+            )),
+        })
+    }
+
+    /// Starts robot `r`'s filter (low-level, from its prior) or pose (high-level) over:
+    /// its time went back.
+    fn restart(&mut self, r: &str, what: &str) {
+        let low = self.cfg.low_level.iter().position(|l| l == r);
+        let _ = self.team.remove(r);
+        let added = match low {
+            Some(i) => {
+                let prior = self.prior(i);
+                if let Some(io) = self.low.get_mut(r) {
+                    io.last_odom = None;
+                    io.last_particles = f64::NEG_INFINITY;
+                }
+                self.team.add_low_level(r, prior)
+            }
+            None => self.team.add_high_level(r),
+        };
+        match added {
+            Ok(()) => self.warnings.warn(
+                &format!("restart {r}"),
+                format!("{r}: {what} time went back (a simulator reset?): restarted"),
+            ),
+            Err(e) => log::error!("{r}: restart failed: {e}"),
+        }
+    }
+
     /// Brings the endpoints and filters in line with `low_level` / `high_level`.
     fn sync_robots(&mut self, ros: &mut RosNode<Config>) -> anyhow::Result<()> {
         let want_low: BTreeSet<String> = self.cfg.low_level.iter().cloned().collect();
@@ -122,21 +190,7 @@ impl Node {
             if self.low.contains_key(r) {
                 continue;
             }
-            let prior = match (self.cfg.initial_x.get(i), self.cfg.initial_y.get(i)) {
-                (Some(&x), Some(&y)) => {
-                    let yaw = self.cfg.initial_yaw.get(i).copied().unwrap_or(0.0);
-                    let (sxy, syaw) = (self.cfg.initial_stddev_xy, self.cfg.initial_stddev_yaw);
-                    Some(PoseEstimate {
-                        mean: Pose2::new(x, y, yaw),
-                        covariance: Matrix3::from_diagonal(&nalgebra::Vector3::new(
-                            sxy * sxy,
-                            sxy * sxy,
-                            syaw * syaw,
-                        )),
-                    })
-                }
-                _ => None,
-            };
+            let prior = self.prior(i);
             self.team.add_low_level(r, prior)?;
             let odom = ros.subscription::<Odometry>(&format!("/{r}/odom"), qos::reliable(50))?;
             let tasks = vec![forward(odom, r.clone(), self.events.clone(), Event::Odom)];
@@ -204,10 +258,13 @@ impl Node {
                 let t = m.header.stamp.as_secs_f64();
                 let (_, mean) = pose2(&m.pose.pose);
                 let covariance = multibot_msgs::convert::planar_covariance(&m.pose.covariance);
-                if let Err(e) = self
-                    .team
-                    .high_level_pose(&h, t, PoseEstimate { mean, covariance })
-                {
+                let estimate = PoseEstimate { mean, covariance };
+                let mut r = self.team.high_level_pose(&h, t, estimate);
+                if r.as_ref().is_err_and(went_back) {
+                    self.restart(&h, "pose");
+                    r = self.team.high_level_pose(&h, t, estimate);
+                }
+                if let Err(e) = r {
                     self.warnings.warn(
                         &format!("pose {h}"),
                         format!("{h}: pose estimate ignored: {e}"),
@@ -221,7 +278,12 @@ impl Node {
     fn on_odom(&mut self, r: &str, m: Odometry) {
         let t = m.header.stamp.as_secs_f64();
         let (odom_iso, pose) = pose2(&m.pose.pose);
-        if let Err(e) = self.team.odometry(r, t, pose) {
+        let mut result = self.team.odometry(r, t, pose);
+        if result.as_ref().is_err_and(went_back) {
+            self.restart(r, "odometry");
+            result = self.team.odometry(r, t, pose);
+        }
+        if let Err(e) = result {
             self.warnings
                 .warn(&format!("odom {r}"), format!("{r}: odometry ignored: {e}"));
             return;
@@ -383,4 +445,25 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
 
 fn main() -> ExitCode {
     multibot_ros::run("coop_pf", |node: RosNode<Config>| run(node))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn stale(stamp: f64, latest: f64) -> CoopPfError {
+        CoopPfError::StaleStamp {
+            what: "odometry of 'robot2'".into(),
+            stamp,
+            latest,
+        }
+    }
+
+    #[test]
+    fn time_going_back_by_more_than_a_second_is_a_restart() {
+        assert!(went_back(&stale(0.0, 8.0)));
+        assert!(went_back(&stale(100.0, 2_147_483_647.0)));
+        assert!(!went_back(&stale(7.5, 8.0))); // late, not a restart
+        assert!(!went_back(&CoopPfError::UnknownRobot("robot9".into())));
+    }
 }

@@ -16,7 +16,7 @@ use multibot_learning::{Agent, Brain, Session, TileCoder};
 use multibot_msgs::geometry_msgs::{Point, Pose, PoseStamped, Quaternion};
 use multibot_msgs::multibot_msgs::{GameState, LearningStats};
 use multibot_msgs::std_msgs::Header;
-use multibot_ros::{qos, require, Invalid, NodeConfig, RosNode};
+use multibot_ros::{qos, require, Invalid, NodeConfig, RosNode, Warnings};
 use multibot_sim::game::Role;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -82,7 +82,6 @@ struct Learner {
     checkpoint_every: u64,
     trials: u64,
     reward_sum: f64,
-    last_trial: Option<u32>,
     /// Trials learned since the last checkpoint.
     unsaved: u64,
 }
@@ -155,6 +154,31 @@ impl Learner {
     }
 }
 
+/// Longest trial time (s) a game state may claim. The agent catches up on its decision ticks
+/// one period at a time: a bogus trial time of 1e18 s would hang it for ever (0.1 s steps no
+/// longer change a float that large); the simulator's trials last seconds to minutes.
+const MAX_TRIAL_TIME: f64 = 1e4;
+
+/// Why a game state cannot be used, if it cannot (a kind, for rate-limiting, and the reason):
+/// unknown outcome, a trial time that is not in [0, MAX_TRIAL_TIME] s, non-finite rewards
+/// (positions are checked by the agent).
+fn unusable(m: &GameState) -> Option<(&'static str, String)> {
+    if m.outcome > GameState::OUTCOME_TIMEOUT {
+        return Some(("outcome", format!("unknown outcome {}", m.outcome)));
+    }
+    if !(m.trial_time.is_finite() && (0.0..=MAX_TRIAL_TIME).contains(&m.trial_time)) {
+        let why = format!(
+            "trial time {} s is not in [0, {MAX_TRIAL_TIME}] s",
+            m.trial_time
+        );
+        return Some(("time", why));
+    }
+    if !(m.attacker_reward.is_finite() && m.defender_reward.is_finite()) {
+        return Some(("reward", "non-finite reward".into()));
+    }
+    None
+}
+
 fn state(p: &Point, v: &multibot_msgs::geometry_msgs::Vector3) -> RobotState {
     RobotState {
         position: Vector2::new(p.x, p.y),
@@ -222,7 +246,6 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         checkpoint_every: cfg.checkpoint_every as u64,
         trials: 0,
         reward_sum: 0.0,
-        last_trial: None,
         unsaved: 0,
     };
     log::info!(
@@ -236,9 +259,37 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
             String::new()
         }
     );
-    let mut warned = false;
+    let mut warnings = Warnings::default();
+    // The trial and trial time of the last state used (None after a trial end).
+    let mut current: Option<(u32, f64)> = None;
     loop {
         let m = state_sub.recv().await;
+        if let Some((kind, why)) = unusable(&m) {
+            warnings.warn(kind, format!("game state ignored: {why}"));
+            continue;
+        }
+        // A new trial (or an arena reset) without an end we saw: start the trial afresh,
+        // or the agent would wait for the old trial's next decision time.
+        if current.is_some_and(|(trial, t)| trial != m.trial || m.trial_time + 1e-9 < t) {
+            me.agent.reset_trial();
+        }
+        current = Some((m.trial, m.trial_time));
+        // The arena's goal circle is where /game/state says, not where the policy was
+        // trained: the state is relative to it, so the policy plays in any placement.
+        let goal_center = Vector2::new(m.goal_center.x, m.goal_center.y);
+        if (goal_center - me.agent.motion().goal_center).norm() > 1e-9 {
+            match me.agent.set_goal_center(goal_center) {
+                Ok(()) => log::info!(
+                    "goal circle at ({:.2}, {:.2}) (from /game/state)",
+                    goal_center.x,
+                    goal_center.y
+                ),
+                Err(e) => {
+                    warnings.warn("goal", format!("game state ignored: {e}"));
+                    continue;
+                }
+            }
+        }
         let attacker = state(&m.attacker_position, &m.attacker_velocity);
         let defender = state(&m.defender_position, &m.defender_velocity);
         if m.outcome != GameState::OUTCOME_RUNNING {
@@ -247,15 +298,16 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
             } else {
                 m.defender_reward
             };
+            current = None;
             if let Err(e) = me.agent.end_trial(m.trial_time, reward) {
-                log::warn!("trial end ignored: {e}");
+                warnings.warn("end", format!("trial end ignored: {e}"));
                 me.agent.reset_trial();
+                continue;
             }
             me.trials += 1;
             // This agent's discounted reward of the trial (+-1 at the end, gamma^T).
             let gamma = me.session.config().learner.gamma;
             me.reward_sum += gamma.powf(m.trial_time) * reward;
-            me.last_trial = Some(m.trial);
             if me.learn {
                 me.unsaved += 1;
             }
@@ -266,13 +318,6 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
                 }
             }
             continue;
-        }
-        if !m.trial_time.is_finite() {
-            continue;
-        }
-        if me.last_trial.is_some_and(|t| t != m.trial) || m.trial_time < 1e-9 {
-            // A new trial started (or the arena was reset) without an end we saw.
-            me.last_trial = Some(m.trial);
         }
         match me.agent.act(m.trial_time, &attacker, &defender) {
             Ok(Some(target)) => {
@@ -294,16 +339,40 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
                 });
             }
             Ok(None) => {}
-            Err(e) => {
-                if !warned {
-                    log::warn!("game state ignored: {e}");
-                    warned = true;
-                }
-            }
+            Err(e) => warnings.warn("state", format!("game state ignored: {e}")),
         }
     }
 }
 
 fn main() -> ExitCode {
     multibot_ros::run("learner", |node: RosNode<Config>| run(node))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn running(t: f64) -> GameState {
+        GameState {
+            trial_time: t,
+            ..GameState::default()
+        }
+    }
+
+    #[test]
+    fn bogus_game_states_are_unusable() {
+        assert_eq!(unusable(&running(2.5)), None);
+        // A trial time the agent would never catch up with, negative, or not a number.
+        for t in [1e18, 1e9, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(unusable(&running(t)).is_some(), "{t}");
+        }
+        let mut m = running(1.0);
+        m.outcome = 9;
+        assert!(unusable(&m).unwrap().1.contains("outcome 9"));
+        m.outcome = GameState::OUTCOME_ATTACKER_SCORED;
+        m.attacker_reward = f64::NAN;
+        assert!(unusable(&m).is_some());
+        m.attacker_reward = 1.0;
+        assert_eq!(unusable(&m), None);
+    }
 }

@@ -55,7 +55,10 @@ impl Node {
         let t = m.header.stamp.as_secs_f64();
         let pose: Isometry2<f64> = (&m.pose.pose).into();
         match self.loc.on_odometry(t, pose) {
-            Ok(true) => log::warn!("odometry time went back (a reset?): estimates restarted"),
+            Ok(true) => self.warnings.warn(
+                "reset",
+                "odometry time went back (a reset?): estimates restarted",
+            ),
             Ok(false) => {}
             Err(e) => {
                 self.warnings.warn("odom", format!("odometry ignored: {e}"));
@@ -126,9 +129,20 @@ impl Node {
         match self.loc.on_bearings(t, &bearings) {
             Ok(r) => {
                 if !r.skipped.is_empty() {
+                    // At most a few reasons: a frame of thousands of bad bearings must not
+                    // make a line of hundreds of kilobytes.
+                    let more = r.skipped.len().saturating_sub(5);
                     self.warnings.warn(
                         "skipped",
-                        format!("bearings skipped: {}", r.skipped.join("; ")),
+                        format!(
+                            "bearings skipped: {}{}",
+                            r.skipped[..r.skipped.len().min(5)].join("; "),
+                            if more > 0 {
+                                format!("; and {more} more")
+                            } else {
+                                String::new()
+                            }
+                        ),
                     );
                 }
                 if r.used > 0 {

@@ -25,6 +25,11 @@ pub struct Config {
     pub lockstep_timeout: f64,
     /// Physics step (s); 0.01.
     pub step: f64,
+    /// Command watchdog (s of sim time): a robot whose `cmd_vel` / `wheel_effort` stopped
+    /// coming for this long is stopped (zero velocity or torque), as a base driver's
+    /// watchdog does when its controller dies. 0 (the default) = off: the last command
+    /// holds until the next, as before.
+    pub command_timeout: f64,
     /// Robot names (namespaces).
     pub robots: Vec<String>,
     /// Start x of each robot (m); empty: the world's spawn poses.
@@ -99,6 +104,7 @@ impl Default for Config {
             real_time_factor: 1.0,
             lockstep_timeout: 1.0,
             step: 0.01,
+            command_timeout: 0.0,
             robots: vec!["robot1".into()],
             robot_x: vec![],
             robot_y: vec![],
@@ -144,6 +150,11 @@ impl NodeConfig for Config {
             self.lockstep_timeout > 0.0 && self.lockstep_timeout <= 60.0,
             "lockstep_timeout",
             "must be in (0, 60] s",
+        )?;
+        require(
+            self.command_timeout >= 0.0 && self.command_timeout.is_finite(),
+            "command_timeout",
+            "must be >= 0 s (0: off)",
         )?;
         require(
             self.step > 0.0 && self.step <= 0.1,

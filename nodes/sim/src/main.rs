@@ -26,7 +26,7 @@ use multibot_msgs::sensor_msgs::{JointState, LaserScan};
 use multibot_msgs::std_msgs::Float64MultiArray;
 use multibot_msgs::std_srvs::{SetBool, SetBoolResponse};
 use multibot_ros::tf::transform_stamped;
-use multibot_ros::{qos, RosNode, Subscriber};
+use multibot_ros::{qos, RosNode, Subscriber, Warnings};
 use multibot_sim::drive::Twist2;
 use multibot_sim::dynamics::WheelParams;
 use multibot_sim::game::{Game, GameConfig, Outcome, Role};
@@ -148,8 +148,6 @@ struct Arena {
 }
 
 struct Node {
-    /// Kept alive for the endpoints' sake.
-    _ros: RosNode<Config>,
     cfg: Config,
     sim: Sim,
     io: Vec<RobotIo>,
@@ -158,21 +156,23 @@ struct Node {
     paused: bool,
     tick: u64,
     scan_buf: Vec<f32>,
-    last_warning: Option<Instant>,
+    /// Rate-limited per kind and robot: a flood of one bad input must not hide the others.
+    warnings: Warnings,
+    /// Sim time of each robot's last accepted command while it may still be moving
+    /// (`command_timeout`).
+    last_command: Vec<Option<f64>>,
     arena: Option<Arena>,
     contacts: Contacts,
     collisions: Publisher<Collision>,
+    /// Kept alive for the endpoints' sake, and declared last so that it is dropped last:
+    /// fields drop in declaration order, and every endpoint dropped after the participant
+    /// makes RustDDS log an error.
+    _ros: RosNode<Config>,
 }
 
 impl Node {
-    fn warn(&mut self, msg: String) {
-        if self
-            .last_warning
-            .is_none_or(|t| t.elapsed() > Duration::from_secs(2))
-        {
-            log::warn!("{msg}");
-            self.last_warning = Some(Instant::now());
-        }
+    fn warn(&mut self, key: &str, msg: String) {
+        self.warnings.warn(key, msg);
     }
 
     fn read_commands(&mut self) {
@@ -196,12 +196,14 @@ impl Node {
                     cmd = Some(t);
                 } else {
                     let name = self.sim.robots()[i].config.name.clone();
-                    self.warn(format!(
-                        "{name}: cmd_vel ignored: non-finite velocity command"
-                    ));
+                    self.warn(
+                        &format!("cmd_vel {i}"),
+                        format!("{name}: cmd_vel ignored: non-finite velocity command"),
+                    );
                 }
             }
             if let Some(t) = cmd {
+                self.last_command[i] = Some(self.sim.time());
                 if let Err(e) = self.sim.set_command(
                     i,
                     Twist2 {
@@ -209,7 +211,7 @@ impl Node {
                         w: t.angular.z,
                     },
                 ) {
-                    self.warn(format!("cmd_vel ignored: {e}"));
+                    self.warn(&format!("cmd_vel {i}"), format!("cmd_vel ignored: {e}"));
                 }
             }
             let mut effort = None;
@@ -219,6 +221,7 @@ impl Node {
                 }
             }
             if let Some(e) = effort {
+                self.last_command[i] = Some(self.sim.time());
                 let r = if e.len() == 2 {
                     self.sim
                         .set_effort(i, [e[0], e[1]])
@@ -230,9 +233,37 @@ impl Node {
                     ))
                 };
                 if let Err(e) = r {
-                    self.warn(format!("wheel_effort ignored: {e}"));
+                    self.warn(
+                        &format!("wheel_effort {i}"),
+                        format!("wheel_effort ignored: {e}"),
+                    );
                 }
             }
+            self.watchdog(i);
+        }
+    }
+
+    /// `command_timeout`: stops robot `i` when its commands stopped coming.
+    fn watchdog(&mut self, i: usize) {
+        let timeout = self.cfg.command_timeout;
+        let now = self.sim.time();
+        let Some(last) = self.last_command[i] else {
+            return;
+        };
+        // (Time going back, a reset, restarts the count.)
+        if timeout <= 0.0 || (now - last <= timeout && now >= last) {
+            return;
+        }
+        self.last_command[i] = None;
+        let r = if self.io[i].effort.is_some() {
+            self.sim.set_effort(i, [0.0, 0.0])
+        } else {
+            self.sim.set_command(i, Twist2 { v: 0.0, w: 0.0 })
+        };
+        let name = self.io[i].name.clone();
+        match r {
+            Ok(()) => log::warn!("{name}: no command for {timeout} s: stopped"),
+            Err(e) => log::error!("{name}: stopping failed: {e}"),
         }
     }
 
@@ -294,7 +325,7 @@ impl Node {
         };
         let _ = a.state.publish(msg);
         for b in bad {
-            self.warn(b);
+            self.warn("goal", b);
         }
     }
 
@@ -342,7 +373,10 @@ impl Node {
                 } else {
                     other
                 };
-                self.warn(format!("{name}: collision with {what}; stopped"));
+                self.warn(
+                    &format!("collision {name}"),
+                    format!("{name}: collision with {what}; stopped"),
+                );
             }
         }
     }
@@ -379,11 +413,14 @@ impl Node {
             });
         }
         if !late.is_empty() {
-            self.warn(format!(
-                "lock-step: no acknowledgement within lockstep_timeout = {} s on {}; going on",
-                self.cfg.lockstep_timeout,
-                late.join(", ")
-            ));
+            self.warn(
+                "lockstep",
+                format!(
+                    "lock-step: no acknowledgement within lockstep_timeout = {} s on {}; going on",
+                    self.cfg.lockstep_timeout,
+                    late.join(", ")
+                ),
+            );
         }
     }
 
@@ -529,6 +566,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         None
     };
     let collisions = ros.publisher("/sim/collisions", qos::reliable(10))?;
+    let robots_n = sim.robots().len();
     let mut node = Node {
         contacts: Contacts::new(sim.robots().len(), 1.0, 0.5),
         collisions,
@@ -542,7 +580,8 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         tf,
         tick: 0,
         scan_buf: Vec::new(),
-        last_warning: None,
+        warnings: Warnings::default(),
+        last_command: vec![None; robots_n],
     };
     node.publish();
     let mut wall_start = Instant::now();

@@ -60,16 +60,24 @@ impl Drop for Node {
 }
 
 impl Node {
+    /// Time went back and the library restarted the graph.
+    fn on_reset(&mut self) {
+        self.warnings.warn(
+            "reset",
+            "time went back (a simulator reset?): graph and map restarted",
+        );
+        self.node_stamps.clear();
+        self.last_map = f64::NEG_INFINITY;
+        self.last_graph = f64::NEG_INFINITY;
+    }
+
     fn on_odom(&mut self, m: Odometry) {
         let t = m.header.stamp.as_secs_f64();
         let pose: Isometry2<f64> = (&m.pose.pose).into();
         match self.slam.add_odometry(t, &pose) {
             Ok(r) => {
                 if r.reset {
-                    log::warn!("time went back (a simulator reset?): graph and map restarted");
-                    self.node_stamps.clear();
-                    self.last_map = f64::NEG_INFINITY;
-                    self.last_graph = f64::NEG_INFINITY;
+                    self.on_reset();
                 }
                 if let Some((d, a)) = r.jump {
                     self.warnings.warn(
@@ -104,7 +112,9 @@ impl Node {
             }
         };
         if r.reset {
-            self.node_stamps.clear();
+            // The reset may be seen on a scan first (whichever message of the new run
+            // comes first): said and handled the same way.
+            self.on_reset();
         }
         self.stamp = m.header.stamp.clone();
         if r.node.is_some() {
