@@ -12,6 +12,7 @@ from multibot_msgs.srv import SaveMap
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import LaserScan
+from visualization_msgs.msg import MarkerArray
 
 from conftest import output
 
@@ -113,6 +114,8 @@ def test_mapping_a_loop_in_the_office(ros, tmp_path):
     ros.node.create_subscription(OccupancyGrid, "/robot1/map", maps.append, LATCHED)
     ros.node.create_subscription(OccupancyGrid, "/sim/world", world.append, LATCHED)
     ros.node.create_subscription(PoseGraph, "/robot1/slam/pose_graph", graphs.append, LATCHED)
+    markers = []
+    ros.node.create_subscription(MarkerArray, "/robot1/slam/graph", markers.append, RELIABLE)
     plan = ros.node.create_publisher(Path, "/robot1/plan", LATCHED)
     ros.wait_for(lambda: plan.get_subscription_count() > 0 and truth and world, what="controller and simulator")
     m = Path()
@@ -147,6 +150,10 @@ def test_mapping_a_loop_in_the_office(ros, tmp_path):
     assert slam_err < 0.35 and slam_err < max(0.4 * odom_err, 0.1), (slam_err, odom_err)
     # Measured 0.79-0.94 (walls are one cell thick: a 5 cm pose error misses them).
     assert bac > 0.75 and hits["free"][0] > 0.9 * hits["free"][1], (bac, hits)
+    # The graph markers: nodes (sphere list), odometry edges, loop closures (line lists).
+    ms = markers[-1].markers
+    assert [(m.ns, m.id, m.type) for m in ms] == [("slam", 0, 7), ("slam", 1, 5), ("slam", 2, 5)]
+    assert len(ms[0].points) > 30 and len(ms[1].points) % 2 == 0 and ms[0].header.frame_id == "map"
     pg = graphs[-1]
     assert len(pg.nodes) > 30 and len(pg.edge_from) == len(pg.edge_to) == len(pg.edge_kind) == len(pg.edge_weight)
     assert all(n.covariance[0] > 0 and n.covariance[7] > 0 for n in pg.nodes[1:])

@@ -14,9 +14,7 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use multibot_msgs::builtin_interfaces::Time;
-use multibot_msgs::geometry_msgs::{
-    Point, Pose, PoseWithCovariance, PoseWithCovarianceStamped, Vector3,
-};
+use multibot_msgs::geometry_msgs::{Point, Pose, PoseWithCovariance, PoseWithCovarianceStamped};
 use multibot_msgs::multibot_msgs::{PoseGraph, SaveMap, SaveMapResponse};
 use multibot_msgs::nav_msgs::{MapMetaData, OccupancyGrid, Odometry};
 use multibot_msgs::sensor_msgs::LaserScan;
@@ -203,20 +201,8 @@ impl Node {
         };
         let color = |r, g, b| ColorRGBA { r, g, b, a: 1.0 };
         let marker = |id, kind, scale: f64, c: ColorRGBA, points: Vec<Point>| Marker {
-            header: self.header(),
-            ns: "slam".into(),
-            id,
-            r#type: kind,
-            action: Marker::ADD,
-            pose: Pose::planar(0.0, 0.0, 0.0),
-            scale: Vector3 {
-                x: scale,
-                y: scale,
-                z: scale,
-            },
-            color: c,
             points,
-            ..Marker::default()
+            ..Marker::uniform(self.header(), "slam", id, kind, scale, c)
         };
         let mut odo = Vec::new();
         let mut loops = Vec::new();
