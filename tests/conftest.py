@@ -135,8 +135,12 @@ class Ros:
         try:
             return self.wait_for(seen, timeout, f"node {fqn}")
         except AssertionError:
-            if fqn in self._fresh_view() and not self.clients:
-                print(f"[conftest] {fqn} is in the graph but not seen by the test node: rejoining the domain")
+            # Up to two fresh participants (a rejoined one has, rarely, missed it again).
+            for attempt in (1, 2):
+                if not (fqn in self._fresh_view() and not self.clients):
+                    break
+                print(f"[conftest] {fqn} is in the graph but not seen by the test node: rejoining the domain "
+                      f"({attempt})")
                 self._leave()
                 self._join()
                 try:

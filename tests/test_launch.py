@@ -156,7 +156,9 @@ def test_a_short_run_ends_by_itself_with_a_complete_run_folder(scenario, tmp_pat
             assert "started" in log.read_text(), log
     m = strict_json(run_dir / "metrics.json")
     assert m["status"] == "completed" and m["scenario"] == scenario
-    assert 0.2 < m["rtf"] < 10 and m["sim_time_s"] > 5 and 0 < m["peak_rss_mb_sum"] < 8000
+    # (The game ends after its trials: the attacker scores in about a second each.)
+    assert 0.2 < m["rtf"] < 10 and m["sim_time_s"] > (1 if scenario == "game" else 5)
+    assert 0 < m["peak_rss_mb_sum"] < 8000
     for r, estimators in m["pose_errors"].items():
         for e, s in estimators.items():
             assert s["count"] > 10 and 0 <= s["mean"] <= s["rms"] <= s["max"] + 1e-12, (r, e, s)
