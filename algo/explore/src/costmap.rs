@@ -165,28 +165,31 @@ impl Costmap {
         len * self.factor[self.idx(to)]
     }
 
-    /// A* from `start` to `goal` (cells), 8-connected; the cell path including both ends,
-    /// `Some` exactly when a passable path exists (the start cell itself must be passable).
-    pub fn astar(&self, start: (i64, i64), goal: (i64, i64)) -> Option<Vec<(i64, i64)>> {
-        if !self.passable(start.0, start.1) || !self.passable(goal.0, goal.1) {
-            return None;
-        }
+    /// Best-first search from `start` (which must be passable), 8-connected, ordering the
+    /// open set by cost + `h(cell)`; stops when `goal` is closed. Returns the costs, the
+    /// parents and whether the goal was reached. A* with the Euclidean heuristic, Dijkstra
+    /// with `h = 0` and no goal.
+    fn search(
+        &self,
+        start: (i64, i64),
+        goal: Option<(i64, i64)>,
+        h: impl Fn((i64, i64)) -> f64,
+    ) -> (Vec<f64>, Vec<usize>, bool) {
         let n = self.width * self.height;
         let mut cost = vec![f64::INFINITY; n];
         let mut parent = vec![usize::MAX; n];
         let mut closed = vec![false; n];
-        let hfun = |c: (i64, i64)| (((c.0 - goal.0).pow(2) + (c.1 - goal.1).pow(2)) as f64).sqrt();
         let mut open = BinaryHeap::new();
         cost[self.idx(start)] = 0.0;
-        open.push((Reverse(key(hfun(start))), start));
+        open.push((Reverse(key(h(start))), start));
         while let Some((_, c)) = open.pop() {
             let ci = self.idx(c);
             if closed[ci] {
                 continue;
             }
             closed[ci] = true;
-            if c == goal {
-                return Some(self.unwind(&parent, ci));
+            if Some(c) == goal {
+                return (cost, parent, true);
             }
             for (dx, dy) in NEIGHBOURS8 {
                 let nb = (c.0 + dx, c.1 + dy);
@@ -198,44 +201,33 @@ impl Costmap {
                 if nc < cost[ni] {
                     cost[ni] = nc;
                     parent[ni] = ci;
-                    open.push((Reverse(key(nc + hfun(nb))), nb));
+                    open.push((Reverse(key(nc + h(nb))), nb));
                 }
             }
         }
-        None
+        (cost, parent, false)
+    }
+
+    /// A* from `start` to `goal` (cells), 8-connected; the cell path including both ends,
+    /// `Some` exactly when a passable path exists (the start cell itself must be passable).
+    pub fn astar(&self, start: (i64, i64), goal: (i64, i64)) -> Option<Vec<(i64, i64)>> {
+        if !self.passable(start.0, start.1) || !self.passable(goal.0, goal.1) {
+            return None;
+        }
+        let hfun = |c: (i64, i64)| (((c.0 - goal.0).pow(2) + (c.1 - goal.1).pow(2)) as f64).sqrt();
+        let (_, parent, found) = self.search(start, Some(goal), hfun);
+        found.then(|| self.unwind(&parent, self.idx(goal)))
     }
 
     /// Dijkstra from `start`: cost to every cell (cells; infinity if unreachable) and parents.
     pub fn dijkstra(&self, start: (i64, i64)) -> DistanceField {
         let n = self.width * self.height;
-        let mut cost = vec![f64::INFINITY; n];
-        let mut parent = vec![usize::MAX; n];
-        if self.passable(start.0, start.1) {
-            let mut open = BinaryHeap::new();
-            cost[self.idx(start)] = 0.0;
-            open.push((Reverse(0u64), start));
-            let mut closed = vec![false; n];
-            while let Some((_, c)) = open.pop() {
-                let ci = self.idx(c);
-                if closed[ci] {
-                    continue;
-                }
-                closed[ci] = true;
-                for (dx, dy) in NEIGHBOURS8 {
-                    let nb = (c.0 + dx, c.1 + dy);
-                    if !self.passable(nb.0, nb.1) {
-                        continue;
-                    }
-                    let ni = self.idx(nb);
-                    let nc = cost[ci] + self.step_cost(nb, dx != 0 && dy != 0);
-                    if nc < cost[ni] {
-                        cost[ni] = nc;
-                        parent[ni] = ci;
-                        open.push((Reverse(key(nc)), nb));
-                    }
-                }
-            }
-        }
+        let (cost, parent) = if self.passable(start.0, start.1) {
+            let (cost, parent, _) = self.search(start, None, |_| 0.0);
+            (cost, parent)
+        } else {
+            (vec![f64::INFINITY; n], vec![usize::MAX; n])
+        };
         DistanceField {
             width: self.width,
             cost,
