@@ -2,7 +2,7 @@
 //! parameters are flat): `robots[i]` with `robot_x[i]`, `robot_y[i]`, `robot_yaw[i]`,
 //! `robot_drive[i]`, `high_level[i]`; empty pose arrays take the world's spawn poses.
 
-use multibot_ros::{require, ArrayKind, Invalid, NodeConfig};
+use multibot_ros::{require, require_namespace_names, ArrayKind, Invalid, NodeConfig};
 use serde::{Deserialize, Serialize};
 
 /// Simulator node configuration (every field is a ROS parameter).
@@ -218,14 +218,7 @@ impl NodeConfig for Config {
             "randomize_wheels",
             "must be in [0, 0.9)",
         )?;
-        for r in &self.robots {
-            require(
-                !r.is_empty() && r.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'),
-                "robots",
-                format!("'{r}' is not a valid namespace name"),
-            )?;
-        }
-        Ok(())
+        require_namespace_names(&self.robots, "robots")
     }
 
     fn array_kinds() -> Vec<(&'static str, ArrayKind)> {
