@@ -33,12 +33,14 @@ fn main() {
         }
     }
     println!(
-        "{:>8} {:>9} {:>11} {:>11} {:>11} {:>6} {:>11} {:>11} {:>6} {:>9}",
+        "{:>8} {:>9} {:>11} {:>11} {:>11} {:>6} {:>11} {:>6} {:>11} {:>11} {:>6} {:>9}",
         "world",
         "cells",
         "mean range",
         "DDA dir/s",
         "fast dir/s",
+        "ratio",
+        "batch dir/s",
         "ratio",
         "DDA ang/s",
         "fast ang/s",
@@ -49,13 +51,15 @@ fn main() {
         let q = random_free_queries(&w.grid, rays, 7);
         let f = bench_grid(&w.grid, &q, range);
         println!(
-            "{:>8} {:>9} {:>9.2} m {:>11.3e} {:>11.3e} {:>6.2} {:>11.3e} {:>11.3e} {:>6.2} {:>9}",
+            "{:>8} {:>9} {:>9.2} m {:>11.3e} {:>11.3e} {:>6.2} {:>11.3e} {:>6.2} {:>11.3e} {:>11.3e} {:>6.2} {:>9}",
             w.name,
             w.grid.width() * w.grid.height(),
             f.mean_range,
             f.dda_dir_rays_per_s,
             f.fast_dir_rays_per_s,
             f.dir_ratio,
+            f.batch_rays_per_s,
+            f.batch_ratio,
             f.dda_rays_per_s,
             f.fast_rays_per_s,
             f.ratio,

@@ -2,7 +2,7 @@
 //! binaries: random single rays (by angle and by direction vector) and laser fans.
 
 use super::{
-    cast_dda, cast_dda_cell, cast_dda_dir, cast_dda_dir_cell, fan_directions, RayCaster,
+    cast_dda, cast_dda_cell, cast_dda_dir, cast_dda_dir_cell, fan_directions, RayBatch, RayCaster,
     RayCasterConfig,
 };
 use crate::Grid;
@@ -72,16 +72,23 @@ pub struct BenchFigures {
     pub dda_dir_rays_per_s: f64,
     /// [`RayCaster::cast_dir`] rays per second (one thread).
     pub fast_dir_rays_per_s: f64,
-    /// `fast_dir_rays_per_s / dda_dir_rays_per_s`: the figure.
+    /// `fast_dir_rays_per_s / dda_dir_rays_per_s`: per-ray fast caster against the DDA.
     pub dir_ratio: f64,
+    /// [`RayCaster::cast_batch`] rays per second (the same direction vectors, one batch, one
+    /// thread; the AVX-512 kernel where [`RayCaster::vector_kernel`] says so).
+    pub batch_rays_per_s: f64,
+    /// `batch_rays_per_s / dda_dir_rays_per_s`: the figure.
+    pub batch_ratio: f64,
+    /// Whether the batch ran on the AVX-512 kernel.
+    pub vector_kernel: bool,
     /// Reference rays per second by angle ([`cast_dda`], includes `sin_cos`).
     pub dda_rays_per_s: f64,
     /// [`RayCaster::cast`] rays per second (by angle, includes `sin_cos`).
     pub fast_rays_per_s: f64,
     /// `fast_rays_per_s / dda_rays_per_s`.
     pub ratio: f64,
-    /// Rays whose hit cell differs or whose distances differ by more than 1e-9 m (angle and
-    /// direction APIs together).
+    /// Rays whose hit cell differs or whose distances differ by more than 1e-9 m (angle,
+    /// direction and batch APIs together).
     pub mismatches: usize,
     /// Rays whose distances are not bit-identical (informative; expected 0).
     pub inexact: usize,
@@ -123,9 +130,22 @@ pub fn bench_grid_with(
     // load from other processes on a shared machine then hits every figure alike.
     let (mut dda, mut fast, mut dda_dir, mut fast_dir) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let (mut t_dda, mut t_fast, mut t_dda_dir, mut t_fast_dir) =
-        (f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    let (mut t_dda, mut t_fast, mut t_dda_dir, mut t_fast_dir, mut t_batch) = (
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::INFINITY,
+    );
+    let mut batch_rays = RayBatch::with_capacity(queries.len());
+    for q in queries {
+        batch_rays.push(q.x, q.y, q.dx, q.dy);
+    }
+    let mut batch = vec![0.0; queries.len()];
     for _ in 0..ROUNDS {
+        t_batch = t_batch.min(timed(&mut Vec::new(), |_| {
+            caster.cast_batch(black_box(&batch_rays), &mut batch)
+        }));
         t_dda_dir = t_dda_dir.min(timed(&mut dda_dir, |o| {
             o.extend(
                 queries
@@ -156,6 +176,9 @@ pub fn bench_grid_with(
         }));
     }
 
+    let mut batch_cells = vec![None; queries.len()];
+    let mut batch_d = vec![0.0; queries.len()];
+    caster.cast_batch_cells(&batch_rays, &mut batch_d, &mut batch_cells);
     let mut mismatches = 0;
     let mut inexact = 0;
     for (i, q) in queries.iter().enumerate() {
@@ -165,6 +188,8 @@ pub fn bench_grid_with(
         let (dfd, cfd) = caster.cast_dir_cell(q.x, q.y, q.dx, q.dy);
         if cr != cf
             || crd != cfd
+            || crd != batch_cells[i]
+            || (drd - batch_d[i]).abs() > 1e-9
             || (dr - df).abs() > 1e-9
             || (drd - dfd).abs() > 1e-9
             || (dda[i] - fast[i]).abs() > 1e-9
@@ -172,7 +197,11 @@ pub fn bench_grid_with(
         {
             mismatches += 1;
         }
-        if dda[i].to_bits() != fast[i].to_bits() || dda_dir[i].to_bits() != fast_dir[i].to_bits() {
+        if dda[i].to_bits() != fast[i].to_bits()
+            || dda_dir[i].to_bits() != fast_dir[i].to_bits()
+            || dda_dir[i].to_bits() != batch[i].to_bits()
+            || drd.to_bits() != batch_d[i].to_bits()
+        {
             inexact += 1;
         }
     }
@@ -183,6 +212,9 @@ pub fn bench_grid_with(
         dda_dir_rays_per_s: per_s(t_dda_dir),
         fast_dir_rays_per_s: per_s(t_fast_dir),
         dir_ratio: t_dda_dir / t_fast_dir,
+        batch_rays_per_s: per_s(t_batch),
+        batch_ratio: t_dda_dir / t_batch,
+        vector_kernel: caster.vector_kernel(),
         dda_rays_per_s: per_s(t_dda),
         fast_rays_per_s: per_s(t_fast),
         ratio: t_dda / t_fast,

@@ -32,7 +32,8 @@ use crate::Grid;
 #[inline(always)]
 pub(crate) fn floor_i64(x: f64) -> i64 {
     let i = x as i64;
-    i - ((i as f64) > x) as i64
+    // Saturating: below -2^63 `i` is already i64::MIN.
+    i.saturating_sub(((i as f64) > x) as i64)
 }
 
 /// The traversal state of one axis of a ray.

@@ -61,6 +61,13 @@ impl RayCaster {
     /// writing distances (m) into `out` (a laser scan). Beam directions are those of
     /// [`fan_directions`] (within ~1 ulp of `sin_cos` of the heading).
     pub fn cast_fan(&self, x: f64, y: f64, theta0: f64, angle_increment: f64, out: &mut [f32]) {
+        if self.vector_kernel() && x.is_finite() && y.is_finite() {
+            let mut dirs = vec![[0.0; 2]; out.len()];
+            fan_directions(theta0, angle_increment, &mut dirs);
+            if self.fan_vector(x, y, &dirs, out) {
+                return;
+            }
+        }
         self.fan(x, y, theta0, angle_increment, out.len(), |i, d| {
             out[i] = d as f32
         });
@@ -68,6 +75,13 @@ impl RayCaster {
 
     /// [`RayCaster::cast_fan`] with f64 output.
     pub fn cast_fan_f64(&self, x: f64, y: f64, theta0: f64, angle_increment: f64, out: &mut [f64]) {
+        if self.vector_kernel() && x.is_finite() && y.is_finite() {
+            let mut dirs = vec![[0.0; 2]; out.len()];
+            fan_directions(theta0, angle_increment, &mut dirs);
+            if self.fan_vector_f64(x, y, &dirs, out) {
+                return;
+            }
+        }
         self.fan(x, y, theta0, angle_increment, out.len(), |i, d| out[i] = d);
     }
 
@@ -77,6 +91,9 @@ impl RayCaster {
     pub fn cast_fan_dirs(&self, x: f64, y: f64, dirs: &[[f64; 2]], out: &mut [f32]) {
         if !(x.is_finite() && y.is_finite()) {
             out.iter_mut().for_each(|o| *o = 0.0);
+            return;
+        }
+        if self.fan_vector(x, y, dirs, out) {
             return;
         }
         let (u, v) = self.cell_units(x, y);

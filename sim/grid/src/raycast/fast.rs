@@ -44,7 +44,7 @@ use crate::Grid;
 use std::hint::select_unpredictable;
 
 /// Slack subtracted from every jump (cells); covers float error of the traversal.
-const MARGIN: f64 = 1e-6;
+pub(super) const MARGIN: f64 = 1e-6;
 
 /// Why a [`RayCaster`] cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -109,22 +109,28 @@ impl RayCasterConfig {
 #[derive(Debug, Clone)]
 pub struct RayCaster {
     /// One plane of padded cells per direction sector: 0 blocks, else 1 + safe jump
-    /// (cells) for headings in that sector.
-    planes: Vec<u8>,
+    /// (cells) for headings in that sector; then [`PLANE_PAD`] zero bytes, so that the
+    /// vector kernel's 4-byte gathers at any cell stay inside the buffer.
+    pub(super) planes: Vec<u8>,
     /// Cells per plane.
-    np: usize,
+    pub(super) np: usize,
     /// Padded width (grid width + 2).
-    pw: usize,
+    pub(super) pw: usize,
     /// Direction slices per octant.
-    n_sub: usize,
+    pub(super) n_sub: usize,
     /// Jumps shorter than this (cells) are not taken.
-    jump_min: u8,
-    width: i64,
-    height: i64,
-    origin: (f64, f64),
-    resolution: f64,
-    max_range: f64,
+    pub(super) jump_min: u8,
+    pub(super) width: i64,
+    pub(super) height: i64,
+    pub(super) origin: (f64, f64),
+    pub(super) resolution: f64,
+    pub(super) max_range: f64,
+    /// Batch and fan casts may use the AVX-512 kernel (see [`RayCaster::set_vector_kernel`]).
+    pub(super) vector: bool,
 }
+
+/// Bytes after the last plane (see `RayCaster::planes`).
+const PLANE_PAD: usize = 3;
 
 impl RayCaster {
     /// Builds the caster for `grid` with the default [`RayCasterConfig`], casting at most
@@ -177,6 +183,7 @@ impl RayCaster {
                 *p = if b { 0 } else { 1 + j.max(*p) };
             }
         }
+        planes.extend_from_slice(&[0; PLANE_PAD]);
         RayCaster {
             planes,
             np,
@@ -188,6 +195,7 @@ impl RayCaster {
             origin: grid.origin(),
             resolution: grid.resolution(),
             max_range: clean_range(max_range),
+            vector: true,
         }
     }
 

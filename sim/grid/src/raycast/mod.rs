@@ -3,6 +3,7 @@
 //! cell and the same distance on the same direction vector. Conventions (cell units,
 //! half-open cells, corners, direction vectors) are in the `dda` module's docs.
 
+mod batch;
 pub mod bench;
 mod dda;
 mod edt;
@@ -10,14 +11,19 @@ mod fan;
 mod fast;
 pub mod maps;
 mod sector;
+#[cfg(target_arch = "x86_64")]
+mod simd;
 
 #[cfg(test)]
 mod brute;
 #[cfg(test)]
 mod tests;
 #[cfg(test)]
+mod tests_batch;
+#[cfg(test)]
 mod tests_dir;
 
+pub use batch::{vector_available, RayBatch};
 pub use dda::{cast_dda, cast_dda_cell, cast_dda_dir, cast_dda_dir_cell, UNIT_TOLERANCE};
 pub use fan::{fan_directions, FAN_BLOCK};
 pub use fast::{RayCastError, RayCaster, RayCasterConfig};

@@ -100,9 +100,12 @@ fn dda_matches_brute_force() {
 fn check_fast(g: &Grid, range: f64, rays: usize, rng: &mut ChaCha8Rng) -> usize {
     let rc = RayCaster::new(g, range);
     let mut far = 0;
+    let mut batch = Vec::with_capacity(rays);
     for _ in 0..rays {
         let (x, y) = start(g, rng);
         let th = heading(rng);
+        let (s, c) = th.sin_cos();
+        batch.push((x, y, c, s));
         let want = cast_dda_cell(g, x, y, th, range);
         let got = rc.cast_cell(x, y, th);
         assert_eq!(got.1, want.1, "ray ({x}, {y}, {th}) range {range}");
@@ -115,6 +118,7 @@ fn check_fast(g: &Grid, range: f64, rays: usize, rng: &mut ChaCha8Rng) -> usize 
             far += 1;
         }
     }
+    super::tests_batch::assert_batch(g, &rc, &batch);
     far
 }
 

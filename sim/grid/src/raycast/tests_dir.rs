@@ -115,14 +115,17 @@ fn angle_api_is_the_dir_api_on_sin_cos() {
 /// The fast caster against the DDA on the same direction vectors, hit cell and distance bits.
 fn check_fast_dir(g: &Grid, rc: &RayCaster, rays: usize, rng: &mut ChaCha8Rng) {
     let range = rc.max_range();
+    let mut batch = Vec::with_capacity(rays);
     for _ in 0..rays {
         let (x, y) = start(g, rng);
         let (dx, dy) = direction(rng);
+        batch.push((x, y, dx, dy));
         let want = cast_dda_dir_cell(g, x, y, dx, dy, range);
         let got = rc.cast_dir_cell(x, y, dx, dy);
         assert_eq!(got.1, want.1, "ray ({x}, {y}, {dx}, {dy}) range {range}");
         assert_eq!(got.0.to_bits(), want.0.to_bits(), "{got:?} vs {want:?}");
     }
+    super::tests_batch::assert_batch(g, rc, &batch);
 }
 
 #[test]
@@ -193,6 +196,7 @@ fn grazing_walls_and_grid_lines() {
     let mut rng = ChaCha8Rng::seed_from_u64(24);
     let h = std::f64::consts::FRAC_1_SQRT_2;
     let mut hits = 0;
+    let mut batch = Vec::new();
     for _ in 0..4000 {
         let on = |rng: &mut ChaCha8Rng, n: i64| rng.random_range(0..=n) as f64 * r;
         let (x, y) = match rng.random_range(0..4) {
@@ -219,8 +223,10 @@ fn grazing_walls_and_grid_lines() {
             "({x}, {y}, {dx}, {dy})"
         );
         hits += want.1.is_some() as usize;
+        batch.push((x, y, dx, dy));
     }
     assert!(hits > 1000);
+    super::tests_batch::assert_batch(&g, &rc, &batch);
     // Along the wall's top face (row 41, free): runs to the border at x = 7.5.
     assert_eq!(
         rc.cast_dir_cell(0.25, 2.5625, 1.0, 0.0),

@@ -1,0 +1,371 @@
+//! Batch casting: many rays in one call, answered by the AVX-512 kernel ([`super::simd`])
+//! where the CPU has it and by the per-ray fast caster elsewhere. Both give every ray's
+//! [`RayCaster::cast_dir_cell`] result, bit for bit.
+
+use super::RayCaster;
+
+/// Rays to cast in one batch, stored as four columns (start x, start y in metres, unit
+/// direction dx, dy) so that the kernel loads them with vector loads.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RayBatch {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    dx: Vec<f64>,
+    dy: Vec<f64>,
+}
+
+impl RayBatch {
+    /// An empty batch.
+    pub fn new() -> RayBatch {
+        RayBatch::default()
+    }
+
+    /// An empty batch with room for `n` rays.
+    pub fn with_capacity(n: usize) -> RayBatch {
+        RayBatch {
+            x: Vec::with_capacity(n),
+            y: Vec::with_capacity(n),
+            dx: Vec::with_capacity(n),
+            dy: Vec::with_capacity(n),
+        }
+    }
+
+    /// Adds a ray from (x, y) (m) along the unit direction (dx, dy). Any values are
+    /// accepted; bad ones get the casters' answers for bad input (distance 0).
+    pub fn push(&mut self, x: f64, y: f64, dx: f64, dy: f64) {
+        self.x.push(x);
+        self.y.push(y);
+        self.dx.push(dx);
+        self.dy.push(dy);
+    }
+
+    /// Adds a ray from (x, y) at heading `theta` (rad): direction `theta.sin_cos()`, as
+    /// [`RayCaster::cast`] uses it.
+    pub fn push_angle(&mut self, x: f64, y: f64, theta: f64) {
+        let (s, c) = theta.sin_cos();
+        self.push(x, y, c, s);
+    }
+
+    /// Number of rays.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether the batch has no ray.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Removes every ray (keeps the memory).
+    pub fn clear(&mut self) {
+        self.x.clear();
+        self.y.clear();
+        self.dx.clear();
+        self.dy.clear();
+    }
+
+    /// Ray `i` as (x, y, dx, dy).
+    pub fn get(&self, i: usize) -> Option<(f64, f64, f64, f64)> {
+        Some((*self.x.get(i)?, self.y[i], self.dx[i], self.dy[i]))
+    }
+}
+
+impl RayCaster {
+    /// Whether batch casts run on the AVX-512 kernel: the CPU has it and it is not switched
+    /// off with [`RayCaster::set_vector_kernel`].
+    pub fn vector_kernel(&self) -> bool {
+        self.vector && vector_available()
+    }
+
+    /// Switches the AVX-512 kernel of batch and fan casts on (the default, where the CPU has
+    /// it) or off (per-ray casting). Results are identical either way.
+    pub fn set_vector_kernel(&mut self, on: bool) {
+        self.vector = on;
+    }
+
+    /// Casts every ray of `rays` (up to `out.len()`), writing distances (m) into `out`:
+    /// `out[i]` is [`RayCaster::cast_dir`] of ray `i`, bit for bit.
+    pub fn cast_batch(&self, rays: &RayBatch, out: &mut [f64]) {
+        let n = rays.len().min(out.len());
+        #[cfg(target_arch = "x86_64")]
+        if self.vector_kernel() {
+            let src = vector::BatchSource { rays, n };
+            let mut sink = vector::F64Sink { out: &mut out[..n] };
+            // SAFETY: the CPU features were checked; ids stay below n = the sink's length.
+            unsafe { super::simd::run(self, &src, &mut sink) };
+            return;
+        }
+        for (i, o) in out[..n].iter_mut().enumerate() {
+            *o = self.cast_dir(rays.x[i], rays.y[i], rays.dx[i], rays.dy[i]);
+        }
+    }
+
+    /// [`RayCaster::cast_batch`], also writing each ray's blocking cell (as
+    /// [`RayCaster::cast_dir_cell`]) into `cells`; casts up to `min(out.len(), cells.len())`
+    /// rays.
+    pub fn cast_batch_cells(
+        &self,
+        rays: &RayBatch,
+        out: &mut [f64],
+        cells: &mut [Option<(i64, i64)>],
+    ) {
+        let n = rays.len().min(out.len()).min(cells.len());
+        #[cfg(target_arch = "x86_64")]
+        if self.vector_kernel() {
+            let src = vector::BatchSource { rays, n };
+            let mut cx = vec![0i64; n];
+            let mut cy = vec![0i64; n];
+            let mut hit = vec![0i32; n];
+            let mut sink = vector::CellSink {
+                out: &mut out[..n],
+                cx: &mut cx,
+                cy: &mut cy,
+                hit: &mut hit,
+            };
+            // SAFETY: the CPU features were checked; ids stay below n = the sinks' lengths.
+            unsafe { super::simd::run(self, &src, &mut sink) };
+            for (i, c) in cells[..n].iter_mut().enumerate() {
+                *c = (hit[i] != 0).then_some((cx[i], cy[i]));
+            }
+            return;
+        }
+        for i in 0..n {
+            let (d, c) = self.cast_dir_cell(rays.x[i], rays.y[i], rays.dx[i], rays.dy[i]);
+            out[i] = d;
+            cells[i] = c;
+        }
+    }
+
+    /// Fan casts from one start along `dirs` into f32 distances (the kernel's entry for
+    /// [`RayCaster::cast_fan_dirs`]); `n <= dirs.len(), out.len()`. Returns false when the
+    /// vector kernel is off (the caller then casts per ray).
+    pub(crate) fn fan_vector(&self, x: f64, y: f64, dirs: &[[f64; 2]], out: &mut [f32]) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if self.vector_kernel() {
+            let n = dirs.len().min(out.len());
+            let src = vector::FanSource {
+                x,
+                y,
+                dirs: &dirs[..n],
+            };
+            let mut sink = vector::F32Sink { out: &mut out[..n] };
+            // SAFETY: the CPU features were checked; ids stay below n = the sink's length.
+            unsafe { super::simd::run(self, &src, &mut sink) };
+            return true;
+        }
+        let _ = (x, y, dirs, out);
+        false
+    }
+
+    /// [`RayCaster::fan_vector`] with f64 distances.
+    pub(crate) fn fan_vector_f64(
+        &self,
+        x: f64,
+        y: f64,
+        dirs: &[[f64; 2]],
+        out: &mut [f64],
+    ) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if self.vector_kernel() {
+            let n = dirs.len().min(out.len());
+            let src = vector::FanSource {
+                x,
+                y,
+                dirs: &dirs[..n],
+            };
+            let mut sink = vector::F64Sink { out: &mut out[..n] };
+            // SAFETY: the CPU features were checked; ids stay below n = the sink's length.
+            unsafe { super::simd::run(self, &src, &mut sink) };
+            return true;
+        }
+        let _ = (x, y, dirs, out);
+        false
+    }
+}
+
+/// Whether this machine runs the AVX-512 kernel at all.
+pub fn vector_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        super::simd::available()
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod vector {
+    //! Sources and sinks of the AVX-512 kernel.
+
+    use super::super::simd::{Sink, Source};
+    use super::RayBatch;
+    use std::arch::x86_64::*;
+
+    pub(super) struct BatchSource<'a> {
+        pub rays: &'a RayBatch,
+        pub n: usize,
+    }
+
+    impl Source for BatchSource<'_> {
+        fn len(&self) -> usize {
+            self.n
+        }
+        fn start(&self, i: usize) -> (f64, f64) {
+            (self.rays.x[i], self.rays.y[i])
+        }
+        fn dir(&self, i: usize) -> (f64, f64) {
+            (self.rays.dx[i], self.rays.dy[i])
+        }
+        #[inline]
+        unsafe fn load(&self, next: usize, _ids: __m512i, k: __mmask8) -> [__m512d; 4] {
+            // SAFETY (caller): AVX-512F; popcount(k) rays remain after `next`, and
+            // expanded loads read exactly popcount(k) elements.
+            unsafe {
+                [
+                    _mm512_maskz_expandloadu_pd(k, self.rays.x.as_ptr().add(next)),
+                    _mm512_maskz_expandloadu_pd(k, self.rays.y.as_ptr().add(next)),
+                    _mm512_maskz_expandloadu_pd(k, self.rays.dx.as_ptr().add(next)),
+                    _mm512_maskz_expandloadu_pd(k, self.rays.dy.as_ptr().add(next)),
+                ]
+            }
+        }
+    }
+
+    pub(super) struct FanSource<'a> {
+        pub x: f64,
+        pub y: f64,
+        pub dirs: &'a [[f64; 2]],
+    }
+
+    impl Source for FanSource<'_> {
+        fn len(&self) -> usize {
+            self.dirs.len()
+        }
+        fn start(&self, _i: usize) -> (f64, f64) {
+            (self.x, self.y)
+        }
+        fn dir(&self, i: usize) -> (f64, f64) {
+            (self.dirs[i][0], self.dirs[i][1])
+        }
+        #[inline]
+        unsafe fn load(&self, _next: usize, ids: __m512i, k: __mmask8) -> [__m512d; 4] {
+            // SAFETY (caller): AVX-512F; the ids of k are below dirs.len().
+            unsafe {
+                let p: *const f64 = self.dirs.as_ptr().cast();
+                let i2 = _mm512_add_epi64(ids, ids);
+                let z = _mm512_setzero_pd();
+                [
+                    _mm512_set1_pd(self.x),
+                    _mm512_set1_pd(self.y),
+                    _mm512_mask_i64gather_pd::<8>(z, k, i2, p),
+                    _mm512_mask_i64gather_pd::<8>(
+                        z,
+                        k,
+                        _mm512_add_epi64(i2, _mm512_set1_epi64(1)),
+                        p,
+                    ),
+                ]
+            }
+        }
+    }
+
+    pub(super) struct F64Sink<'a> {
+        pub out: &'a mut [f64],
+    }
+
+    impl Sink for F64Sink<'_> {
+        const CELLS: bool = false;
+        #[inline]
+        unsafe fn put(
+            &mut self,
+            k: __mmask8,
+            ids: __m512i,
+            dist: __m512d,
+            _cx: __m512d,
+            _cy: __m512d,
+            _hit: __mmask8,
+        ) {
+            // SAFETY (caller): AVX-512F; ids of k are below out.len().
+            unsafe { _mm512_mask_i64scatter_pd::<8>(self.out.as_mut_ptr(), k, ids, dist) }
+        }
+        fn put_one(&mut self, id: usize, dist: f64, _cell: Option<(i64, i64)>) {
+            self.out[id] = dist;
+        }
+    }
+
+    pub(super) struct F32Sink<'a> {
+        pub out: &'a mut [f32],
+    }
+
+    impl Sink for F32Sink<'_> {
+        const CELLS: bool = false;
+        #[inline]
+        unsafe fn put(
+            &mut self,
+            k: __mmask8,
+            ids: __m512i,
+            dist: __m512d,
+            _cx: __m512d,
+            _cy: __m512d,
+            _hit: __mmask8,
+        ) {
+            // SAFETY (caller): AVX-512F; ids of k are below out.len().
+            unsafe {
+                _mm512_mask_i64scatter_ps::<4>(self.out.as_mut_ptr(), k, ids, _mm512_cvtpd_ps(dist))
+            }
+        }
+        fn put_one(&mut self, id: usize, dist: f64, _cell: Option<(i64, i64)>) {
+            self.out[id] = dist as f32;
+        }
+    }
+
+    pub(super) struct CellSink<'a> {
+        pub out: &'a mut [f64],
+        pub cx: &'a mut [i64],
+        pub cy: &'a mut [i64],
+        /// 1 where the ray entered a blocking cell.
+        pub hit: &'a mut [i32],
+    }
+
+    impl Sink for CellSink<'_> {
+        const CELLS: bool = true;
+        #[inline]
+        unsafe fn put(
+            &mut self,
+            k: __mmask8,
+            ids: __m512i,
+            dist: __m512d,
+            cx: __m512d,
+            cy: __m512d,
+            hit: __mmask8,
+        ) {
+            // SAFETY (caller): AVX-512F/DQ; ids of k are below the slices' lengths.
+            unsafe {
+                let flag = _mm256_maskz_mov_epi32(hit, _mm256_set1_epi32(1));
+                _mm512_mask_i64scatter_pd::<8>(self.out.as_mut_ptr(), k, ids, dist);
+                _mm512_mask_i64scatter_epi64::<8>(
+                    self.cx.as_mut_ptr(),
+                    k,
+                    ids,
+                    _mm512_cvtpd_epi64(cx),
+                );
+                _mm512_mask_i64scatter_epi64::<8>(
+                    self.cy.as_mut_ptr(),
+                    k,
+                    ids,
+                    _mm512_cvtpd_epi64(cy),
+                );
+                _mm512_mask_i64scatter_epi32::<4>(self.hit.as_mut_ptr(), k, ids, flag);
+            }
+        }
+        fn put_one(&mut self, id: usize, dist: f64, cell: Option<(i64, i64)>) {
+            self.out[id] = dist;
+            let (x, y) = cell.unwrap_or((0, 0));
+            self.cx[id] = x;
+            self.cy[id] = y;
+            self.hit[id] = cell.is_some() as i32;
+        }
+    }
+}

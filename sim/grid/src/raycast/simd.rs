@@ -1,0 +1,474 @@
+//! The AVX-512 batch kernel: eight rays a vector, [`VECTORS`] vectors in flight, finished
+//! lanes refilled every [`REFILL`] moves.
+//!
+//! # What a lane does
+//!
+//! A lane runs exactly the fast caster's traversal ([`super::fast`]): jumps by the table's
+//! safe distance where it is at least `jump_min`, the reference's steps elsewhere. Both are
+//! written as one move per iteration to a new parameter `t'`, the jump's `t + j - MARGIN`
+//! or the step's `min(tx, ty)` (the exit parameter of the current cell), followed by the cell
+//! the reference traversal is in at `t'`, per axis the one whose entry crossing is `<= t'`
+//! and whose exit crossing is `> t'`. For a step this is the reference's own step: the axis
+//! whose exit parameter is `t'` moves on (both through an exact corner), the other stays
+//! (its exit parameter is `> t'`); for a jump it is `Walk::cell_at`. The cell is found
+//! from the float estimate `floor(u + off + t' d)` of the exit line and one correction each
+//! way, which is exact because the estimate is within 1e-12 cells of the ray and so within
+//! one cell of the answer: if the estimate's exit crossing is `<= t'` the answer is the
+//! next cell, if its entry crossing is `> t'` the previous one. Every crossing parameter is
+//! the reference's expression `((line) - lo) * inv` on the same operands (IEEE add, subtract
+//! and multiply, no fused operations), so the hit cell and the distance `t' * resolution`
+//! are bit-identical to [`super::cast_dda_dir`]'s. A zero direction component has
+//! `lo = -inf`, `inv = +inf` and step 0: both its crossings are `+inf` and its cell never
+//! moves.
+//!
+//! Rays whose start needs the scalar path's special answers (non-finite start, non-unit
+//! direction, start outside the grid) are handed to the scalar caster, so every result is
+//! the scalar caster's by construction.
+//!
+//! # Throughput
+//!
+//! A ray's traversal is a serial chain (table load, then the next parameter, then the next
+//! cell, then the next load), about 80 cycles an iteration. Eight lanes share each chain and
+//! [`VECTORS`] independent vectors of lanes run interleaved, so the core overlaps their
+//! chains. Every [`REFILL`] moves the finished lanes of each vector report their results
+//! (one scatter) and take new rays (expanded loads or gathers, one masked set-up for all of
+//! them): refilling less often leaves lanes idle longer, more often costs more set-ups per
+//! ray (measured on the development VM's Sapphire Rapids core: 4 vectors, every 6 moves;
+//! 78 % of lane moves are useful, 4.7 rays per refill, 8 moves a ray on the office world).
+
+use super::dda::UNIT_TOLERANCE;
+use super::RayCaster;
+use std::arch::x86_64::*;
+
+/// Moves between refills.
+const REFILL: u32 = 6;
+
+/// Vectors of lanes in flight.
+const VECTORS: usize = 4;
+
+/// Whether this CPU runs the kernel (checked once per call; the check is cached by std).
+#[inline]
+pub(crate) fn available() -> bool {
+    is_x86_feature_detected!("avx512f")
+        && is_x86_feature_detected!("avx512dq")
+        && is_x86_feature_detected!("avx512vl")
+        && is_x86_feature_detected!("bmi2")
+        && is_x86_feature_detected!("popcnt")
+}
+
+/// New rays for the kernel.
+pub(crate) trait Source {
+    /// Number of rays.
+    fn len(&self) -> usize;
+    /// Start in metres for the scalar fallback of ray `i`.
+    fn start(&self, i: usize) -> (f64, f64);
+    /// Direction of ray `i` for the scalar fallback.
+    fn dir(&self, i: usize) -> (f64, f64);
+    /// Rays `next, next + 1, ..` into the set lanes of `k`, in lane order, as start x, start y
+    /// (metres), dx, dy; `popcount(k)` rays remain. Other lanes are unspecified.
+    ///
+    /// # Safety
+    /// Needs AVX-512F/DQ/VL; `next + popcount(k) <= self.len()`.
+    unsafe fn load(&self, next: usize, ids: __m512i, k: __mmask8) -> [__m512d; 4];
+}
+
+/// Where results go.
+pub(crate) trait Sink {
+    /// Whether [`Sink::put`] uses the cells (the kernel keeps them only then).
+    const CELLS: bool;
+    /// Results of the set lanes of `k` for rays `ids`: distance (m), and for `hit` lanes the
+    /// blocking cell `(cx, cy)` (integer-valued), else no cell.
+    ///
+    /// # Safety
+    /// Needs AVX-512F/DQ; every id of `k` is below the sink's length.
+    unsafe fn put(
+        &mut self,
+        k: __mmask8,
+        ids: __m512i,
+        dist: __m512d,
+        cx: __m512d,
+        cy: __m512d,
+        hit: __mmask8,
+    );
+    /// One result from the scalar path.
+    fn put_one(&mut self, id: usize, dist: f64, cell: Option<(i64, i64)>);
+}
+
+/// Grid and caster constants, broadcast.
+struct Consts {
+    planes: *const i32,
+    res: __m512d,
+    max_range: __m512d,
+    jump_min: __m256i,
+    /// `1 + MARGIN`: a table value `c` jumps `c - (1 + MARGIN)` cells.
+    one_margin: __m512d,
+    pw: __m512d,
+    np: __m512d,
+    width: __m512d,
+    height: __m512d,
+    n_sub: __m512d,
+    n_sub_last: __m512d,
+    origin_x: __m512d,
+    origin_y: __m512d,
+}
+
+/// One vector of eight lanes. Per axis: `oe` = start + off (the exit-line estimate's
+/// origin), `d` the component, `lo`/`inv` the crossing operands, `s` the step (+1, -1, 0),
+/// `l` the current cell's exit line, `x` its exit parameter.
+#[derive(Clone, Copy)]
+struct Lanes {
+    active: __mmask8,
+    /// Finished lanes whose results (`res`, `rcx`, `rcy`, `rhit`) are not reported yet.
+    pend: __mmask8,
+    rhit: __mmask8,
+    res: __m512d,
+    rcx: __m512d,
+    rcy: __m512d,
+    id: __m512i,
+    t: __m512d,
+    c: __m256i,
+    base: __m512d,
+    oex: __m512d,
+    oey: __m512d,
+    dx: __m512d,
+    dy: __m512d,
+    lox: __m512d,
+    loy: __m512d,
+    invx: __m512d,
+    invy: __m512d,
+    sx: __m512d,
+    sy: __m512d,
+    lx: __m512d,
+    ly: __m512d,
+    tx: __m512d,
+    ty: __m512d,
+}
+
+/// How far (cells) the exit-line estimate is moved back along the ray. The float estimate
+/// `start + t d` is within ~1e-10 cells of the exact ray for any grid that fits in memory
+/// (|start|, t < 2^24 cells), and the crossing parameters the answer is defined by are within
+/// the same of the exact crossings, so the moved estimate is never past the answer and never
+/// more than one cell short of it (BIAS + 1e-10 < 1): one forward correction is exact.
+pub(crate) const BIAS: f64 = 1e-7;
+
+const FLOOR: i32 = _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC;
+const TRUNC: i32 = _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC;
+
+impl Lanes {
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+    fn empty() -> Lanes {
+        let z = _mm512_setzero_pd();
+        Lanes {
+            active: 0,
+            pend: 0,
+            rhit: 0,
+            res: z,
+            rcx: z,
+            rcy: z,
+            id: _mm512_setzero_si512(),
+            t: z,
+            c: _mm256_setzero_si256(),
+            base: z,
+            oex: z,
+            oey: z,
+            dx: z,
+            dy: z,
+            lox: z,
+            loy: z,
+            invx: z,
+            invy: z,
+            sx: z,
+            sy: z,
+            lx: z,
+            ly: z,
+            tx: z,
+            ty: z,
+        }
+    }
+}
+
+/// The cell of one axis at parameter `t` (its exit line) and its exit parameter (module
+/// docs). `oe` is the start plus the exit-line offset, moved back along the ray by
+/// [`BIAS`], so the estimate is the answer or the cell before it.
+#[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+#[inline]
+fn axis(
+    t: __m512d,
+    oe: __m512d,
+    d: __m512d,
+    lo: __m512d,
+    inv: __m512d,
+    s: __m512d,
+) -> (__m512d, __m512d) {
+    // An estimate only (fused is fine): the correction below makes the cell exact.
+    let e = _mm512_roundscale_pd(_mm512_fmadd_pd(t, d, oe), FLOOR);
+    let x0 = _mm512_mul_pd(_mm512_sub_pd(e, lo), inv);
+    let next = _mm512_add_pd(e, s);
+    let x1 = _mm512_mul_pd(_mm512_sub_pd(next, lo), inv);
+    let fwd = _mm512_cmp_pd_mask(x0, t, _CMP_LE_OQ);
+    (
+        _mm512_mask_blend_pd(fwd, e, next),
+        _mm512_mask_blend_pd(fwd, x0, x1),
+    )
+}
+
+/// Table index (f64) of the cell with exit lines `(lx, ly)`.
+#[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+#[inline]
+fn index(k: &Consts, l: &Lanes, lx: __m512d, ly: __m512d) -> __m512i {
+    // Integers below 2^53: exact, fused or not.
+    _mm512_cvtpd_epi64(_mm512_fmadd_pd(ly, k.pw, _mm512_add_pd(lx, l.base)))
+}
+
+/// `max(step, 0)`: the exit-line offset of an axis.
+#[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+#[inline]
+fn off(s: __m512d) -> __m512d {
+    _mm512_max_pd(s, _mm512_setzero_pd())
+}
+
+/// One move of every active lane of `l`; reports finished lanes to `sink`.
+#[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+#[inline]
+unsafe fn advance<K: Sink>(k: &Consts, l: &mut Lanes) {
+    let a = l.active;
+    let jump = _mm256_mask_cmpgt_epi32_mask(a, l.c, k.jump_min);
+    // t + (c - 1 - MARGIN) as (t - 1 - MARGIN) + c: the first part is off the table load's
+    // path (the two differ by an ulp of t, far inside MARGIN).
+    let jt = _mm512_add_pd(_mm512_sub_pd(l.t, k.one_margin), _mm512_cvtepi32_pd(l.c));
+    let tn = _mm512_mask_blend_pd(jump, _mm512_min_pd(l.tx, l.ty), jt);
+    let out = _mm512_mask_cmp_pd_mask(a, _mm512_mul_pd(tn, k.res), k.max_range, _CMP_GT_OQ);
+    let (lx, tx) = axis(tn, l.oex, l.dx, l.lox, l.invx, l.sx);
+    let (ly, ty) = axis(tn, l.oey, l.dy, l.loy, l.invy, l.sy);
+    let g = a & !out;
+    let idx = index(k, l, lx, ly);
+    let c = _mm512_mask_i64gather_epi32::<1>(l.c, g, idx, k.planes);
+    let c = _mm256_and_si256(c, _mm256_set1_epi32(0xff));
+    let hit = _mm256_mask_cmpeq_epi32_mask(g, c, _mm256_setzero_si256());
+    debug_assert_eq!(hit & jump, 0, "a safe jump landed in a blocking cell");
+    let done = out | hit;
+    l.t = tn;
+    l.lx = lx;
+    l.ly = ly;
+    l.tx = tx;
+    l.ty = ty;
+    l.c = c;
+    l.active = a & !done;
+    // Results wait in the lanes until the next refill reports them (one scatter then).
+    let pos = _mm512_cmp_pd_mask(tn, _mm512_setzero_pd(), _CMP_GT_OQ);
+    let dist = _mm512_mask_blend_pd(hit, k.max_range, _mm512_maskz_mul_pd(pos, tn, k.res));
+    l.res = _mm512_mask_mov_pd(l.res, done, dist);
+    l.pend |= done;
+    if K::CELLS {
+        l.rhit = (l.rhit & !done) | hit;
+        l.rcx = _mm512_mask_mov_pd(l.rcx, done, _mm512_sub_pd(lx, off(l.sx)));
+        l.rcy = _mm512_mask_mov_pd(l.rcy, done, _mm512_sub_pd(ly, off(l.sy)));
+    }
+}
+
+/// Reports the pending results of `l`.
+#[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+#[inline]
+unsafe fn flush<K: Sink>(l: &mut Lanes, sink: &mut K) {
+    if l.pend != 0 {
+        sink.put(l.pend, l.id, l.res, l.rcx, l.rcy, l.rhit);
+        l.pend = 0;
+    }
+}
+
+/// Fills the lanes of `m` with rays `*next..` (at most the remaining ones); rays the scalar
+/// path must answer are answered at once.
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,bmi2,popcnt")]
+#[inline]
+unsafe fn refill<S: Source, K: Sink>(
+    rc: &RayCaster,
+    k: &Consts,
+    l: &mut Lanes,
+    m: __mmask8,
+    src: &S,
+    next: &mut usize,
+    sink: &mut K,
+) {
+    flush(l, sink);
+    let left = src.len() - *next;
+    let m = if (m.count_ones() as usize) > left {
+        _pdep_u32((1u32 << left) - 1, m as u32) as __mmask8
+    } else {
+        m
+    };
+    let iota = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
+    let ids = _mm512_mask_expand_epi64(
+        l.id,
+        m,
+        _mm512_add_epi64(iota, _mm512_set1_epi64(*next as i64)),
+    );
+    let [x, y, dx, dy] = src.load(*next, ids, m);
+    *next += m.count_ones() as usize;
+    let zero = _mm512_setzero_pd();
+    let one = _mm512_set1_pd(1.0);
+    // The scalar path's checks: finite start, unit direction, start cell in the grid.
+    let finite = _mm512_mask_cmp_pd_mask(m, _mm512_sub_pd(x, x), zero, _CMP_EQ_OQ)
+        & _mm512_mask_cmp_pd_mask(m, _mm512_sub_pd(y, y), zero, _CMP_EQ_OQ);
+    let u = _mm512_div_pd(_mm512_sub_pd(x, k.origin_x), k.res);
+    let v = _mm512_div_pd(_mm512_sub_pd(y, k.origin_y), k.res);
+    let len2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+    let unit = _mm512_mask_cmp_pd_mask(
+        finite,
+        _mm512_abs_pd(_mm512_sub_pd(len2, one)),
+        _mm512_set1_pd(UNIT_TOLERANCE),
+        _CMP_LE_OQ,
+    );
+    let cx = _mm512_roundscale_pd(u, FLOOR);
+    let cy = _mm512_roundscale_pd(v, FLOOR);
+    let inside = _mm512_mask_cmp_pd_mask(unit, cx, zero, _CMP_GE_OQ)
+        & _mm512_mask_cmp_pd_mask(unit, cx, k.width, _CMP_LT_OQ)
+        & _mm512_mask_cmp_pd_mask(unit, cy, zero, _CMP_GE_OQ)
+        & _mm512_mask_cmp_pd_mask(unit, cy, k.height, _CMP_LT_OQ);
+    let scalar = m & !inside;
+    if scalar != 0 {
+        let mut id = [0i64; 8];
+        _mm512_storeu_si512(id.as_mut_ptr().cast(), ids);
+        for (lane, &i) in id.iter().enumerate() {
+            if scalar & (1 << lane) != 0 {
+                let i = i as usize;
+                let (sx, sy) = src.start(i);
+                let (ddx, ddy) = src.dir(i);
+                let (d, cell) = rc.cast_dir_cell(sx, sy, ddx, ddy);
+                sink.put_one(i, d, cell);
+            }
+        }
+    }
+    let g = inside;
+    // Per axis, as `Walk::new`: step, 1 / d or +inf, start or -inf.
+    let inf = _mm512_set1_pd(f64::INFINITY);
+    let posx = _mm512_cmp_pd_mask(dx, zero, _CMP_GT_OQ);
+    let negx = _mm512_cmp_pd_mask(dx, zero, _CMP_LT_OQ);
+    let posy = _mm512_cmp_pd_mask(dy, zero, _CMP_GT_OQ);
+    let negy = _mm512_cmp_pd_mask(dy, zero, _CMP_LT_OQ);
+    let sx = _mm512_mask_blend_pd(negx, _mm512_maskz_mov_pd(posx, one), _mm512_set1_pd(-1.0));
+    let sy = _mm512_mask_blend_pd(negy, _mm512_maskz_mov_pd(posy, one), _mm512_set1_pd(-1.0));
+    let invx = _mm512_mask_div_pd(inf, posx | negx, one, dx);
+    let invy = _mm512_mask_div_pd(inf, posy | negy, one, dy);
+    let lox = _mm512_mask_mov_pd(_mm512_set1_pd(f64::NEG_INFINITY), posx | negx, u);
+    let loy = _mm512_mask_mov_pd(_mm512_set1_pd(f64::NEG_INFINITY), posy | negy, v);
+    let (ofx, ofy) = (off(sx), off(sy));
+    let lx = _mm512_add_pd(cx, ofx);
+    let ly = _mm512_add_pd(cy, ofy);
+    // Sector: orientation bits (flip x, flip y, swap) and the slope slice, as the scalar
+    // caster chooses it.
+    let swap = _mm512_cmp_pd_mask(_mm512_abs_pd(dy), _mm512_abs_pd(dx), _CMP_GT_OQ);
+    let o = _mm512_add_pd(
+        _mm512_add_pd(
+            _mm512_maskz_mov_pd(negx, _mm512_set1_pd(4.0)),
+            _mm512_maskz_mov_pd(negy, _mm512_set1_pd(2.0)),
+        ),
+        _mm512_maskz_mov_pd(swap, one),
+    );
+    let slope = _mm512_abs_pd(_mm512_mask_blend_pd(
+        swap,
+        _mm512_mul_pd(_mm512_abs_pd(dy), invx),
+        _mm512_mul_pd(_mm512_abs_pd(dx), invy),
+    ));
+    let p = if rc.n_sub == 0 {
+        zero
+    } else {
+        _mm512_add_pd(
+            _mm512_mul_pd(o, k.n_sub),
+            _mm512_min_pd(
+                _mm512_roundscale_pd(_mm512_mul_pd(slope, k.n_sub), TRUNC),
+                k.n_sub_last,
+            ),
+        )
+    };
+    // Table index = ly * pw + lx + base.
+    let base = _mm512_sub_pd(
+        _mm512_add_pd(_mm512_mul_pd(p, k.np), _mm512_add_pd(k.pw, one)),
+        _mm512_add_pd(ofx, _mm512_mul_pd(ofy, k.pw)),
+    );
+    l.id = ids;
+    l.t = _mm512_mask_mov_pd(l.t, g, zero);
+    l.base = _mm512_mask_mov_pd(l.base, g, base);
+    let bias = _mm512_set1_pd(BIAS);
+    l.oex = _mm512_mask_mov_pd(
+        l.oex,
+        g,
+        _mm512_sub_pd(_mm512_add_pd(u, ofx), _mm512_mul_pd(sx, bias)),
+    );
+    l.oey = _mm512_mask_mov_pd(
+        l.oey,
+        g,
+        _mm512_sub_pd(_mm512_add_pd(v, ofy), _mm512_mul_pd(sy, bias)),
+    );
+    l.dx = _mm512_mask_mov_pd(l.dx, g, dx);
+    l.dy = _mm512_mask_mov_pd(l.dy, g, dy);
+    l.lox = _mm512_mask_mov_pd(l.lox, g, lox);
+    l.loy = _mm512_mask_mov_pd(l.loy, g, loy);
+    l.invx = _mm512_mask_mov_pd(l.invx, g, invx);
+    l.invy = _mm512_mask_mov_pd(l.invy, g, invy);
+    l.sx = _mm512_mask_mov_pd(l.sx, g, sx);
+    l.sy = _mm512_mask_mov_pd(l.sy, g, sy);
+    l.lx = _mm512_mask_mov_pd(l.lx, g, lx);
+    l.ly = _mm512_mask_mov_pd(l.ly, g, ly);
+    l.tx = _mm512_mask_mov_pd(l.tx, g, _mm512_mul_pd(_mm512_sub_pd(lx, lox), invx));
+    l.ty = _mm512_mask_mov_pd(l.ty, g, _mm512_mul_pd(_mm512_sub_pd(ly, loy), invy));
+    let idx = index(k, l, lx, ly);
+    let c = _mm512_mask_i64gather_epi32::<1>(l.c, g, idx, k.planes);
+    let c = _mm256_and_si256(c, _mm256_set1_epi32(0xff));
+    l.c = c;
+    // A blocking start cell: distance 0 at the start cell.
+    let blocked = _mm256_mask_cmpeq_epi32_mask(g, c, _mm256_setzero_si256());
+    if blocked != 0 {
+        sink.put(blocked, ids, zero, cx, cy, blocked);
+    }
+    l.active |= g & !blocked;
+}
+
+/// Casts every ray of `src` into `sink`.
+///
+/// # Safety
+/// The CPU must have the features of [`available`]; `sink` must take ids below `src.len()`.
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,bmi2,popcnt")]
+pub(crate) unsafe fn run<S: Source, K: Sink>(rc: &RayCaster, src: &S, sink: &mut K) {
+    let f = |x: f64| _mm512_set1_pd(x);
+    let k = Consts {
+        planes: rc.planes.as_ptr().cast(),
+        res: f(rc.resolution),
+        max_range: f(rc.max_range),
+        jump_min: _mm256_set1_epi32(rc.jump_min as i32),
+        one_margin: f(1.0 + super::fast::MARGIN),
+        pw: f(rc.pw as f64),
+        np: f(rc.np as f64),
+        width: f(rc.width as f64),
+        height: f(rc.height as f64),
+        n_sub: f(rc.n_sub as f64),
+        n_sub_last: f(rc.n_sub.saturating_sub(1) as f64),
+        origin_x: f(rc.origin.0),
+        origin_y: f(rc.origin.1),
+    };
+    let n = src.len();
+    let mut next = 0usize;
+    let mut lanes = [Lanes::empty(); VECTORS];
+    let mut until_refill = 0u32;
+    loop {
+        if next < n {
+            if until_refill == 0 {
+                until_refill = REFILL;
+                for l in lanes.iter_mut() {
+                    if next < n {
+                        let m = !l.active;
+                        refill(rc, &k, l, m, src, &mut next, sink);
+                    }
+                }
+            }
+        } else if lanes.iter().all(|l| l.active == 0) {
+            for l in lanes.iter_mut() {
+                flush(l, sink);
+            }
+            return;
+        }
+        until_refill = until_refill.saturating_sub(1);
+        for l in lanes.iter_mut() {
+            advance::<K>(&k, l);
+        }
+    }
+}

@@ -1,0 +1,219 @@
+//! Tests of batch casting and of the AVX-512 kernel: every result bit-identical to the
+//! reference DDA, with the kernel on and off, whatever the mix of rays in a batch.
+
+use super::tests::{heading, start};
+use super::{
+    cast_dda_dir_cell, fan_directions, maps, vector_available, RayBatch, RayCaster, RayCasterConfig,
+};
+use crate::{Cell, Grid};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A ray as (x, y, dx, dy).
+pub(super) type Ray = (f64, f64, f64, f64);
+
+/// Casts `rays` as one batch (kernel on and off, distances only and with cells) and checks
+/// every result against [`cast_dda_dir_cell`]: same cell, same distance bits.
+pub(super) fn assert_batch(g: &Grid, rc: &RayCaster, rays: &[Ray]) {
+    let mut batch = RayBatch::with_capacity(rays.len());
+    for &(x, y, dx, dy) in rays {
+        batch.push(x, y, dx, dy);
+    }
+    let mut rc = rc.clone();
+    for on in [true, false] {
+        rc.set_vector_kernel(on);
+        let mut d = vec![f64::NAN; rays.len()];
+        let mut dc = vec![f64::NAN; rays.len()];
+        let mut cells = vec![Some((7, 7)); rays.len()];
+        rc.cast_batch(&batch, &mut d);
+        rc.cast_batch_cells(&batch, &mut dc, &mut cells);
+        for (i, &(x, y, dx, dy)) in rays.iter().enumerate() {
+            let want = cast_dda_dir_cell(g, x, y, dx, dy, rc.max_range());
+            let msg = format!("ray {i} ({x}, {y}, {dx}, {dy}), kernel {on}");
+            assert_eq!(
+                d[i].to_bits(),
+                want.0.to_bits(),
+                "{msg}: {} vs {want:?}",
+                d[i]
+            );
+            assert_eq!(dc[i].to_bits(), want.0.to_bits(), "{msg}");
+            assert_eq!(cells[i], want.1, "{msg}");
+        }
+    }
+}
+
+#[test]
+fn kernel_is_reported() {
+    let g = Grid::free(4, 4, 0.1, (0.0, 0.0)).unwrap();
+    let mut rc = RayCaster::new(&g, 1.0);
+    assert_eq!(rc.vector_kernel(), vector_available());
+    rc.set_vector_kernel(false);
+    assert!(!rc.vector_kernel());
+    // What this machine runs, for the test log.
+    eprintln!("AVX-512 kernel available: {}", vector_available());
+}
+
+#[test]
+fn batches_match_dda_on_worlds_and_noise() {
+    let mut rng = ChaCha8Rng::seed_from_u64(51);
+    let worlds = [
+        maps::office(12.0, 0.05, 4),
+        maps::cave(10.0, 0.05, 5),
+        maps::arena(12.0, 0.05, 6),
+        maps::noise(140, 90, 0.1, (-3.0, 1.0), 0.05, 52),
+        maps::noise(40, 60, 0.25, (2.0, -1.0), 0.4, 53),
+    ];
+    for g in &worlds {
+        for range in [0.3, 10.0, 1e3] {
+            let rc = RayCaster::new(g, range);
+            let rays: Vec<Ray> = (0..4000)
+                .map(|_| {
+                    let (x, y) = start(g, &mut rng);
+                    let (s, c) = heading(&mut rng).sin_cos();
+                    (x, y, c, s)
+                })
+                .collect();
+            assert_batch(g, &rc, &rays);
+        }
+    }
+}
+
+#[test]
+fn every_config_is_exact_in_batches() {
+    let mut rng = ChaCha8Rng::seed_from_u64(54);
+    let g = maps::office(8.0, 0.05, 33);
+    for (n_sub, jump_min) in [(0, 1), (0, 4), (1, 1), (2, 2), (4, 3), (16, 2), (64, 1)] {
+        let cfg = RayCasterConfig {
+            sectors_per_octant: n_sub,
+            jump_min,
+        };
+        let rc = RayCaster::with_config(&g, 10.0, &cfg).unwrap();
+        let rays: Vec<Ray> = (0..1500)
+            .map(|_| {
+                let (x, y) = start(&g, &mut rng);
+                let (s, c) = heading(&mut rng).sin_cos();
+                (x, y, c, s)
+            })
+            .collect();
+        assert_batch(&g, &rc, &rays);
+    }
+}
+
+#[test]
+fn bad_rays_mixed_into_a_batch() {
+    // Every kind of bad or special ray, shuffled among good ones: each gets the scalar
+    // caster's answer and its neighbours are unaffected.
+    let mut g = Grid::free(60, 40, 0.1, (-1.0, -2.0)).unwrap();
+    g.set(20, 20, Cell::Occupied);
+    g.set(21, 20, Cell::Unknown);
+    let rc = RayCaster::new(&g, 5.0);
+    let special: Vec<Ray> = vec![
+        (f64::NAN, 0.0, 1.0, 0.0),
+        (0.0, f64::INFINITY, 1.0, 0.0),
+        (f64::NEG_INFINITY, f64::NAN, 0.0, 1.0),
+        (1e300, 0.0, 1.0, 0.0),
+        (-1.7e308, 0.0, 1.0, 0.0),
+        (0.5, 0.5, 0.0, 0.0),
+        (0.5, 0.5, f64::NAN, 1.0),
+        (0.5, 0.5, 2.0, 0.0),
+        (0.5, 0.5, 0.6, 0.6),
+        (0.5, 0.5, 1.0 + 4e-10, 0.0),
+        (-1.5, 0.0, 1.0, 0.0),
+        (5.0 + 1e-12, 0.0, -1.0, 0.0),
+        (1.05, 0.05, 1.0, 0.0),
+        (1.15, 0.05, 0.0, -1.0),
+        (-1.0, -2.0, 1.0, 0.0),
+        (4.99999, 1.99999, -1.0, -0.0),
+    ];
+    let mut rng = ChaCha8Rng::seed_from_u64(55);
+    let mut rays = Vec::new();
+    for k in 0..40 {
+        for &r in &special {
+            if rng.random_bool(0.5) {
+                rays.push(r);
+            }
+            for _ in 0..rng.random_range(0..(k % 9 + 1)) {
+                let (x, y) = start(&g, &mut rng);
+                let (s, c) = heading(&mut rng).sin_cos();
+                rays.push((x, y, c, s));
+            }
+        }
+    }
+    assert_batch(&g, &rc, &rays);
+    assert_batch(&g, &rc, &special);
+}
+
+#[test]
+fn batch_lengths_and_short_outputs() {
+    // Every length around the lane and vector counts (tails), an empty batch, and outputs
+    // shorter than the batch (only that many rays are cast, the rest untouched).
+    let g = maps::cave(6.0, 0.05, 9);
+    let rc = RayCaster::new(&g, 10.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(56);
+    for n in 0..80 {
+        let rays: Vec<Ray> = (0..n)
+            .map(|_| {
+                let (x, y) = start(&g, &mut rng);
+                let (s, c) = heading(&mut rng).sin_cos();
+                (x, y, c, s)
+            })
+            .collect();
+        assert_batch(&g, &rc, &rays);
+    }
+    let mut b = RayBatch::new();
+    assert!(b.is_empty());
+    for i in 0..50 {
+        b.push_angle(3.0, 3.0, i as f64 * 0.1);
+    }
+    assert_eq!(b.len(), 50);
+    assert_eq!(b.get(50), None);
+    let mut out = vec![-1.0; 20];
+    rc.cast_batch(&b, &mut out);
+    let mut cells = vec![None; 10];
+    let mut out2 = vec![-1.0; 30];
+    rc.cast_batch_cells(&b, &mut out2, &mut cells);
+    for i in 0..30 {
+        let (x, y, dx, dy) = b.get(i).unwrap();
+        let want = rc.cast_dir_cell(x, y, dx, dy);
+        if i < 20 {
+            assert_eq!(out[i].to_bits(), want.0.to_bits());
+        }
+        if i < 10 {
+            assert_eq!((out2[i], cells[i]), want);
+        } else {
+            assert_eq!(out2[i], -1.0, "beyond the cells slice: not cast");
+        }
+    }
+    b.clear();
+    assert!(b.is_empty());
+    rc.cast_batch(&b, &mut out);
+}
+
+#[test]
+fn fans_are_the_same_with_the_kernel_off() {
+    let g = maps::office(20.0, 0.05, 1);
+    let mut rc = RayCaster::new(&g, 10.0);
+    let inc = 1.5 * std::f64::consts::PI / 1080.0;
+    let mut dirs = vec![[0.0; 2]; 1080];
+    for q in super::bench::random_free_queries(&g, 30, 57) {
+        fan_directions(q.theta, inc, &mut dirs);
+        let mut got = [vec![0f32; 1080], vec![0f32; 1080]];
+        let mut got64 = [vec![0f64; 1080], vec![0f64; 1080]];
+        let mut by_dirs = [vec![0f32; 1080], vec![0f32; 1080]];
+        for (k, on) in [true, false].into_iter().enumerate() {
+            rc.set_vector_kernel(on);
+            rc.cast_fan(q.x, q.y, q.theta, inc, &mut got[k]);
+            rc.cast_fan_f64(q.x, q.y, q.theta, inc, &mut got64[k]);
+            rc.cast_fan_dirs(q.x, q.y, &dirs, &mut by_dirs[k]);
+        }
+        assert_eq!(got[0], got[1]);
+        assert_eq!(got64[0], got64[1]);
+        assert_eq!(by_dirs[0], by_dirs[1]);
+        assert_eq!(by_dirs[0], got[0]);
+        // Fewer directions than outputs: only those beams are cast.
+        let mut short = vec![-1f32; 1080];
+        rc.cast_fan_dirs(q.x, q.y, &dirs[..100], &mut short);
+        assert_eq!(&short[..100], &got[0][..100]);
+        assert!(short[100..].iter().all(|&d| d == -1.0));
+    }
+}
