@@ -1,8 +1,10 @@
 //! `raycast_worlds`: ray-casting throughput on the embedded worlds and on any map_server map
-//! (`--map FILE.yaml`), fast caster beside the plain DDA caster in the same run, single
+//! (`--map FILE.yaml`), the fast caster beside the plain DDA caster in the same run, single
 //! thread, random (x, y, theta) queries in free cells, 10 m range; exactness against DDA.
-//! Rays are given by unit direction vector (drawn once, the same vectors for both casters:
-//! the issue's figure) and, labelled `angle`, by heading (`sin_cos` inside each caster).
+//! Rays are given by unit direction vector (drawn once, the same vectors for every caster)
+//! and cast one per call (`fast`) and all in one batch (`batch`, the AVX-512 kernel where the
+//! CPU has it: the issue's figure); labelled `angle`, by heading (`sin_cos` inside each
+//! caster).
 
 use multibot_sim::grid::raycast::bench::{bench_grid, random_free_queries};
 use multibot_sim::World;
@@ -66,5 +68,10 @@ fn main() {
             f.mismatches + f.inexact
         );
     }
-    println!("targets: fast >= 10x DDA and >= 1e7 rays/s on one core, 0 mismatches");
+    println!(
+        "batch = RayCaster::cast_batch on all queries at once (AVX-512 kernel: {}); fast = one \
+         ray a call",
+        multibot_sim::grid::vector_available()
+    );
+    println!("targets: batch >= 10x DDA and >= 1e7 rays/s on one core, 0 mismatches");
 }

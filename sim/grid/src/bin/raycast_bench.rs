@@ -58,15 +58,21 @@ fn main() {
         "{} rays/map, max range {} m, {} m cells, {} x {} m maps, single thread, {:?}",
         a.rays, a.range, a.resolution, a.size, a.size, config
     );
-    println!("dir = rays given by unit direction vector (same vectors for both casters);");
+    println!("dir = rays given by unit direction vector (same vectors for every caster);");
+    println!(
+        "batch = RayCaster::cast_batch on all of them at once (AVX-512 kernel: {})",
+        multibot_grid::vector_available()
+    );
     println!("angle = rays given by heading, sin_cos inside each caster");
     println!(
-        "{:<7} {:>6} {:>7} {:>10} {:>10} {:>6} {:>10} {:>10} {:>6} {:>5} {:>5} {:>6} {:>7}",
+        "{:<7} {:>6} {:>7} {:>10} {:>10} {:>6} {:>11} {:>6} {:>10} {:>10} {:>6} {:>5} {:>5} {:>6} {:>7}",
         "map",
         "block",
         "mean_m",
         "dda_dir/s",
         "fast_dir/s",
+        "ratio",
+        "batch_dir/s",
         "ratio",
         "dda_ang/s",
         "fast_ang/s",
@@ -83,13 +89,15 @@ fn main() {
         let f = bench::bench_grid_with(g, &q, a.range, &config);
         bad += f.mismatches + f.inexact;
         println!(
-            "{:<7} {:>6.3} {:>7.3} {:>10.3e} {:>10.3e} {:>6.2} {:>10.3e} {:>10.3e} {:>6.2} {:>5} {:>5} {:>6.2} {:>7}",
+            "{:<7} {:>6.3} {:>7.3} {:>10.3e} {:>10.3e} {:>6.2} {:>11.3e} {:>6.2} {:>10.3e} {:>10.3e} {:>6.2} {:>5} {:>5} {:>6.2} {:>7}",
             name,
             g.blocked_share(),
             f.mean_range,
             f.dda_dir_rays_per_s,
             f.fast_dir_rays_per_s,
             f.dir_ratio,
+            f.batch_rays_per_s,
+            f.batch_ratio,
             f.dda_rays_per_s,
             f.fast_rays_per_s,
             f.ratio,

@@ -74,7 +74,7 @@ impl RayCaster {
     /// Whether batch casts run on the AVX-512 kernel: the CPU has it and it is not switched
     /// off with [`RayCaster::set_vector_kernel`].
     pub fn vector_kernel(&self) -> bool {
-        self.vector && vector_available()
+        self.vector && vector_available() && !self.vplanes.is_empty()
     }
 
     /// Switches the AVX-512 kernel of batch and fan casts on (the default, where the CPU has
@@ -137,15 +137,20 @@ impl RayCaster {
     }
 
     /// Fan casts from one start along `dirs` into f32 distances (the kernel's entry for
-    /// [`RayCaster::cast_fan_dirs`]); `n <= dirs.len(), out.len()`. Returns false when the
+    /// [`RayCaster::cast_fan_dirs`]) from a finite start; casts `min(dirs.len(), out.len())`. Returns false when the
     /// vector kernel is off (the caller then casts per ray).
     pub(crate) fn fan_vector(&self, x: f64, y: f64, dirs: &[[f64; 2]], out: &mut [f32]) -> bool {
         #[cfg(target_arch = "x86_64")]
         if self.vector_kernel() {
             let n = dirs.len().min(out.len());
+            debug_assert!(
+                x.is_finite() && y.is_finite(),
+                "fans start at a finite point"
+            );
             let src = vector::FanSource {
                 x,
                 y,
+                units: self.cell_units(x, y),
                 dirs: &dirs[..n],
             };
             let mut sink = vector::F32Sink { out: &mut out[..n] };
@@ -168,9 +173,14 @@ impl RayCaster {
         #[cfg(target_arch = "x86_64")]
         if self.vector_kernel() {
             let n = dirs.len().min(out.len());
+            debug_assert!(
+                x.is_finite() && y.is_finite(),
+                "fans start at a finite point"
+            );
             let src = vector::FanSource {
                 x,
                 y,
+                units: self.cell_units(x, y),
                 dirs: &dirs[..n],
             };
             let mut sink = vector::F64Sink { out: &mut out[..n] };
@@ -218,6 +228,9 @@ mod vector {
         fn dir(&self, i: usize) -> (f64, f64) {
             (self.rays.dx[i], self.rays.dy[i])
         }
+        fn fixed_units(&self) -> Option<(f64, f64)> {
+            None
+        }
         #[inline]
         unsafe fn load(&self, next: usize, _ids: __m512i, k: __mmask8) -> [__m512d; 4] {
             // SAFETY (caller): AVX-512F; popcount(k) rays remain after `next`, and
@@ -233,9 +246,12 @@ mod vector {
         }
     }
 
+    /// Beams from one finite start.
     pub(super) struct FanSource<'a> {
         pub x: f64,
         pub y: f64,
+        /// The start in cell units (`RayCaster::cell_units`).
+        pub units: (f64, f64),
         pub dirs: &'a [[f64; 2]],
     }
 
@@ -248,6 +264,9 @@ mod vector {
         }
         fn dir(&self, i: usize) -> (f64, f64) {
             (self.dirs[i][0], self.dirs[i][1])
+        }
+        fn fixed_units(&self) -> Option<(f64, f64)> {
+            Some(self.units)
         }
         #[inline]
         unsafe fn load(&self, _next: usize, ids: __m512i, k: __mmask8) -> [__m512d; 4] {

@@ -59,8 +59,10 @@ pub enum RayCastError {
     },
 }
 
-/// Tuning of the fast caster's acceleration tables. Neither parameter changes any result
-/// (every setting is exact); they trade build time and memory against speed.
+/// Tuning of the per-ray fast caster's acceleration tables. Neither parameter changes any
+/// result (every setting is exact); they trade build time and memory against speed. The
+/// AVX-512 batch kernel keeps its own table (16 sectors, 4-bit codes, one byte per cell and
+/// orientation) and takes every jump of a cell or more, whatever the configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RayCasterConfig {
     /// Direction slices per octant (sectors = 8 x this; 0 = isotropic bound only, one
@@ -127,6 +129,26 @@ pub struct RayCaster {
     pub(super) max_range: f64,
     /// Batch and fan casts may use the AVX-512 kernel (see [`RayCaster::set_vector_kernel`]).
     pub(super) vector: bool,
+    /// The kernel's own table (16 sectors, 4-bit codes; `super::simd::pack_table`); empty
+    /// where the CPU has no kernel.
+    pub(super) vplanes: Vec<u8>,
+}
+
+/// The vector kernel's table (see `RayCaster::vplanes`): its sectors' directional bounds,
+/// each raised to the isotropic one, packed to 4-bit codes.
+fn vector_table(mask: &[bool], iso: &[u8], pw: usize, ph: usize) -> Vec<u8> {
+    #[cfg(target_arch = "x86_64")]
+    if super::simd::available() {
+        let mut jumps = sector_tables(mask, pw, ph, super::simd::VECTOR_SUB, 254);
+        for plane in jumps.chunks_mut(pw * ph) {
+            for (p, &j) in plane.iter_mut().zip(iso) {
+                *p = j.max(*p);
+            }
+        }
+        return super::simd::pack_table(&jumps, mask, pw * ph);
+    }
+    let _ = (mask, iso, pw, ph);
+    Vec::new()
 }
 
 /// Bytes after the last plane (see `RayCaster::planes`).
@@ -184,6 +206,7 @@ impl RayCaster {
             }
         }
         planes.extend_from_slice(&[0; PLANE_PAD]);
+        let vplanes = vector_table(&mask, &iso, pw, ph);
         RayCaster {
             planes,
             np,
@@ -196,6 +219,7 @@ impl RayCaster {
             resolution: grid.resolution(),
             max_range: clean_range(max_range),
             vector: true,
+            vplanes,
         }
     }
 
@@ -204,9 +228,10 @@ impl RayCaster {
         self.max_range
     }
 
-    /// Bytes used by the acceleration structure.
+    /// Bytes used by the acceleration structures (the per-ray tables and, where the CPU runs
+    /// it, the vector kernel's).
     pub fn memory_bytes(&self) -> usize {
-        self.planes.len()
+        self.planes.len() + self.vplanes.len()
     }
 
     /// Padded index of grid cell (ix, iy), which must lie in the grid or its border ring.

@@ -3,23 +3,35 @@
 //!
 //! # What a lane does
 //!
-//! A lane runs exactly the fast caster's traversal ([`super::fast`]): jumps by the table's
-//! safe distance where it is at least `jump_min`, the reference's steps elsewhere. Both are
+//! A lane runs the fast caster's traversal ([`super::fast`]): jumps by a table's safe
+//! distance where it is at least one cell, the reference's steps elsewhere. Both are
 //! written as one move per iteration to a new parameter `t'`, the jump's `t + j - MARGIN`
 //! or the step's `min(tx, ty)` (the exit parameter of the current cell), followed by the cell
 //! the reference traversal is in at `t'`, per axis the one whose entry crossing is `<= t'`
 //! and whose exit crossing is `> t'`. For a step this is the reference's own step: the axis
 //! whose exit parameter is `t'` moves on (both through an exact corner), the other stays
 //! (its exit parameter is `> t'`); for a jump it is `Walk::cell_at`. The cell is found
-//! from the float estimate `floor(u + off + t' d)` of the exit line and one correction each
-//! way, which is exact because the estimate is within 1e-12 cells of the ray and so within
-//! one cell of the answer: if the estimate's exit crossing is `<= t'` the answer is the
-//! next cell, if its entry crossing is `> t'` the previous one. Every crossing parameter is
-//! the reference's expression `((line) - lo) * inv` on the same operands (IEEE add, subtract
-//! and multiply, no fused operations), so the hit cell and the distance `t' * resolution`
-//! are bit-identical to [`super::cast_dda_dir`]'s. A zero direction component has
-//! `lo = -inf`, `inv = +inf` and step 0: both its crossings are `+inf` and its cell never
-//! moves.
+//! from the float estimate `floor(u + off + t' d)` of the exit line, moved back along the
+//! ray by [`BIAS`], and one forward correction: the moved estimate is the answer or the cell
+//! before it (see [`BIAS`]), and if its exit crossing is `<= t'` the answer is the next cell.
+//! Every crossing parameter is the reference's expression `((line) - lo) * inv` on the same
+//! operands (IEEE subtract and multiply, no fused operations), so the hit cell and the
+//! distance `t' * resolution` are bit-identical to [`super::cast_dda_dir`]'s. A zero
+//! direction component has `lo = -inf`, `inv = +inf` and step 0: its crossings are `+inf`
+//! and its cell never moves.
+//!
+//! # The kernel's table
+//!
+//! The kernel has its own jump table ([`pack_table`]): 16 direction sectors
+//! ([`VECTOR_SUB`] = 2 slices per octant, the bounds of [`super::sector`] raised to the
+//! isotropic one), each cell's bound rounded down to one of 15 levels ([`VECTOR_LEVELS`])
+//! and stored as a 4-bit code, two sectors a byte: one byte per padded cell and orientation,
+//! the same 1 MB for the 400 x 320 office world as the per-ray caster's 8 one-byte sectors.
+//! Twice the sectors cut the moves a random ray needs on the office world from 7.7 to 7.0,
+//! and on a 20 m cave from 9.4 to 7.8 (counted with the scalar traversal on the same
+//! tables); a table that does not fit the 2 MB L2 cache costs more than that (16 one-byte
+//! sectors, 2 MB, were 40 % slower). Rounding a bound down keeps it safe, so the answers do
+//! not depend on the table at all.
 //!
 //! Rays whose start needs the scalar path's special answers (non-finite start, non-unit
 //! direction, start outside the grid) are handed to the scalar caster, so every result is
@@ -34,7 +46,7 @@
 //! (one scatter) and take new rays (expanded loads or gathers, one masked set-up for all of
 //! them): refilling less often leaves lanes idle longer, more often costs more set-ups per
 //! ray (measured on the development VM's Sapphire Rapids core: 4 vectors, every 6 moves;
-//! 78 % of lane moves are useful, 4.7 rays per refill, 8 moves a ray on the office world).
+//! with the per-ray caster's table 78 % of lane moves were useful, 4.7 rays per refill).
 
 use super::dda::UNIT_TOLERANCE;
 use super::RayCaster;
@@ -64,6 +76,9 @@ pub(crate) trait Source {
     fn start(&self, i: usize) -> (f64, f64);
     /// Direction of ray `i` for the scalar fallback.
     fn dir(&self, i: usize) -> (f64, f64);
+    /// The start in cell units when every ray has the same, finite one (a fan); `load`'s
+    /// starts are then not used.
+    fn fixed_units(&self) -> Option<(f64, f64)>;
     /// Rays `next, next + 1, ..` into the set lanes of `k`, in lane order, as start x, start y
     /// (metres), dx, dy; `popcount(k)` rays remain. Other lanes are unspecified.
     ///
@@ -97,8 +112,13 @@ pub(crate) trait Sink {
 /// Grid and caster constants, broadcast.
 struct Consts {
     planes: *const i32,
+    /// Code -> table value (`1 + jump`, 0 blocking) of [`VECTOR_LEVELS`].
+    lut: __m512i,
     res: __m512d,
     max_range: __m512d,
+    /// The largest `t` with `t * res <= max_range` in f64 (products are monotonic in `t`, so
+    /// `t * res > max_range` exactly when `t > t_max`).
+    t_max: __m512d,
     jump_min: __m256i,
     /// `1 + MARGIN`: a table value `c` jumps `c - (1 + MARGIN)` cells.
     one_margin: __m512d,
@@ -106,6 +126,7 @@ struct Consts {
     np: __m512d,
     width: __m512d,
     height: __m512d,
+    /// [`VECTOR_SUB`] and one less.
     n_sub: __m512d,
     n_sub_last: __m512d,
     origin_x: __m512d,
@@ -127,7 +148,11 @@ struct Lanes {
     id: __m512i,
     t: __m512d,
     c: __m256i,
+    /// Bit offset (0 or 4) of the lane's sector code in its table byte.
+    sh: __m256i,
     base: __m512d,
+    u: __m512d,
+    v: __m512d,
     oex: __m512d,
     oey: __m512d,
     dx: __m512d,
@@ -168,7 +193,10 @@ impl Lanes {
             id: _mm512_setzero_si512(),
             t: z,
             c: _mm256_setzero_si256(),
+            sh: _mm256_setzero_si256(),
             base: z,
+            u: z,
+            v: z,
             oex: z,
             oey: z,
             dx: z,
@@ -220,6 +248,17 @@ fn index(k: &Consts, l: &Lanes, lx: __m512d, ly: __m512d) -> __m512i {
     _mm512_cvtpd_epi64(_mm512_fmadd_pd(ly, k.pw, _mm512_add_pd(lx, l.base)))
 }
 
+/// The table value (`1 + jump`, 0 blocking) of the lane's sector from the gathered 4 bytes.
+#[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+#[inline]
+fn decode(k: &Consts, raw: __m256i, sh: __m256i) -> __m256i {
+    let code = _mm256_and_si256(_mm256_srlv_epi32(raw, sh), _mm256_set1_epi32(0xf));
+    _mm512_castsi512_si256(_mm512_permutexvar_epi32(
+        _mm512_castsi256_si512(code),
+        k.lut,
+    ))
+}
+
 /// `max(step, 0)`: the exit-line offset of an axis.
 #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
 #[inline]
@@ -237,13 +276,14 @@ unsafe fn advance<K: Sink>(k: &Consts, l: &mut Lanes) {
     // path (the two differ by an ulp of t, far inside MARGIN).
     let jt = _mm512_add_pd(_mm512_sub_pd(l.t, k.one_margin), _mm512_cvtepi32_pd(l.c));
     let tn = _mm512_mask_blend_pd(jump, _mm512_min_pd(l.tx, l.ty), jt);
-    let out = _mm512_mask_cmp_pd_mask(a, _mm512_mul_pd(tn, k.res), k.max_range, _CMP_GT_OQ);
+    // `tn * res > max_range`, as one comparison (see `Consts::t_max`).
+    let out = _mm512_mask_cmp_pd_mask(a, tn, k.t_max, _CMP_GT_OQ);
     let (lx, tx) = axis(tn, l.oex, l.dx, l.lox, l.invx, l.sx);
     let (ly, ty) = axis(tn, l.oey, l.dy, l.loy, l.invy, l.sy);
     let g = a & !out;
     let idx = index(k, l, lx, ly);
-    let c = _mm512_mask_i64gather_epi32::<1>(l.c, g, idx, k.planes);
-    let c = _mm256_and_si256(c, _mm256_set1_epi32(0xff));
+    let raw = _mm512_mask_i64gather_epi32::<1>(_mm256_setzero_si256(), g, idx, k.planes);
+    let c = _mm256_mask_mov_epi32(l.c, g, decode(k, raw, l.sh));
     let hit = _mm256_mask_cmpeq_epi32_mask(g, c, _mm256_setzero_si256());
     debug_assert_eq!(hit & jump, 0, "a safe jump landed in a blocking cell");
     let done = out | hit;
@@ -254,13 +294,12 @@ unsafe fn advance<K: Sink>(k: &Consts, l: &mut Lanes) {
     l.ty = ty;
     l.c = c;
     l.active = a & !done;
-    // Results wait in the lanes until the next refill reports them (one scatter then).
-    let pos = _mm512_cmp_pd_mask(tn, _mm512_setzero_pd(), _CMP_GT_OQ);
-    let dist = _mm512_mask_blend_pd(hit, k.max_range, _mm512_maskz_mul_pd(pos, tn, k.res));
-    l.res = _mm512_mask_mov_pd(l.res, done, dist);
+    // Results wait in the lanes until the next refill reports them (one scatter then): the
+    // final parameter and whether it is a hit.
+    l.res = _mm512_mask_mov_pd(l.res, done, tn);
     l.pend |= done;
+    l.rhit |= hit;
     if K::CELLS {
-        l.rhit = (l.rhit & !done) | hit;
         l.rcx = _mm512_mask_mov_pd(l.rcx, done, _mm512_sub_pd(lx, off(l.sx)));
         l.rcy = _mm512_mask_mov_pd(l.rcy, done, _mm512_sub_pd(ly, off(l.sy)));
     }
@@ -269,10 +308,16 @@ unsafe fn advance<K: Sink>(k: &Consts, l: &mut Lanes) {
 /// Reports the pending results of `l`.
 #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
 #[inline]
-unsafe fn flush<K: Sink>(l: &mut Lanes, sink: &mut K) {
+unsafe fn flush<K: Sink>(k: &Consts, l: &mut Lanes, sink: &mut K) {
     if l.pend != 0 {
-        sink.put(l.pend, l.id, l.res, l.rcx, l.rcy, l.rhit);
+        // The reference's distances: `t * res` for a hit at `t > 0`, 0 at `t <= 0` (a hit
+        // entered at once), the range where none was hit.
+        let pos = _mm512_cmp_pd_mask(l.res, _mm512_setzero_pd(), _CMP_GT_OQ);
+        let dist =
+            _mm512_mask_blend_pd(l.rhit, k.max_range, _mm512_maskz_mul_pd(pos, l.res, k.res));
+        sink.put(l.pend, l.id, dist, l.rcx, l.rcy, l.rhit);
         l.pend = 0;
+        l.rhit = 0;
     }
 }
 
@@ -289,7 +334,7 @@ unsafe fn refill<S: Source, K: Sink>(
     next: &mut usize,
     sink: &mut K,
 ) {
-    flush(l, sink);
+    flush(k, l, sink);
     let left = src.len() - *next;
     let m = if (m.count_ones() as usize) > left {
         _pdep_u32((1u32 << left) - 1, m as u32) as __mmask8
@@ -306,11 +351,26 @@ unsafe fn refill<S: Source, K: Sink>(
     *next += m.count_ones() as usize;
     let zero = _mm512_setzero_pd();
     let one = _mm512_set1_pd(1.0);
+    // The new rays' inputs; every per-ray constant below is then recomputed for all lanes
+    // from these (the same operations give the running lanes the same values), so only the
+    // moving state needs masked writes.
+    let finite = match src.fixed_units() {
+        Some((u, v)) => {
+            l.u = _mm512_set1_pd(u);
+            l.v = _mm512_set1_pd(v);
+            m
+        }
+        None => {
+            l.u = _mm512_mask_div_pd(l.u, m, _mm512_sub_pd(x, k.origin_x), k.res);
+            l.v = _mm512_mask_div_pd(l.v, m, _mm512_sub_pd(y, k.origin_y), k.res);
+            _mm512_mask_cmp_pd_mask(m, _mm512_sub_pd(x, x), zero, _CMP_EQ_OQ)
+                & _mm512_mask_cmp_pd_mask(m, _mm512_sub_pd(y, y), zero, _CMP_EQ_OQ)
+        }
+    };
+    l.dx = _mm512_mask_mov_pd(l.dx, m, dx);
+    l.dy = _mm512_mask_mov_pd(l.dy, m, dy);
+    let (u, v, dx, dy) = (l.u, l.v, l.dx, l.dy);
     // The scalar path's checks: finite start, unit direction, start cell in the grid.
-    let finite = _mm512_mask_cmp_pd_mask(m, _mm512_sub_pd(x, x), zero, _CMP_EQ_OQ)
-        & _mm512_mask_cmp_pd_mask(m, _mm512_sub_pd(y, y), zero, _CMP_EQ_OQ);
-    let u = _mm512_div_pd(_mm512_sub_pd(x, k.origin_x), k.res);
-    let v = _mm512_div_pd(_mm512_sub_pd(y, k.origin_y), k.res);
     let len2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
     let unit = _mm512_mask_cmp_pd_mask(
         finite,
@@ -345,15 +405,17 @@ unsafe fn refill<S: Source, K: Sink>(
     let negx = _mm512_cmp_pd_mask(dx, zero, _CMP_LT_OQ);
     let posy = _mm512_cmp_pd_mask(dy, zero, _CMP_GT_OQ);
     let negy = _mm512_cmp_pd_mask(dy, zero, _CMP_LT_OQ);
-    let sx = _mm512_mask_blend_pd(negx, _mm512_maskz_mov_pd(posx, one), _mm512_set1_pd(-1.0));
-    let sy = _mm512_mask_blend_pd(negy, _mm512_maskz_mov_pd(posy, one), _mm512_set1_pd(-1.0));
-    let invx = _mm512_mask_div_pd(inf, posx | negx, one, dx);
-    let invy = _mm512_mask_div_pd(inf, posy | negy, one, dy);
-    let lox = _mm512_mask_mov_pd(_mm512_set1_pd(f64::NEG_INFINITY), posx | negx, u);
-    let loy = _mm512_mask_mov_pd(_mm512_set1_pd(f64::NEG_INFINITY), posy | negy, v);
-    let (ofx, ofy) = (off(sx), off(sy));
-    let lx = _mm512_add_pd(cx, ofx);
-    let ly = _mm512_add_pd(cy, ofy);
+    let minus = _mm512_set1_pd(-1.0);
+    l.sx = _mm512_mask_blend_pd(negx, _mm512_maskz_mov_pd(posx, one), minus);
+    l.sy = _mm512_mask_blend_pd(negy, _mm512_maskz_mov_pd(posy, one), minus);
+    l.invx = _mm512_mask_div_pd(inf, posx | negx, one, dx);
+    l.invy = _mm512_mask_div_pd(inf, posy | negy, one, dy);
+    l.lox = _mm512_mask_mov_pd(_mm512_set1_pd(f64::NEG_INFINITY), posx | negx, u);
+    l.loy = _mm512_mask_mov_pd(_mm512_set1_pd(f64::NEG_INFINITY), posy | negy, v);
+    let (ofx, ofy) = (off(l.sx), off(l.sy));
+    let bias = _mm512_set1_pd(BIAS);
+    l.oex = _mm512_sub_pd(_mm512_add_pd(u, ofx), _mm512_mul_pd(l.sx, bias));
+    l.oey = _mm512_sub_pd(_mm512_add_pd(v, ofy), _mm512_mul_pd(l.sy, bias));
     // Sector: orientation bits (flip x, flip y, swap) and the slope slice, as the scalar
     // caster chooses it.
     let swap = _mm512_cmp_pd_mask(_mm512_abs_pd(dy), _mm512_abs_pd(dx), _CMP_GT_OQ);
@@ -366,54 +428,32 @@ unsafe fn refill<S: Source, K: Sink>(
     );
     let slope = _mm512_abs_pd(_mm512_mask_blend_pd(
         swap,
-        _mm512_mul_pd(_mm512_abs_pd(dy), invx),
-        _mm512_mul_pd(_mm512_abs_pd(dx), invy),
+        _mm512_mul_pd(_mm512_abs_pd(dy), l.invx),
+        _mm512_mul_pd(_mm512_abs_pd(dx), l.invy),
     ));
-    let p = if rc.n_sub == 0 {
-        zero
-    } else {
-        _mm512_add_pd(
-            _mm512_mul_pd(o, k.n_sub),
-            _mm512_min_pd(
-                _mm512_roundscale_pd(_mm512_mul_pd(slope, k.n_sub), TRUNC),
-                k.n_sub_last,
-            ),
-        )
-    };
+    // The kernel's table: byte plane `o`, code in its low (slice 0) or high (slice 1) nibble.
+    let slice = _mm512_min_pd(
+        _mm512_roundscale_pd(_mm512_mul_pd(slope, k.n_sub), TRUNC),
+        k.n_sub_last,
+    );
+    l.sh = _mm512_cvtpd_epi32(_mm512_mul_pd(slice, _mm512_set1_pd(4.0)));
     // Table index = ly * pw + lx + base.
-    let base = _mm512_sub_pd(
-        _mm512_add_pd(_mm512_mul_pd(p, k.np), _mm512_add_pd(k.pw, one)),
+    l.base = _mm512_sub_pd(
+        _mm512_add_pd(_mm512_mul_pd(o, k.np), _mm512_add_pd(k.pw, one)),
         _mm512_add_pd(ofx, _mm512_mul_pd(ofy, k.pw)),
     );
+    // The moving state of the new lanes: at the start cell, t = 0.
+    let lx = _mm512_add_pd(cx, ofx);
+    let ly = _mm512_add_pd(cy, ofy);
     l.id = ids;
     l.t = _mm512_mask_mov_pd(l.t, g, zero);
-    l.base = _mm512_mask_mov_pd(l.base, g, base);
-    let bias = _mm512_set1_pd(BIAS);
-    l.oex = _mm512_mask_mov_pd(
-        l.oex,
-        g,
-        _mm512_sub_pd(_mm512_add_pd(u, ofx), _mm512_mul_pd(sx, bias)),
-    );
-    l.oey = _mm512_mask_mov_pd(
-        l.oey,
-        g,
-        _mm512_sub_pd(_mm512_add_pd(v, ofy), _mm512_mul_pd(sy, bias)),
-    );
-    l.dx = _mm512_mask_mov_pd(l.dx, g, dx);
-    l.dy = _mm512_mask_mov_pd(l.dy, g, dy);
-    l.lox = _mm512_mask_mov_pd(l.lox, g, lox);
-    l.loy = _mm512_mask_mov_pd(l.loy, g, loy);
-    l.invx = _mm512_mask_mov_pd(l.invx, g, invx);
-    l.invy = _mm512_mask_mov_pd(l.invy, g, invy);
-    l.sx = _mm512_mask_mov_pd(l.sx, g, sx);
-    l.sy = _mm512_mask_mov_pd(l.sy, g, sy);
     l.lx = _mm512_mask_mov_pd(l.lx, g, lx);
     l.ly = _mm512_mask_mov_pd(l.ly, g, ly);
-    l.tx = _mm512_mask_mov_pd(l.tx, g, _mm512_mul_pd(_mm512_sub_pd(lx, lox), invx));
-    l.ty = _mm512_mask_mov_pd(l.ty, g, _mm512_mul_pd(_mm512_sub_pd(ly, loy), invy));
+    l.tx = _mm512_mask_mul_pd(l.tx, g, _mm512_sub_pd(lx, l.lox), l.invx);
+    l.ty = _mm512_mask_mul_pd(l.ty, g, _mm512_sub_pd(ly, l.loy), l.invy);
     let idx = index(k, l, lx, ly);
-    let c = _mm512_mask_i64gather_epi32::<1>(l.c, g, idx, k.planes);
-    let c = _mm256_and_si256(c, _mm256_set1_epi32(0xff));
+    let raw = _mm512_mask_i64gather_epi32::<1>(_mm256_setzero_si256(), g, idx, k.planes);
+    let c = _mm256_mask_mov_epi32(l.c, g, decode(k, raw, l.sh));
     l.c = c;
     // A blocking start cell: distance 0 at the start cell.
     let blocked = _mm256_mask_cmpeq_epi32_mask(g, c, _mm256_setzero_si256());
@@ -421,6 +461,64 @@ unsafe fn refill<S: Source, K: Sink>(
         sink.put(blocked, ids, zero, cx, cy, blocked);
     }
     l.active |= g & !blocked;
+}
+
+/// Direction slices per octant of the kernel's own table (16 sectors).
+pub(crate) const VECTOR_SUB: usize = 2;
+
+/// Safe jumps (cells) the kernel's 4-bit codes 1..=15 stand for (code 0: blocking). A cell's
+/// bound is rounded down to a level, which is still a safe jump.
+pub(crate) const VECTOR_LEVELS: [u8; 15] = [0, 1, 2, 3, 4, 5, 6, 8, 10, 13, 17, 22, 30, 45, 70];
+
+/// The decode table: code -> `1 + level` (0 for code 0), 16 entries.
+fn lut() -> [i32; 16] {
+    let mut t = [0i32; 16];
+    for (c, &l) in VECTOR_LEVELS.iter().enumerate() {
+        t[c + 1] = 1 + l as i32;
+    }
+    t
+}
+
+/// The kernel's table from the 8 * [`VECTOR_SUB`] planes of safe jumps (cells, 0 for
+/// blocking cells per `mask`) of the padded grid: one byte per cell and orientation, slice
+/// 0's code in the low nibble and slice 1's in the high one, then 3 pad bytes.
+pub(crate) fn pack_table(jumps: &[u8], mask: &[bool], np: usize) -> Vec<u8> {
+    let code = |j: u8| -> u8 { 1 + VECTOR_LEVELS.iter().rposition(|&l| l <= j).unwrap_or(0) as u8 };
+    let mut out = vec![0u8; 8 * np + 3];
+    for o in 0..8 {
+        let (lo, hi) = (
+            &jumps[2 * o * np..(2 * o + 1) * np],
+            &jumps[(2 * o + 1) * np..(2 * o + 2) * np],
+        );
+        for (i, b) in out[o * np..(o + 1) * np].iter_mut().enumerate() {
+            *b = if mask[i] {
+                0
+            } else {
+                code(lo[i]) | code(hi[i]) << 4
+            };
+        }
+    }
+    out
+}
+
+/// The largest `t >= 0` with `t * res <= max_range` (f64 products), for `res > 0` and
+/// `max_range >= 0` (`+inf` if every finite `t` qualifies).
+pub(crate) fn t_max(res: f64, max_range: f64) -> f64 {
+    let ok = |t: f64| t * res <= max_range;
+    if ok(f64::MAX) {
+        return f64::INFINITY;
+    }
+    // Non-negative floats are ordered like their bit patterns: bisect those.
+    let (mut lo, mut hi) = (0u64, f64::MAX.to_bits()); // ok(lo), !ok(hi)
+    while hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        if ok(f64::from_bits(mid)) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    f64::from_bits(lo)
 }
 
 /// Casts every ray of `src` into `sink`.
@@ -431,17 +529,19 @@ unsafe fn refill<S: Source, K: Sink>(
 pub(crate) unsafe fn run<S: Source, K: Sink>(rc: &RayCaster, src: &S, sink: &mut K) {
     let f = |x: f64| _mm512_set1_pd(x);
     let k = Consts {
-        planes: rc.planes.as_ptr().cast(),
+        planes: rc.vplanes.as_ptr().cast(),
+        lut: _mm512_loadu_si512(lut().as_ptr().cast()),
         res: f(rc.resolution),
         max_range: f(rc.max_range),
-        jump_min: _mm256_set1_epi32(rc.jump_min as i32),
+        t_max: f(t_max(rc.resolution, rc.max_range)),
+        jump_min: _mm256_set1_epi32(1),
         one_margin: f(1.0 + super::fast::MARGIN),
         pw: f(rc.pw as f64),
         np: f(rc.np as f64),
         width: f(rc.width as f64),
         height: f(rc.height as f64),
-        n_sub: f(rc.n_sub as f64),
-        n_sub_last: f(rc.n_sub.saturating_sub(1) as f64),
+        n_sub: f(VECTOR_SUB as f64),
+        n_sub_last: f((VECTOR_SUB - 1) as f64),
         origin_x: f(rc.origin.0),
         origin_y: f(rc.origin.1),
     };
@@ -462,7 +562,7 @@ pub(crate) unsafe fn run<S: Source, K: Sink>(rc: &RayCaster, src: &S, sink: &mut
             }
         } else if lanes.iter().all(|l| l.active == 0) {
             for l in lanes.iter_mut() {
-                flush(l, sink);
+                flush(&k, l, sink);
             }
             return;
         }

@@ -217,3 +217,58 @@ fn fans_are_the_same_with_the_kernel_off() {
         assert!(short[100..].iter().all(|&d| d == -1.0));
     }
 }
+
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn range_threshold_is_the_product_test() {
+    use super::simd::t_max;
+    let mut rng = ChaCha8Rng::seed_from_u64(58);
+    for _ in 0..2000 {
+        let res = [0.05, 0.1, 1.0 / 16.0, rng.random_range(1e-3..2.0)][rng.random_range(0..4)];
+        let range = [0.0, 1e-9, 10.0, 1e9, rng.random_range(0.0..100.0)][rng.random_range(0..5)];
+        let tm = t_max(res, range);
+        assert!(tm * res <= range, "{res} {range}");
+        assert!(tm.next_up() * res > range, "{res} {range}");
+        for _ in 0..20 {
+            let t = tm * rng.random_range(0.999..1.001);
+            assert_eq!(t > tm, t * res > range);
+        }
+    }
+    assert_eq!(t_max(0.05, f64::INFINITY), f64::INFINITY);
+    assert_eq!(t_max(0.05, f64::MAX), f64::INFINITY);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn kernel_table_codes_round_bounds_down() {
+    use super::simd::{pack_table, VECTOR_LEVELS};
+    // Levels increase; every code stands for a level no larger than the bound it encodes,
+    // and the largest such level; blocking cells are 0; slice 0 low nibble, slice 1 high.
+    assert!(VECTOR_LEVELS.windows(2).all(|w| w[0] < w[1]));
+    assert_eq!(VECTOR_LEVELS[0], 0);
+    let np = 256;
+    let mask: Vec<bool> = (0..np).map(|i| i % 17 == 0).collect();
+    let jumps: Vec<u8> = (0..16 * np).map(|i| (i * 7 % 256) as u8).collect();
+    let t = pack_table(&jumps, &mask, np);
+    assert_eq!(t.len(), 8 * np + 3);
+    for o in 0..8 {
+        for i in 0..np {
+            let b = t[o * np + i];
+            if mask[i] {
+                assert_eq!(b, 0);
+                continue;
+            }
+            for (slice, code) in [(0, b & 0xf), (1, b >> 4)] {
+                let j = jumps[(2 * o + slice) * np + i];
+                assert!(code >= 1);
+                let level = VECTOR_LEVELS[code as usize - 1];
+                assert!(level <= j, "level {level} for bound {j}");
+                let next = VECTOR_LEVELS.get(code as usize);
+                assert!(
+                    next.is_none_or(|&n| n > j),
+                    "bound {j} not rounded to the largest level"
+                );
+            }
+        }
+    }
+}
