@@ -129,26 +129,33 @@ pub struct RayCaster {
     pub(super) max_range: f64,
     /// Batch and fan casts may use the AVX-512 kernel (see [`RayCaster::set_vector_kernel`]).
     pub(super) vector: bool,
-    /// The kernel's own table (16 sectors, 4-bit codes; `super::simd::pack_table`); empty
+    /// The kernel's own table (16, 8 or 1 sectors, 4-bit codes; `super::simd::pack_table`); empty
     /// where the CPU has no kernel.
     pub(super) vplanes: Vec<u8>,
+    /// Direction slices per octant of `vplanes` (0: isotropic only).
+    pub(super) vsub: usize,
 }
 
 /// The vector kernel's table (see `RayCaster::vplanes`): its sectors' directional bounds,
 /// each raised to the isotropic one, packed to 4-bit codes.
-fn vector_table(mask: &[bool], iso: &[u8], pw: usize, ph: usize) -> Vec<u8> {
+fn vector_table(mask: &[bool], iso: &[u8], pw: usize, ph: usize) -> (Vec<u8>, usize) {
     #[cfg(target_arch = "x86_64")]
     if super::simd::available() {
-        let mut jumps = sector_tables(mask, pw, ph, super::simd::VECTOR_SUB, 254);
+        let sub = super::simd::vector_sub(pw * ph);
+        let mut jumps = if sub == 0 {
+            vec![0; pw * ph]
+        } else {
+            sector_tables(mask, pw, ph, sub, 254)
+        };
         for plane in jumps.chunks_mut(pw * ph) {
             for (p, &j) in plane.iter_mut().zip(iso) {
                 *p = j.max(*p);
             }
         }
-        return super::simd::pack_table(&jumps, mask, pw * ph);
+        return (super::simd::pack_table(&jumps, mask, pw * ph), sub);
     }
     let _ = (mask, iso, pw, ph);
-    Vec::new()
+    (Vec::new(), 0)
 }
 
 /// Bytes after the last plane (see `RayCaster::planes`).
@@ -206,7 +213,7 @@ impl RayCaster {
             }
         }
         planes.extend_from_slice(&[0; PLANE_PAD]);
-        let vplanes = vector_table(&mask, &iso, pw, ph);
+        let (vplanes, vsub) = vector_table(&mask, &iso, pw, ph);
         RayCaster {
             planes,
             np,
@@ -220,6 +227,7 @@ impl RayCaster {
             max_range: clean_range(max_range),
             vector: true,
             vplanes,
+            vsub,
         }
     }
 

@@ -22,11 +22,13 @@
 //!
 //! # The kernel's table
 //!
-//! The kernel has its own jump table ([`pack_table`]): 16 direction sectors
-//! ([`VECTOR_SUB`] = 2 slices per octant, the bounds of [`super::sector`] raised to the
-//! isotropic one), each cell's bound rounded down to one of 15 levels ([`VECTOR_LEVELS`])
-//! and stored as a 4-bit code, two sectors a byte: one byte per padded cell and orientation,
-//! the same 1 MB for the 400 x 320 office world as the per-ray caster's 8 one-byte sectors.
+//! The kernel has its own jump table ([`pack_table`]): 16 direction sectors (2 slices per
+//! octant, the bounds of [`super::sector`] raised to the isotropic one), each cell's bound
+//! rounded down to one of 15 levels ([`VECTOR_LEVELS`]) and stored as a 4-bit code, two
+//! sectors a byte: one byte per padded cell and orientation, the same 1 MB for the
+//! 400 x 320 office world as the per-ray caster's 8 one-byte sectors. Larger grids get 8
+//! sectors (4 bytes a cell) or the isotropic bound only (1 byte a cell), whatever keeps the
+//! table within [`TABLE_BUDGET`] ([`vector_sub`]).
 //! Twice the sectors cut the moves a random ray needs on the office world from 7.7 to 7.0,
 //! and on a 20 m cave from 9.4 to 7.8 (counted with the scalar traversal on the same
 //! tables); a table that does not fit the 2 MB L2 cache costs more than that (16 one-byte
@@ -126,7 +128,7 @@ struct Consts {
     np: __m512d,
     width: __m512d,
     height: __m512d,
-    /// [`VECTOR_SUB`] and one less.
+    /// The kernel table's slices per octant and one less.
     n_sub: __m512d,
     n_sub_last: __m512d,
     origin_x: __m512d,
@@ -325,7 +327,7 @@ unsafe fn flush<K: Sink>(k: &Consts, l: &mut Lanes, sink: &mut K) {
 /// path must answer are answered at once.
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,bmi2,popcnt")]
 #[inline]
-unsafe fn refill<S: Source, K: Sink>(
+unsafe fn refill<S: Source, K: Sink, const SUB: usize>(
     rc: &RayCaster,
     k: &Consts,
     l: &mut Lanes,
@@ -431,15 +433,31 @@ unsafe fn refill<S: Source, K: Sink>(
         _mm512_mul_pd(_mm512_abs_pd(dy), l.invx),
         _mm512_mul_pd(_mm512_abs_pd(dx), l.invy),
     ));
-    // The kernel's table: byte plane `o`, code in its low (slice 0) or high (slice 1) nibble.
-    let slice = _mm512_min_pd(
-        _mm512_roundscale_pd(_mm512_mul_pd(slope, k.n_sub), TRUNC),
-        k.n_sub_last,
-    );
-    l.sh = _mm512_cvtpd_epi32(_mm512_mul_pd(slice, _mm512_set1_pd(4.0)));
+    // The kernel's table: sector p = o * SUB + slice (0 without sectors), its code in byte
+    // plane p / 2, nibble p % 2 (see `pack_table`).
+    let (plane, nibble) = match SUB {
+        // p = 2 o + slice: plane o, nibble slice.
+        2 => (
+            o,
+            _mm512_min_pd(
+                _mm512_roundscale_pd(_mm512_mul_pd(slope, k.n_sub), TRUNC),
+                k.n_sub_last,
+            ),
+        ),
+        // p = o = 4 flip_x + 2 flip_y + swap: plane 2 flip_x + flip_y, nibble swap.
+        1 => (
+            _mm512_add_pd(
+                _mm512_maskz_mov_pd(negx, _mm512_set1_pd(2.0)),
+                _mm512_maskz_mov_pd(negy, one),
+            ),
+            _mm512_maskz_mov_pd(swap, one),
+        ),
+        _ => (zero, zero),
+    };
+    l.sh = _mm512_cvtpd_epi32(_mm512_mul_pd(nibble, _mm512_set1_pd(4.0)));
     // Table index = ly * pw + lx + base.
     l.base = _mm512_sub_pd(
-        _mm512_add_pd(_mm512_mul_pd(o, k.np), _mm512_add_pd(k.pw, one)),
+        _mm512_add_pd(_mm512_mul_pd(plane, k.np), _mm512_add_pd(k.pw, one)),
         _mm512_add_pd(ofx, _mm512_mul_pd(ofy, k.pw)),
     );
     // The moving state of the new lanes: at the start cell, t = 0.
@@ -463,8 +481,22 @@ unsafe fn refill<S: Source, K: Sink>(
     l.active |= g & !blocked;
 }
 
-/// Direction slices per octant of the kernel's own table (16 sectors).
-pub(crate) const VECTOR_SUB: usize = 2;
+/// Largest kernel table (bytes) for a given sector count: the table must stay in the L2
+/// cache (2 MB a core on the development VM; 2 MB tables were measured 40 % slower).
+pub(crate) const TABLE_BUDGET: usize = 1_300_000;
+
+/// Direction slices per octant of the kernel's table for `np` padded cells: 2 (16 sectors,
+/// 8 bytes a cell) when that fits [`TABLE_BUDGET`], else 1 (8 sectors, 4 bytes a cell), else
+/// 0 (the isotropic bound only, 1 byte a cell).
+pub(crate) fn vector_sub(np: usize) -> usize {
+    if 8 * np <= TABLE_BUDGET {
+        2
+    } else if 4 * np <= TABLE_BUDGET {
+        1
+    } else {
+        0
+    }
+}
 
 /// Safe jumps (cells) the kernel's 4-bit codes 1..=15 stand for (code 0: blocking). A cell's
 /// bound is rounded down to a level, which is still a safe jump.
@@ -479,23 +511,20 @@ fn lut() -> [i32; 16] {
     t
 }
 
-/// The kernel's table from the 8 * [`VECTOR_SUB`] planes of safe jumps (cells, 0 for
-/// blocking cells per `mask`) of the padded grid: one byte per cell and orientation, slice
-/// 0's code in the low nibble and slice 1's in the high one, then 3 pad bytes.
+/// The kernel's table from `s` planes of safe jumps (cells, 0 for blocking cells per `mask`)
+/// of the padded grid, `s` = 8 x slices per octant or 1: sector `p`'s 4-bit code in byte
+/// plane `p / 2`, low nibble for even `p`, high for odd (`ceil(s / 2)` planes of `np` bytes),
+/// then 3 pad bytes.
 pub(crate) fn pack_table(jumps: &[u8], mask: &[bool], np: usize) -> Vec<u8> {
     let code = |j: u8| -> u8 { 1 + VECTOR_LEVELS.iter().rposition(|&l| l <= j).unwrap_or(0) as u8 };
-    let mut out = vec![0u8; 8 * np + 3];
-    for o in 0..8 {
-        let (lo, hi) = (
-            &jumps[2 * o * np..(2 * o + 1) * np],
-            &jumps[(2 * o + 1) * np..(2 * o + 2) * np],
-        );
-        for (i, b) in out[o * np..(o + 1) * np].iter_mut().enumerate() {
-            *b = if mask[i] {
-                0
-            } else {
-                code(lo[i]) | code(hi[i]) << 4
-            };
+    let s = jumps.len() / np;
+    let mut out = vec![0u8; s.div_ceil(2) * np + 3];
+    for (p, plane) in jumps.chunks(np).enumerate() {
+        let shift = 4 * (p % 2);
+        for (i, b) in out[(p / 2) * np..(p / 2 + 1) * np].iter_mut().enumerate() {
+            if !mask[i] {
+                *b |= code(plane[i]) << shift;
+            }
         }
     }
     out
@@ -524,9 +553,20 @@ pub(crate) fn t_max(res: f64, max_range: f64) -> f64 {
 /// Casts every ray of `src` into `sink`.
 ///
 /// # Safety
-/// The CPU must have the features of [`available`]; `sink` must take ids below `src.len()`.
+/// The CPU must have the features of [`available`]; `sink` must take ids below `src.len()`;
+/// `rc.vplanes` must be the kernel's table.
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,bmi2,popcnt")]
 pub(crate) unsafe fn run<S: Source, K: Sink>(rc: &RayCaster, src: &S, sink: &mut K) {
+    match rc.vsub {
+        2 => run_with::<S, K, 2>(rc, src, sink),
+        1 => run_with::<S, K, 1>(rc, src, sink),
+        _ => run_with::<S, K, 0>(rc, src, sink),
+    }
+}
+
+/// [`run`] for a table with `SUB` slices per octant.
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,bmi2,popcnt")]
+unsafe fn run_with<S: Source, K: Sink, const SUB: usize>(rc: &RayCaster, src: &S, sink: &mut K) {
     let f = |x: f64| _mm512_set1_pd(x);
     let k = Consts {
         planes: rc.vplanes.as_ptr().cast(),
@@ -540,8 +580,8 @@ pub(crate) unsafe fn run<S: Source, K: Sink>(rc: &RayCaster, src: &S, sink: &mut
         np: f(rc.np as f64),
         width: f(rc.width as f64),
         height: f(rc.height as f64),
-        n_sub: f(VECTOR_SUB as f64),
-        n_sub_last: f((VECTOR_SUB - 1) as f64),
+        n_sub: f(rc.vsub as f64),
+        n_sub_last: f(rc.vsub.saturating_sub(1) as f64),
         origin_x: f(rc.origin.0),
         origin_y: f(rc.origin.1),
     };
@@ -556,7 +596,7 @@ pub(crate) unsafe fn run<S: Source, K: Sink>(rc: &RayCaster, src: &S, sink: &mut
                 for l in lanes.iter_mut() {
                     if next < n {
                         let m = !l.active;
-                        refill(rc, &k, l, m, src, &mut next, sink);
+                        refill::<S, K, SUB>(rc, &k, l, m, src, &mut next, sink);
                     }
                 }
             }

@@ -248,27 +248,67 @@ fn kernel_table_codes_round_bounds_down() {
     assert_eq!(VECTOR_LEVELS[0], 0);
     let np = 256;
     let mask: Vec<bool> = (0..np).map(|i| i % 17 == 0).collect();
-    let jumps: Vec<u8> = (0..16 * np).map(|i| (i * 7 % 256) as u8).collect();
-    let t = pack_table(&jumps, &mask, np);
-    assert_eq!(t.len(), 8 * np + 3);
-    for o in 0..8 {
-        for i in 0..np {
-            let b = t[o * np + i];
-            if mask[i] {
-                assert_eq!(b, 0);
-                continue;
+    for sectors in [1, 8, 16] {
+        let jumps: Vec<u8> = (0..sectors * np).map(|i| (i * 7 % 256) as u8).collect();
+        let t = pack_table(&jumps, &mask, np);
+        assert_eq!(t.len(), sectors.div_ceil(2) * np + 3);
+        for q in 0..sectors.div_ceil(2) {
+            for i in 0..np {
+                let b = t[q * np + i];
+                if mask[i] {
+                    assert_eq!(b, 0);
+                    continue;
+                }
+                if 2 * q + 1 >= sectors {
+                    assert_eq!(b >> 4, 0, "no odd sector");
+                }
+                for (slice, code) in [(0, b & 0xf), (1, b >> 4)] {
+                    if 2 * q + slice >= sectors {
+                        continue;
+                    }
+                    let j = jumps[(2 * q + slice) * np + i];
+                    assert!(code >= 1);
+                    let level = VECTOR_LEVELS[code as usize - 1];
+                    assert!(level <= j, "level {level} for bound {j}");
+                    let next = VECTOR_LEVELS.get(code as usize);
+                    assert!(
+                        next.is_none_or(|&n| n > j),
+                        "bound {j} not rounded to the largest level"
+                    );
+                }
             }
-            for (slice, code) in [(0, b & 0xf), (1, b >> 4)] {
-                let j = jumps[(2 * o + slice) * np + i];
-                assert!(code >= 1);
-                let level = VECTOR_LEVELS[code as usize - 1];
-                assert!(level <= j, "level {level} for bound {j}");
-                let next = VECTOR_LEVELS.get(code as usize);
-                assert!(
-                    next.is_none_or(|&n| n > j),
-                    "bound {j} not rounded to the largest level"
-                );
-            }
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn large_grids_get_smaller_kernel_tables_and_stay_exact() {
+    use super::simd::{vector_sub, TABLE_BUDGET};
+    assert_eq!(vector_sub(1000), 2);
+    assert_eq!(vector_sub(TABLE_BUDGET / 8 + 1), 1);
+    assert_eq!(vector_sub(TABLE_BUDGET / 4 + 1), 0);
+    // 600 x 500 (8 sectors) and 1200 x 1100 (isotropic) noise maps: exact in batches, the
+    // kernel's table within the budget.
+    let mut rng = ChaCha8Rng::seed_from_u64(59);
+    for (w, h) in [(600, 500), (1200, 1100)] {
+        let g = maps::noise(w, h, 0.05, (-3.0, -2.0), 0.003, 60);
+        let rc = RayCaster::new(&g, 10.0);
+        let rays: Vec<Ray> = (0..3000)
+            .map(|_| {
+                let (x, y) = start(&g, &mut rng);
+                let (s, c) = heading(&mut rng).sin_cos();
+                (x, y, c, s)
+            })
+            .collect();
+        assert_batch(&g, &rc, &rays);
+        if vector_available() {
+            let per_ray = 8 * (w + 2) * (h + 2) + 3;
+            let kernel = rc.memory_bytes() - per_ray;
+            assert!(
+                kernel <= TABLE_BUDGET.max((w + 2) * (h + 2)) + 3,
+                "{kernel} bytes"
+            );
         }
     }
 }
