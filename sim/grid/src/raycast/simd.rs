@@ -47,7 +47,7 @@
 //! chains. Every [`REFILL`] moves the finished lanes of each vector report their results
 //! (one scatter) and take new rays (expanded loads or gathers, one masked set-up for all of
 //! them): refilling less often leaves lanes idle longer, more often costs more set-ups per
-//! ray (measured on the development VM's Sapphire Rapids core: 4 vectors, every 6 moves;
+//! ray (measured on the development VM's Sapphire Rapids core: 5 vectors, every 6 moves;
 //! with the per-ray caster's table 78 % of lane moves were useful, 4.7 rays per refill).
 
 use super::dda::UNIT_TOLERANCE;
@@ -58,7 +58,7 @@ use std::arch::x86_64::*;
 const REFILL: u32 = 6;
 
 /// Vectors of lanes in flight.
-const VECTORS: usize = 4;
+const VECTORS: usize = 5;
 
 /// Whether this CPU runs the kernel (checked once per call; the check is cached by std).
 #[inline]
@@ -284,8 +284,10 @@ unsafe fn advance<K: Sink>(k: &Consts, l: &mut Lanes) {
     let (ly, ty) = axis(tn, l.oey, l.dy, l.loy, l.invy, l.sy);
     let g = a & !out;
     let idx = index(k, l, lx, ly);
+    // Lanes outside `g` read code 0 (blocking), which only `g` lanes are tested for; they
+    // are finished or idle, so their `c` is never used.
     let raw = _mm512_mask_i64gather_epi32::<1>(_mm256_setzero_si256(), g, idx, k.planes);
-    let c = _mm256_mask_mov_epi32(l.c, g, decode(k, raw, l.sh));
+    let c = decode(k, raw, l.sh);
     let hit = _mm256_mask_cmpeq_epi32_mask(g, c, _mm256_setzero_si256());
     debug_assert_eq!(hit & jump, 0, "a safe jump landed in a blocking cell");
     let done = out | hit;
