@@ -128,9 +128,8 @@ struct Consts {
     np: __m512d,
     width: __m512d,
     height: __m512d,
-    /// The kernel table's slices per octant and one less.
+    /// The kernel table's slices per octant.
     n_sub: __m512d,
-    n_sub_last: __m512d,
     origin_x: __m512d,
     origin_y: __m512d,
 }
@@ -179,7 +178,6 @@ struct Lanes {
 pub(crate) const BIAS: f64 = 1e-7;
 
 const FLOOR: i32 = _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC;
-const TRUNC: i32 = _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC;
 
 impl Lanes {
     #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
@@ -358,19 +356,19 @@ unsafe fn refill<S: Source, K: Sink, const SUB: usize>(
     // The new rays' inputs; every per-ray constant below is then recomputed for all lanes
     // from these (the same operations give the running lanes the same values), so only the
     // moving state needs masked writes.
-    let finite = match src.fixed_units() {
+    match src.fixed_units() {
         Some((u, v)) => {
             l.u = _mm512_set1_pd(u);
             l.v = _mm512_set1_pd(v);
-            m
         }
         None => {
             l.u = _mm512_mask_div_pd(l.u, m, _mm512_sub_pd(x, k.origin_x), k.res);
             l.v = _mm512_mask_div_pd(l.v, m, _mm512_sub_pd(y, k.origin_y), k.res);
-            _mm512_mask_cmp_pd_mask(m, _mm512_sub_pd(x, x), zero, _CMP_EQ_OQ)
-                & _mm512_mask_cmp_pd_mask(m, _mm512_sub_pd(y, y), zero, _CMP_EQ_OQ)
         }
-    };
+    }
+    // A start that is not finite (or overflows in cell units) floors to a non-finite value,
+    // which is never inside the grid below: the scalar path answers it.
+    let finite = m;
     l.dx = _mm512_mask_mov_pd(l.dx, m, dx);
     l.dy = _mm512_mask_mov_pd(l.dy, m, dy);
     let (u, v, dx, dy) = (l.u, l.v, l.dx, l.dy);
@@ -423,45 +421,38 @@ unsafe fn refill<S: Source, K: Sink, const SUB: usize>(
     // Sector: orientation bits (flip x, flip y, swap) and the slope slice, as the scalar
     // caster chooses it.
     let swap = _mm512_cmp_pd_mask(_mm512_abs_pd(dy), _mm512_abs_pd(dx), _CMP_GT_OQ);
-    let o = _mm512_add_pd(
-        _mm512_add_pd(
-            _mm512_maskz_mov_pd(negx, _mm512_set1_pd(4.0)),
-            _mm512_maskz_mov_pd(negy, _mm512_set1_pd(2.0)),
-        ),
-        _mm512_maskz_mov_pd(swap, one),
-    );
-    let slope = _mm512_abs_pd(_mm512_mask_blend_pd(
-        swap,
-        _mm512_mul_pd(_mm512_abs_pd(dy), l.invx),
-        _mm512_mul_pd(_mm512_abs_pd(dx), l.invy),
-    ));
-    // The kernel's table: sector p = o * SUB + slice (0 without sectors), its code in byte
-    // plane p / 2, nibble p % 2 (see `pack_table`).
-    let (plane, nibble) = match SUB {
-        // p = 2 o + slice: plane o, nibble slice.
-        2 => (
-            o,
-            _mm512_min_pd(
-                _mm512_roundscale_pd(_mm512_mul_pd(slope, k.n_sub), TRUNC),
-                k.n_sub_last,
-            ),
-        ),
-        // p = o = 4 flip_x + 2 flip_y + swap: plane 2 flip_x + flip_y, nibble swap.
-        1 => (
-            _mm512_add_pd(
-                _mm512_maskz_mov_pd(negx, _mm512_set1_pd(2.0)),
-                _mm512_maskz_mov_pd(negy, one),
-            ),
-            _mm512_maskz_mov_pd(swap, one),
-        ),
-        _ => (zero, zero),
+    // The kernel's table: sector p = o * SUB + slice (o = 4 flip_x + 2 flip_y + swap; 0
+    // without sectors), its code in byte plane p / 2, nibble p % 2 (see `pack_table`). The
+    // table index of exit lines (lx, ly) is ly * pw + lx + base, base = plane * np + pw + 1
+    // - off_x - off_y * pw, built here with masked adds.
+    let np = k.np;
+    let mut base = _mm512_add_pd(k.pw, one);
+    base = _mm512_mask_sub_pd(base, posx, base, one);
+    base = _mm512_mask_sub_pd(base, posy, base, k.pw);
+    let nibble = match SUB {
+        // p = 2 o + slice: plane o, nibble slice (slice 1 where m * 2 >= 1, m = the
+        // canonical slope, as min(trunc(2 m), 1)).
+        2 => {
+            base = _mm512_mask_add_pd(base, negx, base, _mm512_mul_pd(np, _mm512_set1_pd(4.0)));
+            base = _mm512_mask_add_pd(base, negy, base, _mm512_add_pd(np, np));
+            base = _mm512_mask_add_pd(base, swap, base, np);
+            let slope = _mm512_abs_pd(_mm512_mask_blend_pd(
+                swap,
+                _mm512_mul_pd(_mm512_abs_pd(dy), l.invx),
+                _mm512_mul_pd(_mm512_abs_pd(dx), l.invy),
+            ));
+            _mm512_cmp_pd_mask(_mm512_mul_pd(slope, k.n_sub), one, _CMP_GE_OQ)
+        }
+        // p = o: plane 2 flip_x + flip_y, nibble swap.
+        1 => {
+            base = _mm512_mask_add_pd(base, negx, base, _mm512_add_pd(np, np));
+            base = _mm512_mask_add_pd(base, negy, base, np);
+            swap
+        }
+        _ => 0,
     };
-    l.sh = _mm512_cvtpd_epi32(_mm512_mul_pd(nibble, _mm512_set1_pd(4.0)));
-    // Table index = ly * pw + lx + base.
-    l.base = _mm512_sub_pd(
-        _mm512_add_pd(_mm512_mul_pd(plane, k.np), _mm512_add_pd(k.pw, one)),
-        _mm512_add_pd(ofx, _mm512_mul_pd(ofy, k.pw)),
-    );
+    l.base = base;
+    l.sh = _mm256_maskz_mov_epi32(nibble, _mm256_set1_epi32(4));
     // The moving state of the new lanes: at the start cell, t = 0.
     let lx = _mm512_add_pd(cx, ofx);
     let ly = _mm512_add_pd(cy, ofy);
@@ -583,7 +574,6 @@ unsafe fn run_with<S: Source, K: Sink, const SUB: usize>(rc: &RayCaster, src: &S
         width: f(rc.width as f64),
         height: f(rc.height as f64),
         n_sub: f(rc.vsub as f64),
-        n_sub_last: f(rc.vsub.saturating_sub(1) as f64),
         origin_x: f(rc.origin.0),
         origin_y: f(rc.origin.1),
     };
