@@ -136,39 +136,15 @@ impl RayCaster {
         }
     }
 
-    /// Fan casts from one start along `dirs` into f32 distances (the kernel's entry for
-    /// [`RayCaster::cast_fan_dirs`]) from a finite start; casts `min(dirs.len(), out.len())`. Returns false when the
-    /// vector kernel is off (the caller then casts per ray).
-    pub(crate) fn fan_vector(&self, x: f64, y: f64, dirs: &[[f64; 2]], out: &mut [f32]) -> bool {
-        #[cfg(target_arch = "x86_64")]
-        if self.vector_kernel() {
-            let n = dirs.len().min(out.len());
-            debug_assert!(
-                x.is_finite() && y.is_finite(),
-                "fans start at a finite point"
-            );
-            let src = vector::FanSource {
-                x,
-                y,
-                units: self.cell_units(x, y),
-                dirs: &dirs[..n],
-            };
-            let mut sink = vector::F32Sink { out: &mut out[..n] };
-            // SAFETY: the CPU features were checked; ids stay below n = the sink's length.
-            unsafe { super::simd::run(self, &src, &mut sink) };
-            return true;
-        }
-        let _ = (x, y, dirs, out);
-        false
-    }
-
-    /// [`RayCaster::fan_vector`] with f64 distances.
-    pub(crate) fn fan_vector_f64(
+    /// Fan casts from one finite start along `dirs` into `out` (the kernel's entry for the
+    /// `cast_fan*` calls); casts `min(dirs.len(), out.len())`. Returns false when the vector
+    /// kernel is off (the caller then casts per ray).
+    pub(crate) fn fan_vector<T: FanOut>(
         &self,
         x: f64,
         y: f64,
         dirs: &[[f64; 2]],
-        out: &mut [f64],
+        out: &mut [T],
     ) -> bool {
         #[cfg(target_arch = "x86_64")]
         if self.vector_kernel() {
@@ -183,13 +159,38 @@ impl RayCaster {
                 units: self.cell_units(x, y),
                 dirs: &dirs[..n],
             };
-            let mut sink = vector::F64Sink { out: &mut out[..n] };
-            // SAFETY: the CPU features were checked; ids stay below n = the sink's length.
-            unsafe { super::simd::run(self, &src, &mut sink) };
+            // SAFETY: the CPU features were checked; ids stay below n = the output's length.
+            unsafe { T::kernel(self, &src, &mut out[..n]) };
             return true;
         }
         let _ = (x, y, dirs, out);
         false
+    }
+}
+
+/// Distances a fan cast writes: f32 (laser scans) or f64.
+pub(crate) trait FanOut: Sized {
+    /// Runs the vector kernel on `src` into `out` (one distance per beam).
+    ///
+    /// # Safety
+    /// The CPU must run the kernel; `out.len() >= src.len()`.
+    #[cfg(target_arch = "x86_64")]
+    unsafe fn kernel(rc: &RayCaster, src: &vector::FanSource, out: &mut [Self]);
+}
+
+impl FanOut for f32 {
+    #[cfg(target_arch = "x86_64")]
+    unsafe fn kernel(rc: &RayCaster, src: &vector::FanSource, out: &mut [f32]) {
+        // SAFETY (caller): as this function's contract.
+        unsafe { super::simd::run(rc, src, &mut vector::F32Sink { out }) }
+    }
+}
+
+impl FanOut for f64 {
+    #[cfg(target_arch = "x86_64")]
+    unsafe fn kernel(rc: &RayCaster, src: &vector::FanSource, out: &mut [f64]) {
+        // SAFETY (caller): as this function's contract.
+        unsafe { super::simd::run(rc, src, &mut vector::F64Sink { out }) }
     }
 }
 
@@ -209,7 +210,7 @@ pub fn vector_available() -> bool {
 mod vector {
     //! Sources and sinks of the AVX-512 kernel.
 
-    use super::super::simd::{Sink, Source};
+    use super::super::simd::{Finished, Sink, Source};
     use super::RayBatch;
     use std::arch::x86_64::*;
 
@@ -247,7 +248,7 @@ mod vector {
     }
 
     /// Beams from one finite start.
-    pub(super) struct FanSource<'a> {
+    pub(crate) struct FanSource<'a> {
         pub x: f64,
         pub y: f64,
         /// The start in cell units (`RayCaster::cell_units`).
@@ -297,17 +298,9 @@ mod vector {
     impl Sink for F64Sink<'_> {
         const CELLS: bool = false;
         #[inline]
-        unsafe fn put(
-            &mut self,
-            k: __mmask8,
-            ids: __m512i,
-            dist: __m512d,
-            _cx: __m512d,
-            _cy: __m512d,
-            _hit: __mmask8,
-        ) {
+        unsafe fn put(&mut self, f: &Finished) {
             // SAFETY (caller): AVX-512F; ids of k are below out.len().
-            unsafe { _mm512_mask_i64scatter_pd::<8>(self.out.as_mut_ptr(), k, ids, dist) }
+            unsafe { _mm512_mask_i64scatter_pd::<8>(self.out.as_mut_ptr(), f.k, f.ids, f.dist) }
         }
         fn put_one(&mut self, id: usize, dist: f64, _cell: Option<(i64, i64)>) {
             self.out[id] = dist;
@@ -321,18 +314,15 @@ mod vector {
     impl Sink for F32Sink<'_> {
         const CELLS: bool = false;
         #[inline]
-        unsafe fn put(
-            &mut self,
-            k: __mmask8,
-            ids: __m512i,
-            dist: __m512d,
-            _cx: __m512d,
-            _cy: __m512d,
-            _hit: __mmask8,
-        ) {
+        unsafe fn put(&mut self, f: &Finished) {
             // SAFETY (caller): AVX-512F; ids of k are below out.len().
             unsafe {
-                _mm512_mask_i64scatter_ps::<4>(self.out.as_mut_ptr(), k, ids, _mm512_cvtpd_ps(dist))
+                _mm512_mask_i64scatter_ps::<4>(
+                    self.out.as_mut_ptr(),
+                    f.k,
+                    f.ids,
+                    _mm512_cvtpd_ps(f.dist),
+                )
             }
         }
         fn put_one(&mut self, id: usize, dist: f64, _cell: Option<(i64, i64)>) {
@@ -351,32 +341,24 @@ mod vector {
     impl Sink for CellSink<'_> {
         const CELLS: bool = true;
         #[inline]
-        unsafe fn put(
-            &mut self,
-            k: __mmask8,
-            ids: __m512i,
-            dist: __m512d,
-            cx: __m512d,
-            cy: __m512d,
-            hit: __mmask8,
-        ) {
+        unsafe fn put(&mut self, f: &Finished) {
             // SAFETY (caller): AVX-512F/DQ; ids of k are below the slices' lengths.
             unsafe {
-                let flag = _mm256_maskz_mov_epi32(hit, _mm256_set1_epi32(1));
-                _mm512_mask_i64scatter_pd::<8>(self.out.as_mut_ptr(), k, ids, dist);
+                let flag = _mm256_maskz_mov_epi32(f.hit, _mm256_set1_epi32(1));
+                _mm512_mask_i64scatter_pd::<8>(self.out.as_mut_ptr(), f.k, f.ids, f.dist);
                 _mm512_mask_i64scatter_epi64::<8>(
                     self.cx.as_mut_ptr(),
-                    k,
-                    ids,
-                    _mm512_cvtpd_epi64(cx),
+                    f.k,
+                    f.ids,
+                    _mm512_cvtpd_epi64(f.cx),
                 );
                 _mm512_mask_i64scatter_epi64::<8>(
                     self.cy.as_mut_ptr(),
-                    k,
-                    ids,
-                    _mm512_cvtpd_epi64(cy),
+                    f.k,
+                    f.ids,
+                    _mm512_cvtpd_epi64(f.cy),
                 );
-                _mm512_mask_i64scatter_epi32::<4>(self.hit.as_mut_ptr(), k, ids, flag);
+                _mm512_mask_i64scatter_epi32::<4>(self.hit.as_mut_ptr(), f.k, f.ids, flag);
             }
         }
         fn put_one(&mut self, id: usize, dist: f64, cell: Option<(i64, i64)>) {

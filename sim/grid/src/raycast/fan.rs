@@ -78,7 +78,7 @@ impl RayCaster {
         if self.vector_kernel() && x.is_finite() && y.is_finite() {
             let mut dirs = vec![[0.0; 2]; out.len()];
             fan_directions(theta0, angle_increment, &mut dirs);
-            if self.fan_vector_f64(x, y, &dirs, out) {
+            if self.fan_vector(x, y, &dirs, out) {
                 return;
             }
         }

@@ -89,24 +89,26 @@ pub(crate) trait Source {
     unsafe fn load(&self, next: usize, ids: __m512i, k: __mmask8) -> [__m512d; 4];
 }
 
+/// Finished lanes handed to a [`Sink`]: the lanes of `k`, for rays `ids`, at distance `dist`
+/// (m); for `hit` lanes the blocking cell `(cx, cy)` (integer-valued), else no cell.
+pub(crate) struct Finished {
+    pub k: __mmask8,
+    pub ids: __m512i,
+    pub dist: __m512d,
+    pub cx: __m512d,
+    pub cy: __m512d,
+    pub hit: __mmask8,
+}
+
 /// Where results go.
 pub(crate) trait Sink {
     /// Whether [`Sink::put`] uses the cells (the kernel keeps them only then).
     const CELLS: bool;
-    /// Results of the set lanes of `k` for rays `ids`: distance (m), and for `hit` lanes the
-    /// blocking cell `(cx, cy)` (integer-valued), else no cell.
+    /// Results of finished lanes (see [`Finished`]).
     ///
     /// # Safety
-    /// Needs AVX-512F/DQ; every id of `k` is below the sink's length.
-    unsafe fn put(
-        &mut self,
-        k: __mmask8,
-        ids: __m512i,
-        dist: __m512d,
-        cx: __m512d,
-        cy: __m512d,
-        hit: __mmask8,
-    );
+    /// Needs AVX-512F/DQ; every id of `f.k` is below the sink's length.
+    unsafe fn put(&mut self, f: &Finished);
     /// One result from the scalar path.
     fn put_one(&mut self, id: usize, dist: f64, cell: Option<(i64, i64)>);
 }
@@ -317,7 +319,14 @@ unsafe fn flush<K: Sink>(k: &Consts, l: &mut Lanes, sink: &mut K) {
         let pos = _mm512_cmp_pd_mask(l.res, _mm512_setzero_pd(), _CMP_GT_OQ);
         let dist =
             _mm512_mask_blend_pd(l.rhit, k.max_range, _mm512_maskz_mul_pd(pos, l.res, k.res));
-        sink.put(l.pend, l.id, dist, l.rcx, l.rcy, l.rhit);
+        sink.put(&Finished {
+            k: l.pend,
+            ids: l.id,
+            dist,
+            cx: l.rcx,
+            cy: l.rcy,
+            hit: l.rhit,
+        });
         l.pend = 0;
         l.rhit = 0;
     }
@@ -469,7 +478,14 @@ unsafe fn refill<S: Source, K: Sink, const SUB: usize>(
     // A blocking start cell: distance 0 at the start cell.
     let blocked = _mm256_mask_cmpeq_epi32_mask(g, c, _mm256_setzero_si256());
     if blocked != 0 {
-        sink.put(blocked, ids, zero, cx, cy, blocked);
+        sink.put(&Finished {
+            k: blocked,
+            ids,
+            dist: zero,
+            cx,
+            cy,
+            hit: blocked,
+        });
     }
     l.active |= g & !blocked;
 }

@@ -42,6 +42,17 @@ pub(super) fn assert_batch(g: &Grid, rc: &RayCaster, rays: &[Ray]) {
     }
 }
 
+/// `n` rays from [`start`]s along [`heading`]s (directions by `sin_cos`).
+fn random_rays(g: &Grid, n: usize, rng: &mut ChaCha8Rng) -> Vec<Ray> {
+    (0..n)
+        .map(|_| {
+            let (x, y) = start(g, rng);
+            let (s, c) = heading(rng).sin_cos();
+            (x, y, c, s)
+        })
+        .collect()
+}
+
 #[test]
 fn kernel_is_reported() {
     let g = Grid::free(4, 4, 0.1, (0.0, 0.0)).unwrap();
@@ -66,13 +77,7 @@ fn batches_match_dda_on_worlds_and_noise() {
     for g in &worlds {
         for range in [0.3, 10.0, 1e3] {
             let rc = RayCaster::new(g, range);
-            let rays: Vec<Ray> = (0..4000)
-                .map(|_| {
-                    let (x, y) = start(g, &mut rng);
-                    let (s, c) = heading(&mut rng).sin_cos();
-                    (x, y, c, s)
-                })
-                .collect();
+            let rays = random_rays(g, 4000, &mut rng);
             assert_batch(g, &rc, &rays);
         }
     }
@@ -88,13 +93,7 @@ fn every_config_is_exact_in_batches() {
             jump_min,
         };
         let rc = RayCaster::with_config(&g, 10.0, &cfg).unwrap();
-        let rays: Vec<Ray> = (0..1500)
-            .map(|_| {
-                let (x, y) = start(&g, &mut rng);
-                let (s, c) = heading(&mut rng).sin_cos();
-                (x, y, c, s)
-            })
-            .collect();
+        let rays = random_rays(&g, 1500, &mut rng);
         assert_batch(&g, &rc, &rays);
     }
 }
@@ -151,13 +150,7 @@ fn batch_lengths_and_short_outputs() {
     let rc = RayCaster::new(&g, 10.0);
     let mut rng = ChaCha8Rng::seed_from_u64(56);
     for n in 0..80 {
-        let rays: Vec<Ray> = (0..n)
-            .map(|_| {
-                let (x, y) = start(&g, &mut rng);
-                let (s, c) = heading(&mut rng).sin_cos();
-                (x, y, c, s)
-            })
-            .collect();
+        let rays = random_rays(&g, n, &mut rng);
         assert_batch(&g, &rc, &rays);
     }
     let mut b = RayBatch::new();
@@ -294,13 +287,7 @@ fn large_grids_get_smaller_kernel_tables_and_stay_exact() {
     for (w, h) in [(600, 500), (1200, 1100)] {
         let g = maps::noise(w, h, 0.05, (-3.0, -2.0), 0.003, 60);
         let rc = RayCaster::new(&g, 10.0);
-        let rays: Vec<Ray> = (0..3000)
-            .map(|_| {
-                let (x, y) = start(&g, &mut rng);
-                let (s, c) = heading(&mut rng).sin_cos();
-                (x, y, c, s)
-            })
-            .collect();
+        let rays = random_rays(&g, 3000, &mut rng);
         assert_batch(&g, &rc, &rays);
         if vector_available() {
             let per_ray = 8 * (w + 2) * (h + 2) + 3;
