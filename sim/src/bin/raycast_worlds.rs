@@ -4,7 +4,8 @@
 //! Rays are given by unit direction vector (drawn once, the same vectors for every caster)
 //! and cast one per call (`fast`) and all in one batch (`batch`, the AVX-512 kernel where the
 //! CPU has it: the figure); labelled `angle`, by heading (`sin_cos` inside each
-//! caster).
+//! caster; `batch ang` pushes every query by heading, one `sin_cos` each, then casts the
+//! batch).
 
 use multibot_sim::grid::raycast::bench::{bench_grid, random_free_queries};
 use multibot_sim::World;
@@ -35,7 +36,7 @@ fn main() {
         }
     }
     println!(
-        "{:>8} {:>9} {:>11} {:>11} {:>11} {:>6} {:>11} {:>6} {:>11} {:>11} {:>6} {:>9}",
+        "{:>8} {:>9} {:>11} {:>11} {:>11} {:>6} {:>11} {:>6} {:>11} {:>11} {:>6} {:>11} {:>6} {:>9}",
         "world",
         "cells",
         "mean range",
@@ -47,13 +48,15 @@ fn main() {
         "DDA ang/s",
         "fast ang/s",
         "ratio",
+        "batch ang/s",
+        "ratio",
         "mismatch"
     );
     for w in &worlds {
         let q = random_free_queries(&w.grid, rays, 7);
         let f = bench_grid(&w.grid, &q, range);
         println!(
-            "{:>8} {:>9} {:>9.2} m {:>11.3e} {:>11.3e} {:>6.2} {:>11.3e} {:>6.2} {:>11.3e} {:>11.3e} {:>6.2} {:>9}",
+            "{:>8} {:>9} {:>9.2} m {:>11.3e} {:>11.3e} {:>6.2} {:>11.3e} {:>6.2} {:>11.3e} {:>11.3e} {:>6.2} {:>11.3e} {:>6.2} {:>9}",
             w.name,
             w.grid.width() * w.grid.height(),
             f.mean_range,
@@ -65,6 +68,8 @@ fn main() {
             f.dda_rays_per_s,
             f.fast_rays_per_s,
             f.ratio,
+            f.batch_ang_rays_per_s,
+            f.batch_ang_ratio,
             f.mismatches + f.inexact
         );
     }

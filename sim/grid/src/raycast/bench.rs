@@ -79,6 +79,11 @@ pub struct BenchFigures {
     pub batch_rays_per_s: f64,
     /// `batch_rays_per_s / dda_dir_rays_per_s`: the figure.
     pub batch_ratio: f64,
+    /// Rays per second of [`RayBatch::push_angle`] (one `sin_cos` per ray) plus
+    /// [`RayCaster::cast_batch`]: the batch by heading.
+    pub batch_ang_rays_per_s: f64,
+    /// `batch_ang_rays_per_s / dda_rays_per_s` (both by heading, `sin_cos` included).
+    pub batch_ang_ratio: f64,
     /// Whether the batch ran on the AVX-512 kernel.
     pub vector_kernel: bool,
     /// Reference rays per second by angle ([`cast_dda`], includes `sin_cos`).
@@ -130,13 +135,16 @@ pub fn bench_grid_with(
     // load from other processes on a shared machine then hits every figure alike.
     let (mut dda, mut fast, mut dda_dir, mut fast_dir) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let (mut t_dda, mut t_fast, mut t_dda_dir, mut t_fast_dir, mut t_batch) = (
+    let (mut t_dda, mut t_fast, mut t_dda_dir, mut t_fast_dir, mut t_batch, mut t_batch_ang) = (
+        f64::INFINITY,
         f64::INFINITY,
         f64::INFINITY,
         f64::INFINITY,
         f64::INFINITY,
         f64::INFINITY,
     );
+    let mut by_angle = RayBatch::with_capacity(queries.len());
+    let mut batch_ang = vec![0.0; queries.len()];
     let mut batch_rays = RayBatch::with_capacity(queries.len());
     for q in queries {
         batch_rays.push(q.x, q.y, q.dx, q.dy);
@@ -145,6 +153,13 @@ pub fn bench_grid_with(
     for _ in 0..ROUNDS {
         t_batch = t_batch.min(timed(&mut Vec::new(), |_| {
             caster.cast_batch(black_box(&batch_rays), &mut batch)
+        }));
+        t_batch_ang = t_batch_ang.min(timed(&mut Vec::new(), |_| {
+            by_angle.clear();
+            for q in queries {
+                by_angle.push_angle(black_box(q.x), q.y, q.theta);
+            }
+            caster.cast_batch(&by_angle, &mut batch_ang)
         }));
         t_dda_dir = t_dda_dir.min(timed(&mut dda_dir, |o| {
             o.extend(
@@ -200,6 +215,7 @@ pub fn bench_grid_with(
         if dda[i].to_bits() != fast[i].to_bits()
             || dda_dir[i].to_bits() != fast_dir[i].to_bits()
             || dda_dir[i].to_bits() != batch[i].to_bits()
+            || dda[i].to_bits() != batch_ang[i].to_bits()
             || drd.to_bits() != batch_d[i].to_bits()
         {
             inexact += 1;
@@ -214,6 +230,8 @@ pub fn bench_grid_with(
         dir_ratio: t_dda_dir / t_fast_dir,
         batch_rays_per_s: per_s(t_batch),
         batch_ratio: t_dda_dir / t_batch,
+        batch_ang_rays_per_s: per_s(t_batch_ang),
+        batch_ang_ratio: t_dda / t_batch_ang,
         vector_kernel: caster.vector_kernel(),
         dda_rays_per_s: per_s(t_dda),
         fast_rays_per_s: per_s(t_fast),
