@@ -61,7 +61,7 @@ pub fn random_free_queries(grid: &Grid, n: usize, seed: u64) -> Vec<Query> {
 }
 
 /// Timing rounds per caster in the benchmarks (the best round counts).
-pub const ROUNDS: usize = 5;
+pub const ROUNDS: usize = 7;
 
 /// What [`bench_grid`] measured.
 #[derive(Debug, Clone, PartialEq)]
