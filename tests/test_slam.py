@@ -186,3 +186,46 @@ def test_bad_scans_are_warned_about(ros):
         ros.spin(0.3)
     ros.wait_for(lambda: "scan ignored" in output(slam), what="the beam-count warning")
     assert slam.poll() is None
+
+
+def test_scans_wait_for_odometry_but_never_stall(ros):
+    # A scan that comes before the odometry of its stamp waits for it (odom_wait_scans, 3 by
+    # default); without any odometry the scans are still mapped, three behind, with a warning.
+    slam = ros.start("multibot_slam", "--ros-args", "-r", "__ns:=/robot1")
+    ros.wait_node("slam", "/robot1")
+    poses = []
+    ros.node.create_subscription(PoseWithCovarianceStamped, "/robot1/slam/pose", poses.append, RELIABLE)
+    po = ros.node.create_publisher(Odometry, "/robot1/odom", RELIABLE)
+    ps = ros.node.create_publisher(LaserScan, "/robot1/scan", RELIABLE)
+    ros.wait_for(lambda: po.get_subscription_count() > 0 and ps.get_subscription_count() > 0, what="subscribers")
+
+    def scan(t):
+        s = LaserScan()
+        s.header.stamp.sec, s.header.stamp.nanosec = int(t), int(round((t % 1) * 1e9))
+        s.angle_min, s.angle_increment, s.range_max = -math.pi, 2 * math.pi / 360, 10.0
+        s.ranges = [2.0 + 0.3 * math.sin(i / 10) for i in range(360)]
+        return s
+
+    def odom(t):
+        o = Odometry()
+        o.header.stamp.sec, o.header.stamp.nanosec = int(t), int(round((t % 1) * 1e9))
+        o.header.frame_id = "robot1/odom"
+        o.pose.pose.orientation.w = 1.0
+        return o
+
+    # Scan first, its odometry 0.5 s later: no pose until the odometry comes.
+    ps.publish(scan(1.0))
+    ros.spin(0.5)
+    assert not poses, "a scan was used before the odometry of its stamp"
+    po.publish(odom(1.0))
+    ros.wait_for(lambda: poses, what="slam/pose once the odometry came")
+    assert stamp(poses[-1].header) == 1.0
+    # No odometry at all from here: scans 2..8 s; all but the newest three are mapped.
+    for k in range(2, 9):
+        ps.publish(scan(float(k)))
+        ros.spin(0.1)
+    ros.wait_for(lambda: poses and stamp(poses[-1].header) == 5.0, what="scans mapped without odometry")
+    ros.spin(0.5)
+    assert stamp(poses[-1].header) == 5.0, "the newest three scans wait"
+    assert "without odometry up to their stamp" in output(slam)
+    assert slam.poll() is None

@@ -38,5 +38,7 @@ pub mod slam;
 pub use loop_closure::{verify_closure, LoopClosureConfig, Rejection, Verdict};
 pub use slam::{ClosureReport, OdometryReport, PoseEstimate, ScanReport, Slam, SlamConfig};
 pub mod scenario;
+pub mod sync;
+pub use sync::{GateCounts, OdometryGate, Released};
 pub mod walk;
 pub use walk::CellWalk;

@@ -36,6 +36,9 @@ pub struct Config {
     /// Map file (path without extension) written at shutdown and by `save_map` with an
     /// empty path; empty: no save at shutdown.
     pub map_file: String,
+    /// Scans that may wait for the odometry of their stamp (`multibot_slam::OdometryGate`);
+    /// beyond this many the oldest is used with the newest odometry. 0: no waiting.
+    pub odom_wait_scans: u32,
 }
 
 impl Default for Config {
@@ -57,6 +60,7 @@ impl Default for Config {
             graph_interval: 2.0,
             max_odometry_jump: s.max_odometry_jump,
             map_file: String::new(),
+            odom_wait_scans: 3,
         }
     }
 }
@@ -90,6 +94,11 @@ impl Config {
 impl NodeConfig for Config {
     fn validate(&self) -> Result<(), Invalid> {
         require(!self.map_frame.is_empty(), "map_frame", "must not be empty")?;
+        require(
+            self.odom_wait_scans <= 100,
+            "odom_wait_scans",
+            "must be at most 100",
+        )?;
         for (name, v) in [
             ("node_distance", self.node_distance),
             ("node_angle", self.node_angle),

@@ -5,7 +5,8 @@
 //! (visualization_msgs/MarkerArray: nodes, odometry edges, loop closures), `slam/pose_graph`
 //! (multibot_msgs/PoseGraph: every node with its marginal, the edges; for planners) and, with
 //! `tf_authority`, `map -> <odom frame>`. Service `slam/save_map` (multibot_msgs/SaveMap)
-//! writes PGM + YAML; `map_file` is also written at shutdown.
+//! writes PGM + YAML; `map_file` is also written at shutdown. A scan that arrives before the
+//! odometry of its stamp waits for it (`odom_wait_scans`, `multibot_slam::OdometryGate`).
 
 mod config;
 
@@ -22,7 +23,7 @@ use multibot_msgs::std_msgs::{ColorRGBA, Header};
 use multibot_msgs::visualization_msgs::{Marker, MarkerArray};
 use multibot_ros::tf::{transform_stamped, TfBroadcaster};
 use multibot_ros::{qos, RosNode, Warnings};
-use multibot_slam::{EdgeKind, Slam};
+use multibot_slam::{EdgeKind, OdometryGate, Released, Slam};
 use nalgebra::{Isometry2, Matrix3};
 use ros2_client::Publisher;
 
@@ -43,11 +44,22 @@ struct Node {
     dirty: bool,
     stamp: Time,
     warnings: Warnings,
+    /// Scans waiting for the odometry of their stamp.
+    gate: OdometryGate<LaserScan>,
 }
 
 impl Drop for Node {
     /// The map is not lost at shutdown: written to `map_file` when set.
     fn drop(&mut self) {
+        let c = self.gate.counts();
+        log::info!(
+            "scans: {}, waited for odometry: {}, used without odometry up to their stamp: {}, \
+             dropped at resets: {}",
+            c.scans,
+            c.waited,
+            c.stale,
+            c.dropped
+        );
         if !self.cfg.map_file.is_empty() && !self.slam.graph().is_empty() {
             match self.save(&self.cfg.map_file.clone()) {
                 Ok(p) => log::info!("map saved to {}", p.display()),
@@ -92,9 +104,41 @@ impl Node {
         if !m.header.frame_id.is_empty() {
             self.odom_frame = m.header.frame_id.clone();
         }
+        let r = self.gate.on_odometry(t);
+        self.add_released(r);
     }
 
+    /// A scan message: added once odometry reaches its stamp (see `OdometryGate`).
     fn on_scan(&mut self, m: LaserScan) {
+        let t = m.header.stamp.as_secs_f64();
+        let r = self.gate.on_scan(t, m);
+        self.add_released(r);
+    }
+
+    fn add_released(&mut self, r: Released<LaserScan>) {
+        if r.stale > 0 {
+            self.warnings.warn(
+                "stale",
+                format!(
+                    "{} scan(s) used without odometry up to their stamp (newest odometry at \
+                     {:.3} s): is odom published?",
+                    r.stale,
+                    self.gate.odometry_time()
+                ),
+            );
+        }
+        if r.dropped > 0 {
+            log::info!(
+                "{} waiting scan(s) of the previous run dropped (time went back)",
+                r.dropped
+            );
+        }
+        for (_, m) in r.ready {
+            self.add_scan(m);
+        }
+    }
+
+    fn add_scan(&mut self, m: LaserScan) {
         let t = m.header.stamp.as_secs_f64();
         let r = match self.slam.add_scan(
             t,
@@ -334,6 +378,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         dirty: false,
         stamp: Time::default(),
         warnings: Warnings::default(),
+        gate: OdometryGate::new(cfg.odom_wait_scans as usize),
         cfg,
     };
     log::info!(
