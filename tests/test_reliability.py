@@ -561,6 +561,10 @@ def test_sixteen_robots_in_real_time_nobody_falls_behind(ros):
     procs = [ros.start("multibot_sim", *load.sim_args(16))]
     procs += [ros.start("multibot_localizer", *load.localizer_args(n)) for n in names]
     ros.wait_node("sim", "/")
+    # Every localizer in this node's graph before subscribing: among 17 participants started
+    # together the test's participant now and then misses one, and wait_node rejoins then.
+    for n in names:
+        ros.wait_node("localizer", f"/{n}")
     rec = load.Recorder(ros.node, names)
     rec.on = True
     try:
