@@ -136,26 +136,51 @@ pub struct RayCaster {
     pub(super) vsub: usize,
 }
 
-/// The vector kernel's table (see `RayCaster::vplanes`): its sectors' directional bounds,
-/// each raised to the isotropic one, packed to 4-bit codes.
-fn vector_table(mask: &[bool], iso: &[u8], pw: usize, ph: usize) -> (Vec<u8>, usize) {
+/// The vector kernel's directional sector bounds (before the isotropic bound) and their
+/// slices per octant (`super::simd::vector_sub`); `None` where the CPU has no kernel.
+fn vector_table(mask: &[bool], pw: usize, ph: usize) -> Option<(Vec<u8>, usize)> {
     #[cfg(target_arch = "x86_64")]
     if super::simd::available() {
         let sub = super::simd::vector_sub(pw * ph);
-        let mut jumps = if sub == 0 {
+        let jumps = if sub == 0 {
             vec![0; pw * ph]
         } else {
             sector_tables(mask, pw, ph, sub, 254)
         };
-        for plane in jumps.chunks_mut(pw * ph) {
-            for (p, &j) in plane.iter_mut().zip(iso) {
-                *p = j.max(*p);
-            }
-        }
-        return (super::simd::pack_table(&jumps, mask, pw * ph), sub);
+        return Some((jumps, sub));
     }
-    let _ = (mask, iso, pw, ph);
-    (Vec::new(), 0)
+    let _ = (mask, pw, ph);
+    None
+}
+
+/// The kernel's table (see `RayCaster::vplanes`): each sector's bound raised to the
+/// isotropic one, packed to 4-bit codes.
+fn pack_vector_table(mut jumps: Vec<u8>, iso: &[u8], mask: &[bool], np: usize) -> Vec<u8> {
+    for plane in jumps.chunks_mut(np) {
+        for (p, &j) in plane.iter_mut().zip(iso) {
+            *p = j.max(*p);
+        }
+    }
+    #[cfg(target_arch = "x86_64")]
+    return super::simd::pack_table(&jumps, mask, np);
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        // `vector_table` gives no bounds without the kernel.
+        let _ = mask;
+        Vec::new()
+    }
+}
+
+/// Sector bounds for half as many slices per octant from those of `fine` (planes of `np`):
+/// slice `i` is the union of fine slices `2i` and `2i + 1`, so the smaller of their bounds
+/// holds for it (and is never below its own bound).
+fn coarser(fine: &[u8], np: usize) -> Vec<u8> {
+    fine.chunks(2 * np)
+        .flat_map(|pair| {
+            let (a, b) = pair.split_at(np);
+            a.iter().zip(b).map(|(&x, &y)| x.min(y)).collect::<Vec<_>>()
+        })
+        .collect()
 }
 
 /// Bytes after the last plane (see `RayCaster::planes`).
@@ -201,11 +226,16 @@ impl RayCaster {
             .collect();
         let np = pw * ph;
         let n_sub = config.sectors_per_octant;
-        // No sectors: one plane of isotropic bounds only.
-        let mut planes = if n_sub == 0 {
-            vec![0; np]
-        } else {
-            sector_tables(&mask, pw, ph, n_sub, 254)
+        // The vector kernel's sector bounds, when it runs; the per-ray tables reuse them
+        // when their slices are the same or twice as coarse (the default), instead of a
+        // second pass over the grid.
+        let vjumps = vector_table(&mask, pw, ph);
+        let mut planes = match &vjumps {
+            // No sectors: one plane of isotropic bounds only.
+            _ if n_sub == 0 => vec![0; np],
+            Some((v, vs)) if *vs == n_sub => v.clone(),
+            Some((v, vs)) if *vs == 2 * n_sub => coarser(v, np),
+            _ => sector_tables(&mask, pw, ph, n_sub, 254),
         };
         for plane in planes.chunks_mut(np) {
             for ((p, &b), &j) in plane.iter_mut().zip(&mask).zip(&iso) {
@@ -213,7 +243,10 @@ impl RayCaster {
             }
         }
         planes.extend_from_slice(&[0; PLANE_PAD]);
-        let (vplanes, vsub) = vector_table(&mask, &iso, pw, ph);
+        let (vplanes, vsub) = match vjumps {
+            Some((v, vs)) => (pack_vector_table(v, &iso, &mask, np), vs),
+            None => (Vec::new(), 0),
+        };
         RayCaster {
             planes,
             np,
