@@ -375,16 +375,14 @@ unsafe fn refill<S: Source, K: Sink, const SUB: usize>(
             l.v = _mm512_mask_div_pd(l.v, m, _mm512_sub_pd(y, k.origin_y), k.res);
         }
     }
-    // A start that is not finite (or overflows in cell units) floors to a non-finite value,
-    // which is never inside the grid below: the scalar path answers it.
-    let finite = m;
     l.dx = _mm512_mask_mov_pd(l.dx, m, dx);
     l.dy = _mm512_mask_mov_pd(l.dy, m, dy);
     let (u, v, dx, dy) = (l.u, l.v, l.dx, l.dy);
-    // The scalar path's checks: finite start, unit direction, start cell in the grid.
+    // The scalar path's checks: unit direction, start cell in the grid (a start that is not
+    // finite, or overflows in cell units, floors to a non-finite value, never inside).
     let len2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
     let unit = _mm512_mask_cmp_pd_mask(
-        finite,
+        m,
         _mm512_abs_pd(_mm512_sub_pd(len2, one)),
         _mm512_set1_pd(UNIT_TOLERANCE),
         _CMP_LE_OQ,
