@@ -213,12 +213,23 @@ def test_scans_wait_for_odometry_but_never_stall(ros):
         o.pose.pose.orientation.w = 1.0
         return o
 
+    # This side sees the node's readers before the node has matched this side's writers, and
+    # the scan reader is best effort: a message sent in between is lost. An odometry and a
+    # scan at 0.5 s, sent until a pose of 0.5 s comes back, make sure both are matched.
+    def warm():
+        po.publish(odom(0.5))
+        ps.publish(scan(0.5))
+        ros.spin(0.2)
+        return poses
+    ros.wait_for(warm, what="a first pose (both topics matched)")
+    ros.spin(0.3)
+    since = lambda t: [p for p in poses if stamp(p.header) >= t]
     # Scan first, its odometry 0.5 s later: no pose until the odometry comes.
     ps.publish(scan(1.0))
     ros.spin(0.5)
-    assert not poses, "a scan was used before the odometry of its stamp"
+    assert not since(1.0), "a scan was used before the odometry of its stamp"
     po.publish(odom(1.0))
-    ros.wait_for(lambda: poses, what="slam/pose once the odometry came")
+    ros.wait_for(lambda: since(1.0), what="slam/pose once the odometry came")
     assert stamp(poses[-1].header) == 1.0
     # No odometry at all from here: scans 2..8 s; all but the newest three are mapped.
     for k in range(2, 9):

@@ -4,6 +4,7 @@ SLAM, a controller on slam/pose and an explorer that plans on the team map
 The team map covers more of the ground-truth free space than either robot's own map, the two
 robots do not chase the same frontier, and the map-merge node refuses bad maps with a warning."""
 import math
+import time
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid
@@ -33,15 +34,31 @@ def test_two_robots_share_a_map_and_split_the_frontiers(ros):
                   "-p", "pose_type:=pose_with_covariance")
         explorers.append(ros.start("multibot_explorer", *ns, "-r", "map:=/map", "-p", f"team:=[{other}]",
                                    "-p", "utility:=shannon_renyi"))
+    # Every publisher this test listens to: when many nodes start together the test's
+    # participant now and then misses one (README "Known limitations"; wait_node rejoins then).
     ros.wait_node("map_merge")
+    ros.wait_node("sim")
+    for r in STARTS:
+        ros.wait_node("slam", f"/{r}")
+        ros.wait_node("explorer", f"/{r}")
     world, team, own, goals = [], [], {r: [] for r in STARTS}, {r: [] for r in STARTS}
     ros.node.create_subscription(OccupancyGrid, "/sim/world", world.append, LATCHED)
     ros.node.create_subscription(OccupancyGrid, "/map", team.append, LATCHED)
     for r in STARTS:
         ros.node.create_subscription(OccupancyGrid, f"/{r}/map", own[r].append, LATCHED)
         ros.node.create_subscription(PoseStamped, f"/{r}/goal", goals[r].append, RELIABLE)
-    ros.wait_for(lambda: world and team and all(own.values()) and all(goals.values()), timeout=40,
-                 what="the world, the team map, both SLAM maps and both robots' goals")
+    def missing():
+        topics = {"/sim/world": world, "/map": team}
+        topics.update({f"/{r}/map": own[r] for r in STARTS})
+        topics.update({f"/{r}/goal": goals[r] for r in STARTS})
+        return [t for t, got in topics.items() if not got]
+    started = time.monotonic()
+    try:
+        ros.wait_for(lambda: not missing(), timeout=40,
+                     what="the world, the team map, both SLAM maps and both robots' goals")
+    except AssertionError as e:
+        raise AssertionError(f"{e}; nothing yet on {missing()}") from None
+    print(f"[test_team] every topic after {time.monotonic() - started:.1f} s")
     stamp = lambda m: m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
     t0 = stamp(team[-1])
     ros.wait_for(lambda: stamp(team[-1]) - t0 > BUDGET, timeout=BUDGET * 3, what=f"{BUDGET} s of team exploration")
