@@ -3,9 +3,10 @@
 //! thread, random (x, y, theta) queries in free cells, 10 m range; exactness against DDA.
 //! Rays are given by unit direction vector (drawn once, the same vectors for every caster)
 //! and cast one per call (`fast`) and all in one batch (`batch`, the AVX-512 kernel where the
-//! CPU has it: the issue's figure); labelled `angle`, by heading (`sin_cos` inside each
-//! caster; `batch ang` pushes every query by heading, one `sin_cos` each, then casts the
-//! batch).
+//! CPU has it: the issue's figure); labelled `ang`, by heading (libm `sin_cos` inside each
+//! per-ray caster; `batch ang` adds all headings with `RayBatch::extend_headings`, whose
+//! directions come eight a vector from `trig::directions`, then casts the batch; it is
+//! checked against the DDA on the same directions).
 
 use multibot_sim::grid::raycast::bench::{bench_grid, random_free_queries};
 use multibot_sim::World;
@@ -52,9 +53,11 @@ fn main() {
         "ratio",
         "mismatch"
     );
+    let mut headings = Vec::new();
     for w in &worlds {
         let q = random_free_queries(&w.grid, rays, 7);
         let f = bench_grid(&w.grid, &q, range);
+        headings.push((f.libm_sin_cos_ns, f.directions_ns));
         println!(
             "{:>8} {:>9} {:>9.2} m {:>11.3e} {:>11.3e} {:>6.2} {:>11.3e} {:>6.2} {:>11.3e} {:>11.3e} {:>6.2} {:>11.3e} {:>6.2} {:>9}",
             w.name,
@@ -78,5 +81,14 @@ fn main() {
          ray a call",
         multibot_sim::grid::vector_available()
     );
+    if let Some(&(libm, ours)) = headings
+        .iter()
+        .min_by(|a, b| (a.0 + a.1).total_cmp(&(b.0 + b.1)))
+    {
+        println!(
+            "directions from headings: libm sin_cos {libm:.1} ns, trig::directions {ours:.2} ns \
+             a heading (best world)"
+        );
+    }
     println!("targets: batch >= 10x DDA and >= 1e7 rays/s on one core, 0 mismatches");
 }

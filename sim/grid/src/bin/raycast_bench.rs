@@ -63,9 +63,12 @@ fn main() {
         "batch = RayCaster::cast_batch on all of them at once (AVX-512 kernel: {})",
         multibot_grid::vector_available()
     );
-    println!("angle = rays given by heading, sin_cos inside each caster");
     println!(
-        "{:<7} {:>6} {:>7} {:>10} {:>10} {:>6} {:>11} {:>6} {:>10} {:>10} {:>6} {:>5} {:>5} {:>6} {:>7}",
+        "ang = rays given by heading: libm sin_cos inside each per-ray caster; batch_ang = \
+         RayBatch::extend_headings (directions eight a vector) then cast_batch"
+    );
+    println!(
+        "{:<7} {:>6} {:>7} {:>10} {:>10} {:>6} {:>11} {:>6} {:>10} {:>10} {:>6} {:>11} {:>6} {:>5} {:>5} {:>6} {:>7}",
         "map",
         "block",
         "mean_m",
@@ -76,6 +79,8 @@ fn main() {
         "ratio",
         "dda_ang/s",
         "fast_ang/s",
+        "ratio",
+        "batch_ang/s",
         "ratio",
         "mism",
         "inex",
@@ -89,7 +94,7 @@ fn main() {
         let f = bench::bench_grid_with(g, &q, a.range, &config);
         bad += f.mismatches + f.inexact;
         println!(
-            "{:<7} {:>6.3} {:>7.3} {:>10.3e} {:>10.3e} {:>6.2} {:>11.3e} {:>6.2} {:>10.3e} {:>10.3e} {:>6.2} {:>5} {:>5} {:>6.2} {:>7}",
+            "{:<7} {:>6.3} {:>7.3} {:>10.3e} {:>10.3e} {:>6.2} {:>11.3e} {:>6.2} {:>10.3e} {:>10.3e} {:>6.2} {:>11.3e} {:>6.2} {:>5} {:>5} {:>6.2} {:>7}",
             name,
             g.blocked_share(),
             f.mean_range,
@@ -101,6 +106,8 @@ fn main() {
             f.dda_rays_per_s,
             f.fast_rays_per_s,
             f.ratio,
+            f.batch_ang_rays_per_s,
+            f.batch_ang_ratio,
             f.mismatches,
             f.inexact,
             f.build_s,

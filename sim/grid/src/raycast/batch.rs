@@ -2,7 +2,7 @@
 //! where the CPU has it and by the per-ray fast caster elsewhere. Both give every ray's
 //! [`RayCaster::cast_dir_cell`] result, bit for bit.
 
-use super::RayCaster;
+use super::{RayCastError, RayCaster};
 
 /// Rays to cast in one batch, stored as four columns (start x, start y in metres, unit
 /// direction dx, dy) so that the kernel loads them with vector loads.
@@ -44,6 +44,39 @@ impl RayBatch {
     pub fn push_angle(&mut self, x: f64, y: f64, theta: f64) {
         let (s, c) = theta.sin_cos();
         self.push(x, y, c, s);
+    }
+
+    /// Adds a ray from (x, y) at heading `theta` (rad), its direction by
+    /// [`trig::sin_cos`](super::trig::sin_cos): the direction [`RayBatch::extend_headings`]
+    /// gives, within 1 ulp of libm's (which [`RayBatch::push_angle`] uses).
+    pub fn push_heading(&mut self, x: f64, y: f64, theta: f64) {
+        let (s, c) = super::trig::sin_cos(theta);
+        self.push(x, y, c, s);
+    }
+
+    /// Adds the rays from (`x[i]`, `y[i]`) at headings `theta[i]` (rad), their directions by
+    /// [`trig::directions`](super::trig::directions) (eight at a time on AVX-512, bit for bit
+    /// [`RayBatch::push_heading`]). Columns of different lengths are an error and add nothing.
+    pub fn extend_headings(
+        &mut self,
+        x: &[f64],
+        y: &[f64],
+        theta: &[f64],
+    ) -> Result<(), RayCastError> {
+        if x.len() != y.len() || x.len() != theta.len() {
+            return Err(RayCastError::Lengths {
+                x: x.len(),
+                y: y.len(),
+                theta: theta.len(),
+            });
+        }
+        let start = self.len();
+        self.x.extend_from_slice(x);
+        self.y.extend_from_slice(y);
+        self.dx.resize(start + theta.len(), 0.0);
+        self.dy.resize(start + theta.len(), 0.0);
+        super::trig::directions(theta, &mut self.dx[start..], &mut self.dy[start..]);
+        Ok(())
     }
 
     /// Number of rays.

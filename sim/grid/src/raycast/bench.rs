@@ -79,11 +79,17 @@ pub struct BenchFigures {
     pub batch_rays_per_s: f64,
     /// `batch_rays_per_s / dda_dir_rays_per_s`: the figure.
     pub batch_ratio: f64,
-    /// Rays per second of [`RayBatch::push_angle`] (one `sin_cos` per ray) plus
+    /// Rays per second of [`RayBatch::extend_headings`] (directions by
+    /// [`trig::directions`](super::trig::directions), eight headings a vector) plus
     /// [`RayCaster::cast_batch`]: the batch by heading.
     pub batch_ang_rays_per_s: f64,
-    /// `batch_ang_rays_per_s / dda_rays_per_s` (both by heading, `sin_cos` included).
+    /// `batch_ang_rays_per_s / dda_rays_per_s`: the batch by heading against the DDA by
+    /// heading (libm `sin_cos` per ray), both computing their directions.
     pub batch_ang_ratio: f64,
+    /// Nanoseconds per heading of libm's `sin_cos` over the queries' headings (one thread).
+    pub libm_sin_cos_ns: f64,
+    /// Nanoseconds per heading of [`trig::directions`](super::trig::directions) over them.
+    pub directions_ns: f64,
     /// Whether the batch ran on the AVX-512 kernel.
     pub vector_kernel: bool,
     /// Reference rays per second by angle ([`cast_dda`], includes `sin_cos`).
@@ -93,7 +99,8 @@ pub struct BenchFigures {
     /// `fast_rays_per_s / dda_rays_per_s`.
     pub ratio: f64,
     /// Rays whose hit cell differs or whose distances differ by more than 1e-9 m (angle,
-    /// direction and batch APIs together).
+    /// direction and batch APIs together; the batch by heading against the DDA on the same
+    /// [`trig::sin_cos`](super::trig::sin_cos) directions).
     pub mismatches: usize,
     /// Rays whose distances are not bit-identical (informative; expected 0).
     pub inexact: usize,
@@ -145,6 +152,15 @@ pub fn bench_grid_with(
     );
     let mut by_angle = RayBatch::with_capacity(queries.len());
     let mut batch_ang = vec![0.0; queries.len()];
+    let xs: Vec<f64> = queries.iter().map(|q| q.x).collect();
+    let ys: Vec<f64> = queries.iter().map(|q| q.y).collect();
+    let thetas: Vec<f64> = queries.iter().map(|q| q.theta).collect();
+    let (mut hdx, mut hdy, mut sines) = (
+        vec![0.0; queries.len()],
+        vec![0.0; queries.len()],
+        Vec::new(),
+    );
+    let (mut t_libm, mut t_trig) = (f64::INFINITY, f64::INFINITY);
     let mut batch_rays = RayBatch::with_capacity(queries.len());
     for q in queries {
         batch_rays.push(q.x, q.y, q.dx, q.dy);
@@ -156,10 +172,19 @@ pub fn bench_grid_with(
         }));
         t_batch_ang = t_batch_ang.min(timed(&mut Vec::new(), |_| {
             by_angle.clear();
-            for q in queries {
-                by_angle.push_angle(black_box(q.x), q.y, q.theta);
-            }
+            by_angle
+                .extend_headings(&xs, &ys, black_box(&thetas))
+                .expect("columns of one length");
             caster.cast_batch(&by_angle, &mut batch_ang)
+        }));
+        t_libm = t_libm.min(timed(&mut sines, |o| {
+            o.extend(black_box(&thetas).iter().map(|t| {
+                let (s, c) = t.sin_cos();
+                s + c
+            }))
+        }));
+        t_trig = t_trig.min(timed(&mut Vec::new(), |_| {
+            super::trig::directions(black_box(&thetas), &mut hdx, &mut hdy)
         }));
         t_dda_dir = t_dda_dir.min(timed(&mut dda_dir, |o| {
             o.extend(
@@ -201,6 +226,8 @@ pub fn bench_grid_with(
         let (df, cf) = caster.cast_cell(q.x, q.y, q.theta);
         let (drd, crd) = cast_dda_dir_cell(grid, q.x, q.y, q.dx, q.dy, max_range);
         let (dfd, cfd) = caster.cast_dir_cell(q.x, q.y, q.dx, q.dy);
+        let (hs, hc) = super::trig::sin_cos(q.theta);
+        let dh = cast_dda_dir(grid, q.x, q.y, hc, hs, max_range);
         if cr != cf
             || crd != cfd
             || crd != batch_cells[i]
@@ -215,7 +242,7 @@ pub fn bench_grid_with(
         if dda[i].to_bits() != fast[i].to_bits()
             || dda_dir[i].to_bits() != fast_dir[i].to_bits()
             || dda_dir[i].to_bits() != batch[i].to_bits()
-            || dda[i].to_bits() != batch_ang[i].to_bits()
+            || dh.to_bits() != batch_ang[i].to_bits()
             || drd.to_bits() != batch_d[i].to_bits()
         {
             inexact += 1;
@@ -232,6 +259,8 @@ pub fn bench_grid_with(
         batch_ratio: t_dda_dir / t_batch,
         batch_ang_rays_per_s: per_s(t_batch_ang),
         batch_ang_ratio: t_dda / t_batch_ang,
+        libm_sin_cos_ns: t_libm * 1e9 / rays.max(1) as f64,
+        directions_ns: t_trig * 1e9 / rays.max(1) as f64,
         vector_kernel: caster.vector_kernel(),
         dda_rays_per_s: per_s(t_dda),
         fast_rays_per_s: per_s(t_fast),

@@ -46,7 +46,7 @@ use std::hint::select_unpredictable;
 /// Slack subtracted from every jump (cells); covers float error of the traversal.
 pub(super) const MARGIN: f64 = 1e-6;
 
-/// Why a [`RayCaster`] cannot be built.
+/// Why a [`RayCaster`] cannot be built, or rays not be added to a [`super::RayBatch`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RayCastError {
     /// A configuration parameter is out of its range.
@@ -56,6 +56,16 @@ pub enum RayCastError {
         parameter: &'static str,
         /// What is wrong with it.
         reason: String,
+    },
+    /// Columns of rays of different lengths.
+    #[error("ray columns of different lengths: x {x}, y {y}, theta {theta}")]
+    Lengths {
+        /// Length of the x column.
+        x: usize,
+        /// Length of the y column.
+        y: usize,
+        /// Length of the heading column.
+        theta: usize,
     },
 }
 

@@ -13,6 +13,7 @@ pub mod maps;
 mod sector;
 #[cfg(target_arch = "x86_64")]
 mod simd;
+pub mod trig;
 
 #[cfg(test)]
 mod brute;
