@@ -65,7 +65,7 @@ fn main() {
     );
     println!(
         "ang = rays given by heading: libm sin_cos inside each per-ray caster; batch_ang = \
-         RayBatch::extend_headings (directions eight a vector) then cast_batch"
+         RayCaster::cast_headings (directions made in the kernel, eight a vector)"
     );
     println!(
         "{:<7} {:>6} {:>7} {:>10} {:>10} {:>6} {:>11} {:>6} {:>10} {:>10} {:>6} {:>11} {:>6} {:>5} {:>5} {:>6} {:>7}",

@@ -103,6 +103,65 @@ impl RayBatch {
     }
 }
 
+/// Rays as columns of starts and either unit directions or headings.
+pub(super) struct Columns<'a> {
+    x: &'a [f64],
+    y: &'a [f64],
+    dirs: Dirs<'a>,
+}
+
+enum Dirs<'a> {
+    /// dx, dy.
+    Vectors(&'a [f64], &'a [f64]),
+    /// theta, directions by `trig::sin_cos`.
+    Headings(&'a [f64]),
+}
+
+impl<'a> Columns<'a> {
+    fn of(rays: &'a RayBatch) -> Columns<'a> {
+        Columns {
+            x: &rays.x,
+            y: &rays.y,
+            dirs: Dirs::Vectors(&rays.dx, &rays.dy),
+        }
+    }
+
+    fn headings(x: &'a [f64], y: &'a [f64], theta: &'a [f64]) -> Result<Columns<'a>, RayCastError> {
+        if x.len() != y.len() || x.len() != theta.len() {
+            return Err(RayCastError::Lengths {
+                x: x.len(),
+                y: y.len(),
+                theta: theta.len(),
+            });
+        }
+        Ok(Columns {
+            x,
+            y,
+            dirs: Dirs::Headings(theta),
+        })
+    }
+
+    fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Ray `i` as (x, y, dx, dy).
+    fn ray(&self, i: usize) -> (f64, f64, f64, f64) {
+        let (dx, dy) = self.dir(i);
+        (self.x[i], self.y[i], dx, dy)
+    }
+
+    fn dir(&self, i: usize) -> (f64, f64) {
+        match self.dirs {
+            Dirs::Vectors(dx, dy) => (dx[i], dy[i]),
+            Dirs::Headings(theta) => {
+                let (s, c) = super::trig::sin_cos(theta[i]);
+                (c, s)
+            }
+        }
+    }
+}
+
 impl RayCaster {
     /// Whether batch casts run on the AVX-512 kernel: the CPU has it and it is not switched
     /// off with [`RayCaster::set_vector_kernel`].
@@ -119,18 +178,7 @@ impl RayCaster {
     /// Casts every ray of `rays` (up to `out.len()`), writing distances (m) into `out`:
     /// `out[i]` is [`RayCaster::cast_dir`] of ray `i`, bit for bit.
     pub fn cast_batch(&self, rays: &RayBatch, out: &mut [f64]) {
-        let n = rays.len().min(out.len());
-        #[cfg(target_arch = "x86_64")]
-        if self.vector_kernel() {
-            let src = vector::BatchSource { rays, n };
-            let mut sink = vector::F64Sink { out: &mut out[..n] };
-            // SAFETY: the CPU features were checked; ids stay below n = the sink's length.
-            unsafe { super::simd::run(self, &src, &mut sink) };
-            return;
-        }
-        for (i, o) in out[..n].iter_mut().enumerate() {
-            *o = self.cast_dir(rays.x[i], rays.y[i], rays.dx[i], rays.dy[i]);
-        }
+        self.cast_columns(&Columns::of(rays), out);
     }
 
     /// [`RayCaster::cast_batch`], also writing each ray's blocking cell (as
@@ -142,10 +190,66 @@ impl RayCaster {
         out: &mut [f64],
         cells: &mut [Option<(i64, i64)>],
     ) {
+        self.cast_columns_cells(&Columns::of(rays), out, cells);
+    }
+
+    /// Casts the rays from (`x[i]`, `y[i]`) at headings `theta[i]` (rad), up to `out.len()`,
+    /// writing distances (m) into `out`: `out[i]` is [`RayCaster::cast_dir`] along
+    /// [`trig::sin_cos`](super::trig::sin_cos)`(theta[i])`, bit for bit (so the same as
+    /// [`RayBatch::extend_headings`] then [`RayCaster::cast_batch`]). On the AVX-512 kernel
+    /// the directions are computed as rays enter it, eight a vector, and no batch is stored.
+    /// Columns of different lengths are an error and cast nothing.
+    pub fn cast_headings(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        theta: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), RayCastError> {
+        self.cast_columns(&Columns::headings(x, y, theta)?, out);
+        Ok(())
+    }
+
+    /// [`RayCaster::cast_headings`], also writing each ray's blocking cell into `cells`;
+    /// casts up to `min(out.len(), cells.len())` rays.
+    pub fn cast_headings_cells(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        theta: &[f64],
+        out: &mut [f64],
+        cells: &mut [Option<(i64, i64)>],
+    ) -> Result<(), RayCastError> {
+        self.cast_columns_cells(&Columns::headings(x, y, theta)?, out, cells);
+        Ok(())
+    }
+
+    fn cast_columns(&self, rays: &Columns, out: &mut [f64]) {
+        let n = rays.len().min(out.len());
+        #[cfg(target_arch = "x86_64")]
+        if self.vector_kernel() {
+            let src = vector::ColumnSource { rays, n };
+            let mut sink = vector::F64Sink { out: &mut out[..n] };
+            // SAFETY: the CPU features were checked; ids stay below n = the sink's length.
+            unsafe { super::simd::run(self, &src, &mut sink) };
+            return;
+        }
+        for (i, o) in out[..n].iter_mut().enumerate() {
+            let (x, y, dx, dy) = rays.ray(i);
+            *o = self.cast_dir(x, y, dx, dy);
+        }
+    }
+
+    fn cast_columns_cells(
+        &self,
+        rays: &Columns,
+        out: &mut [f64],
+        cells: &mut [Option<(i64, i64)>],
+    ) {
         let n = rays.len().min(out.len()).min(cells.len());
         #[cfg(target_arch = "x86_64")]
         if self.vector_kernel() {
-            let src = vector::BatchSource { rays, n };
+            let src = vector::ColumnSource { rays, n };
             let mut cx = vec![0i64; n];
             let mut cy = vec![0i64; n];
             let mut hit = vec![0i32; n];
@@ -163,7 +267,8 @@ impl RayCaster {
             return;
         }
         for i in 0..n {
-            let (d, c) = self.cast_dir_cell(rays.x[i], rays.y[i], rays.dx[i], rays.dy[i]);
+            let (x, y, dx, dy) = rays.ray(i);
+            let (d, c) = self.cast_dir_cell(x, y, dx, dy);
             out[i] = d;
             cells[i] = c;
         }
@@ -244,15 +349,15 @@ mod vector {
     //! Sources and sinks of the AVX-512 kernel.
 
     use super::super::simd::{Finished, Sink, Source};
-    use super::RayBatch;
+    use super::{Columns, Dirs};
     use std::arch::x86_64::*;
 
-    pub(super) struct BatchSource<'a> {
-        pub rays: &'a RayBatch,
+    pub(super) struct ColumnSource<'a, 'b> {
+        pub rays: &'b Columns<'a>,
         pub n: usize,
     }
 
-    impl Source for BatchSource<'_> {
+    impl Source for ColumnSource<'_, '_> {
         fn len(&self) -> usize {
             self.n
         }
@@ -260,22 +365,31 @@ mod vector {
             (self.rays.x[i], self.rays.y[i])
         }
         fn dir(&self, i: usize) -> (f64, f64) {
-            (self.rays.dx[i], self.rays.dy[i])
+            self.rays.dir(i)
         }
         fn fixed_units(&self) -> Option<(f64, f64)> {
             None
         }
         #[inline]
         unsafe fn load(&self, next: usize, _ids: __m512i, k: __mmask8) -> [__m512d; 4] {
-            // SAFETY (caller): AVX-512F; popcount(k) rays remain after `next`, and
+            // SAFETY (caller): AVX-512F/DQ; popcount(k) rays remain after `next`, and
             // expanded loads read exactly popcount(k) elements.
             unsafe {
-                [
-                    _mm512_maskz_expandloadu_pd(k, self.rays.x.as_ptr().add(next)),
-                    _mm512_maskz_expandloadu_pd(k, self.rays.y.as_ptr().add(next)),
-                    _mm512_maskz_expandloadu_pd(k, self.rays.dx.as_ptr().add(next)),
-                    _mm512_maskz_expandloadu_pd(k, self.rays.dy.as_ptr().add(next)),
-                ]
+                let x = _mm512_maskz_expandloadu_pd(k, self.rays.x.as_ptr().add(next));
+                let y = _mm512_maskz_expandloadu_pd(k, self.rays.y.as_ptr().add(next));
+                match self.rays.dirs {
+                    Dirs::Vectors(dx, dy) => [
+                        x,
+                        y,
+                        _mm512_maskz_expandloadu_pd(k, dx.as_ptr().add(next)),
+                        _mm512_maskz_expandloadu_pd(k, dy.as_ptr().add(next)),
+                    ],
+                    Dirs::Headings(theta) => {
+                        let t = _mm512_maskz_expandloadu_pd(k, theta.as_ptr().add(next));
+                        let (s, c) = super::super::trig::sin_cos_x8(t);
+                        [x, y, c, s]
+                    }
+                }
             }
         }
     }

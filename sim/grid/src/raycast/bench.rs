@@ -79,9 +79,8 @@ pub struct BenchFigures {
     pub batch_rays_per_s: f64,
     /// `batch_rays_per_s / dda_dir_rays_per_s`: the figure.
     pub batch_ratio: f64,
-    /// Rays per second of [`RayBatch::extend_headings`] (directions by
-    /// [`trig::directions`](super::trig::directions), eight headings a vector) plus
-    /// [`RayCaster::cast_batch`]: the batch by heading.
+    /// Rays per second of [`RayCaster::cast_headings`] (the batch by heading: directions
+    /// made by the kernel as rays enter it, eight headings a vector).
     pub batch_ang_rays_per_s: f64,
     /// `batch_ang_rays_per_s / dda_rays_per_s`: the batch by heading against the DDA by
     /// heading (libm `sin_cos` per ray), both computing their directions.
@@ -150,7 +149,6 @@ pub fn bench_grid_with(
         f64::INFINITY,
         f64::INFINITY,
     );
-    let mut by_angle = RayBatch::with_capacity(queries.len());
     let mut batch_ang = vec![0.0; queries.len()];
     let xs: Vec<f64> = queries.iter().map(|q| q.x).collect();
     let ys: Vec<f64> = queries.iter().map(|q| q.y).collect();
@@ -171,11 +169,9 @@ pub fn bench_grid_with(
             caster.cast_batch(black_box(&batch_rays), &mut batch)
         }));
         t_batch_ang = t_batch_ang.min(timed(&mut Vec::new(), |_| {
-            by_angle.clear();
-            by_angle
-                .extend_headings(&xs, &ys, black_box(&thetas))
-                .expect("columns of one length");
-            caster.cast_batch(&by_angle, &mut batch_ang)
+            caster
+                .cast_headings(&xs, &ys, black_box(&thetas), &mut batch_ang)
+                .expect("columns of one length")
         }));
         t_libm = t_libm.min(timed(&mut sines, |o| {
             o.extend(black_box(&thetas).iter().map(|t| {

@@ -99,6 +99,9 @@ pub fn directions(theta: &[f64], dx: &mut [f64], dy: &mut [f64]) {
 }
 
 #[cfg(target_arch = "x86_64")]
+pub(crate) use vector::sin_cos_x8;
+
+#[cfg(target_arch = "x86_64")]
 mod vector {
     use super::{C1, C2, C3, FRAC_2_PI, K, REDUCTION_LIMIT, S};
     use std::arch::x86_64::*;
@@ -140,77 +143,93 @@ mod vector {
         std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512dq")
     }
 
+    /// `(sin, cos)` of eight headings, bit for bit [`super::sin_cos`] of each (lanes beyond
+    /// the reduction limit, or NaN, are redone by it).
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn sin_cos_x8(t: __m512d) -> (__m512d, __m512d) {
+        let q = _mm512_roundscale_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(mul(
+            t,
+            k(FRAC_2_PI),
+        ));
+        // The scalar formula, operation for operation.
+        let (t1, e) = two_sum(sub(t, mul(q, k(C1))), sub(k(0.0), mul(q, k(C2))));
+        let (x, y) = two_sum(t1, sub(e, mul(q, k(C3))));
+        let z = mul(x, x);
+        let w = mul(z, z);
+        let rs = add(
+            add(k(S[1]), mul(z, add(k(S[2]), mul(z, k(S[3]))))),
+            mul(mul(z, w), add(k(S[4]), mul(z, k(S[5])))),
+        );
+        let v = mul(z, x);
+        let s = sub(
+            x,
+            sub(
+                sub(mul(z, sub(mul(k(0.5), y), mul(v, rs))), y),
+                mul(v, k(S[0])),
+            ),
+        );
+        let rc = add(
+            mul(z, add(k(K[0]), mul(z, add(k(K[1]), mul(z, k(K[2])))))),
+            mul(
+                mul(w, w),
+                add(k(K[3]), mul(z, add(k(K[4]), mul(z, k(K[5]))))),
+            ),
+        );
+        let hz = mul(k(0.5), z);
+        let w1 = sub(k(1.0), hz);
+        let c = add(
+            w1,
+            add(sub(sub(k(1.0), w1), hz), sub(mul(z, rc), mul(x, y))),
+        );
+        // In-limit lanes have |q| < 2^20: the conversion is exact.
+        let quadrant = _mm512_cvtpd_epi64(q);
+        let one = _mm512_set1_epi64(1);
+        let two = _mm512_set1_epi64(2);
+        let swap = _mm512_test_epi64_mask(quadrant, one);
+        let neg_s = _mm512_test_epi64_mask(quadrant, two);
+        let neg_c = _mm512_test_epi64_mask(_mm512_add_epi64(quadrant, one), two);
+        let (s, c) = (
+            _mm512_mask_blend_pd(swap, s, c),
+            _mm512_mask_blend_pd(swap, c, s),
+        );
+        let sign = k(-0.0);
+        let mut s = _mm512_mask_xor_pd(s, neg_s, s, sign);
+        let mut c = _mm512_mask_xor_pd(c, neg_c, c, sign);
+        // |t| <= limit is false for NaN too (ordered, non-signalling compare).
+        let inside = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(_mm512_abs_pd(t), k(REDUCTION_LIMIT));
+        if inside != 0xff {
+            let (mut tt, mut ss, mut cc) = ([0.0; 8], [0.0; 8], [0.0; 8]);
+            // SAFETY: eight-lane stores into arrays of eight.
+            unsafe {
+                _mm512_storeu_pd(tt.as_mut_ptr(), t);
+                _mm512_storeu_pd(ss.as_mut_ptr(), s);
+                _mm512_storeu_pd(cc.as_mut_ptr(), c);
+            }
+            for i in 0..8 {
+                if inside & (1 << i) == 0 {
+                    (ss[i], cc[i]) = super::sin_cos(tt[i]);
+                }
+            }
+            // SAFETY: eight-lane loads from arrays of eight.
+            unsafe {
+                s = _mm512_loadu_pd(ss.as_ptr());
+                c = _mm512_loadu_pd(cc.as_ptr());
+            }
+        }
+        (s, c)
+    }
+
     /// Fills whole vectors of eight; returns how many headings were done (a multiple of 8).
-    /// Lanes beyond the reduction limit (or NaN) are redone by the scalar [`super::sin_cos`].
     #[target_feature(enable = "avx512f,avx512dq")]
     pub(super) unsafe fn directions(theta: &[f64], dx: &mut [f64], dy: &mut [f64]) -> usize {
         let n = theta.len() / 8 * 8;
-        let limit = _mm512_set1_pd(REDUCTION_LIMIT);
-        let sign = _mm512_set1_pd(-0.0);
-        let one = _mm512_set1_epi64(1);
-        let two = _mm512_set1_epi64(2);
         for b in (0..n).step_by(8) {
             // SAFETY: b + 8 <= n <= every slice's length.
-            let t = unsafe { _mm512_loadu_pd(theta.as_ptr().add(b)) };
-            let q = _mm512_roundscale_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(
-                _mm512_mul_pd(t, _mm512_set1_pd(FRAC_2_PI)),
-            );
-            // The scalar formula, operation for operation.
-            let (t1, e) = two_sum(sub(t, mul(q, k(C1))), sub(k(0.0), mul(q, k(C2))));
-            let (x, y) = two_sum(t1, sub(e, mul(q, k(C3))));
-            let z = mul(x, x);
-            let w = mul(z, z);
-            let rs = add(
-                add(k(S[1]), mul(z, add(k(S[2]), mul(z, k(S[3]))))),
-                mul(mul(z, w), add(k(S[4]), mul(z, k(S[5])))),
-            );
-            let v = mul(z, x);
-            let s = sub(
-                x,
-                sub(
-                    sub(mul(z, sub(mul(k(0.5), y), mul(v, rs))), y),
-                    mul(v, k(S[0])),
-                ),
-            );
-            let rc = add(
-                mul(z, add(k(K[0]), mul(z, add(k(K[1]), mul(z, k(K[2])))))),
-                mul(
-                    mul(w, w),
-                    add(k(K[3]), mul(z, add(k(K[4]), mul(z, k(K[5]))))),
-                ),
-            );
-            let hz = mul(k(0.5), z);
-            let w1 = sub(k(1.0), hz);
-            let c = add(
-                w1,
-                add(sub(sub(k(1.0), w1), hz), sub(mul(z, rc), mul(x, y))),
-            );
-            // In-limit lanes have |q| < 2^20: the conversion is exact.
-            let quadrant = _mm512_cvtpd_epi64(q);
-            let swap = _mm512_test_epi64_mask(quadrant, one);
-            let neg_s = _mm512_test_epi64_mask(quadrant, two);
-            let neg_c = _mm512_test_epi64_mask(_mm512_add_epi64(quadrant, one), two);
-            let (s, c) = (
-                _mm512_mask_blend_pd(swap, s, c),
-                _mm512_mask_blend_pd(swap, c, s),
-            );
-            let s = _mm512_mask_xor_pd(s, neg_s, s, sign);
-            let c = _mm512_mask_xor_pd(c, neg_c, c, sign);
-            // SAFETY: as for the load.
             unsafe {
+                let (s, c) = sin_cos_x8(_mm512_loadu_pd(theta.as_ptr().add(b)));
                 _mm512_storeu_pd(dx.as_mut_ptr().add(b), c);
                 _mm512_storeu_pd(dy.as_mut_ptr().add(b), s);
-            }
-            // |t| <= limit is false for NaN too (ordered, non-signalling compare).
-            let inside = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(_mm512_abs_pd(t), limit);
-            if inside != 0xff {
-                for i in 0..8 {
-                    if inside & (1 << i) == 0 {
-                        let (s, c) = super::sin_cos(theta[b + i]);
-                        dx[b + i] = c;
-                        dy[b + i] = s;
-                    }
-                }
             }
         }
         n
@@ -374,7 +393,15 @@ mod tests {
         );
         let x: Vec<f64> = (0..n).map(|_| ox + rng.random::<f64>() * w).collect();
         let y: Vec<f64> = (0..n).map(|_| oy + rng.random::<f64>() * h).collect();
-        let theta = headings(n, 5);
+        let mut theta = headings(n, 5);
+        // Headings the kernel hands to libm, and bad ones (a NaN direction: distance 0).
+        for (i, v) in [f64::NAN, f64::INFINITY, 1e9, -3e7, 0.0, -0.0]
+            .into_iter()
+            .enumerate()
+        {
+            theta[i * 101] = v;
+            theta[2000 + i] = v;
+        }
         let mut batch = RayBatch::new();
         batch.push(0.5, 0.5, 1.0, 0.0);
         batch.extend_headings(&x, &y, &theta).unwrap();
@@ -382,20 +409,34 @@ mod tests {
         let mut one = RayBatch::new();
         for i in 0..n {
             one.push_heading(x[i], y[i], theta[i]);
-            assert_eq!(batch.get(i + 1), one.get(i), "ray {i}");
+            let bits = |r: Option<(f64, f64, f64, f64)>| {
+                let (a, b, c, d) = r.unwrap();
+                [a, b, c, d].map(f64::to_bits)
+            };
+            assert_eq!(bits(batch.get(i + 1)), bits(one.get(i)), "ray {i}");
         }
-        let (mut d, mut cells) = (vec![0.0; n + 1], vec![None; n + 1]);
-        rc.cast_batch_cells(&batch, &mut d, &mut cells);
-        for i in 0..n {
-            let (_, _, dx, dy) = batch.get(i + 1).unwrap();
-            let want = cast_dda_dir_cell(&g, x[i], y[i], dx, dy, 10.0);
-            assert_eq!(
-                (d[i + 1].to_bits(), cells[i + 1]),
-                (want.0.to_bits(), want.1),
-                "ray {i}"
-            );
+        let mut rc = rc;
+        for on in [true, false] {
+            rc.set_vector_kernel(on);
+            let (mut d, mut cells) = (vec![0.0; n + 1], vec![None; n + 1]);
+            rc.cast_batch_cells(&batch, &mut d, &mut cells);
+            // Cast from the headings directly (directions made inside the kernel).
+            let (mut dh, mut ch) = (vec![0.0; n], vec![Some((7, 7)); n]);
+            let mut dh_only = vec![0.0; n];
+            rc.cast_headings_cells(&x, &y, &theta, &mut dh, &mut ch)
+                .unwrap();
+            rc.cast_headings(&x, &y, &theta, &mut dh_only).unwrap();
+            for i in 0..n {
+                let (_, _, dx, dy) = batch.get(i + 1).unwrap();
+                let want = cast_dda_dir_cell(&g, x[i], y[i], dx, dy, 10.0);
+                let want = (want.0.to_bits(), want.1);
+                let msg = format!("ray {i}, heading {}, kernel {on}", theta[i]);
+                assert_eq!((d[i + 1].to_bits(), cells[i + 1]), want, "{msg}");
+                assert_eq!((dh[i].to_bits(), ch[i]), want, "{msg}");
+                assert_eq!(dh_only[i].to_bits(), want.0, "{msg}");
+            }
         }
-        // Columns of different lengths: an error, and nothing added.
+        // Columns of different lengths: an error, and nothing added or cast.
         let err = batch.extend_headings(&x, &y[1..], &theta).unwrap_err();
         assert_eq!(
             err,
@@ -407,5 +448,8 @@ mod tests {
         );
         assert!(err.to_string().contains("different lengths"));
         assert_eq!(batch.len(), n + 1);
+        let mut out = vec![-1.0; n];
+        assert!(rc.cast_headings(&x, &y, &theta[2..], &mut out).is_err());
+        assert!(out.iter().all(|&d| d == -1.0));
     }
 }
