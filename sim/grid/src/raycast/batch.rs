@@ -63,13 +63,7 @@ impl RayBatch {
         y: &[f64],
         theta: &[f64],
     ) -> Result<(), RayCastError> {
-        if x.len() != y.len() || x.len() != theta.len() {
-            return Err(RayCastError::Lengths {
-                x: x.len(),
-                y: y.len(),
-                theta: theta.len(),
-            });
-        }
+        Columns::headings(x, y, theta)?;
         let start = self.len();
         self.x.extend_from_slice(x);
         self.y.extend_from_slice(y);
