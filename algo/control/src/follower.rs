@@ -116,6 +116,8 @@ pub struct PathFollower {
     segment: Option<usize>,
     status: FollowStatus,
     hold_azimuth: Option<f64>,
+    /// Arc length of the last projection (m).
+    s_proj: f64,
 }
 
 /// Point-to-segment projection: (parameter in [0, 1], distance).
@@ -156,6 +158,7 @@ impl PathFollower {
             segment: None,
             status: FollowStatus::Idle,
             hold_azimuth: None,
+            s_proj: 0.0,
         })
     }
 
@@ -172,6 +175,7 @@ impl PathFollower {
         self.segment = None;
         self.status = FollowStatus::Following;
         self.hold_azimuth = None;
+        self.s_proj = 0.0;
         Ok(())
     }
 
@@ -187,6 +191,39 @@ impl PathFollower {
         self.segment = None;
         self.status = FollowStatus::Idle;
         self.hold_azimuth = None;
+        self.s_proj = 0.0;
+    }
+
+    /// Points every `spacing` m along the path from the last projection on, for `length`
+    /// m (fewer at the path's end; the end itself included); empty when idle.
+    pub fn points_ahead(&self, length: f64, spacing: f64) -> Vec<(f64, f64)> {
+        if self.path.is_empty() || !(spacing > 0.0 && length >= 0.0) {
+            return vec![];
+        }
+        let end = (self.s_proj + length).min(self.total_length());
+        let mut out = vec![];
+        let mut s = self.s_proj;
+        while s < end {
+            out.push(self.point_at(s));
+            s += spacing;
+        }
+        out.push(self.point_at(end));
+        out
+    }
+
+    /// Arc length of the last projection on the path (m).
+    pub fn progress(&self) -> f64 {
+        self.s_proj
+    }
+
+    /// The path's total length (m).
+    pub fn length(&self) -> f64 {
+        self.total_length()
+    }
+
+    /// The point `ahead` m along the path beyond the last projection (clamped to its end).
+    pub fn point_ahead(&self, ahead: f64) -> Option<(f64, f64)> {
+        (!self.path.is_empty()).then(|| self.point_at(self.s_proj + ahead))
     }
 
     /// The path being followed (empty when idle).
@@ -283,6 +320,7 @@ impl PathFollower {
         }
         let p = (pose.x, pose.y);
         let (_, s_proj, cross_track) = self.locate(p);
+        self.s_proj = s_proj;
         let c = &self.cfg;
         let remaining = (self.total_length() - s_proj).max(0.0);
         let to_goal = ((goal.0 - p.0).powi(2) + (goal.1 - p.1).powi(2)).sqrt();

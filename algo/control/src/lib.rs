@@ -6,7 +6,8 @@
 //! * [`loops`]: velocity and azimuth loops and the wheel mixing `u_r = u_v + u_phi`,
 //!   `u_l = u_v - u_phi`.
 //! * [`follower`]: pure pursuit on a path or goal; [`teleop`]: `(v, w)` commands as
-//!   references.
+//!   references; [`nav`]: team navigation (local costmap, dynamic-window planner, safety
+//!   layer, recoveries, right of way between teammates).
 //! * [`tracking`]: the paper's tracking tasks on the simulator's dynamic model;
 //!   [`plot`]: font-free PNG plots for the bench (re-export of `multibot-plot`).
 
@@ -18,6 +19,7 @@ pub mod error;
 pub mod follower;
 pub mod fuzzy;
 pub mod loops;
+pub mod nav;
 pub mod pid;
 pub mod plot;
 pub mod sfsmnn;

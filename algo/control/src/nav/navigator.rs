@@ -1,0 +1,768 @@
+//! The local navigator: one robot's layer between the global plan and the wheels.
+//!
+//! Each [`Navigator::step`] (time is an argument) runs, in order:
+//!
+//! 1. the path bookkeeping (projection on the global plan, arrival: the pure-pursuit
+//!    follower's, [`PathFollower`]);
+//! 2. right of way against the teammates ([`super::team`]): yield (stop and wait), make
+//!    way (drive to a nearby point off the other's path), or proceed;
+//! 3. a running recovery, or the local planner ([`super::dwa`]) on the local costmap
+//!    ([`super::costmap`]) towards the carrot `carrot_distance` ahead on the plan;
+//! 4. the progress checker: less than `progress_distance` of path gained in
+//!    `progress_timeout` (yielding does not count) starts a recovery that knows the
+//!    blocker: a teammate close ahead means wait (and report it as the blocker, so that
+//!    a teammate yielding to us makes way); a wall means back up (only if the costmap
+//!    behind is clear), then turn towards the carrot, then wait; each is logged (the
+//!    returned `event`) and counted;
+//! 5. the safety layer ([`super::safety`]) last, on the raw laser points: nothing above
+//!    can overrule it.
+
+use serde::{Deserialize, Serialize};
+
+use super::costmap::{LocalCostmap, LocalCostmapConfig, StaticMap};
+use super::dwa::{LocalPlanner, LocalPlannerConfig, PlanOutcome, PlanRequest};
+use super::safety::{SafetyAction, SafetyConfig, SafetyLayer};
+use super::team::{make_way_goal, right_of_way, Me, NavState, RightOfWay, TeamConfig, Teammate};
+use crate::error::{positive, ControlError};
+use crate::follower::{FollowStatus, FollowerConfig, PathFollower};
+use crate::types::{wrap_angle, Pose2};
+
+/// Recovery parameters (Nav2's progress checker and behaviours, scaled to our robots).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RecoveryConfig {
+    /// Path gained that counts as progress (m); 0.2.
+    pub progress_distance: f64,
+    /// Seconds without progress that start a recovery; 4 (Nav2: 0.5 m in 10 s; our
+    /// explorer gives a goal up after 6 s).
+    pub progress_timeout: f64,
+    /// Waiting for a teammate to pass (s); 3.
+    pub wait_time: f64,
+    /// Backing up (m, m/s); 0.25 at 0.1 (Nav2: 0.30 m at 0.15 m/s).
+    pub backup_distance: f64,
+    /// Backing-up speed (m/s).
+    pub backup_speed: f64,
+    /// Turning towards the plan (rad/s); 1.0.
+    pub spin_rate: f64,
+    /// Longest a single recovery runs (s); 5.
+    pub max_duration: f64,
+    /// A teammate closer than this (centre to centre, m) ahead is the blocker; 0.9.
+    pub blocker_distance: f64,
+}
+
+impl Default for RecoveryConfig {
+    fn default() -> Self {
+        RecoveryConfig {
+            progress_distance: 0.2,
+            progress_timeout: 4.0,
+            wait_time: 3.0,
+            backup_distance: 0.25,
+            backup_speed: 0.1,
+            spin_rate: 1.0,
+            max_duration: 5.0,
+            blocker_distance: 0.9,
+        }
+    }
+}
+
+impl RecoveryConfig {
+    /// Rejects impossible values, naming the field.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        positive("progress_distance", self.progress_distance)?;
+        positive("progress_timeout", self.progress_timeout)?;
+        positive("wait_time", self.wait_time)?;
+        positive("backup_distance", self.backup_distance)?;
+        positive("backup_speed", self.backup_speed)?;
+        positive("spin_rate", self.spin_rate)?;
+        positive("max_duration", self.max_duration)?;
+        positive("blocker_distance", self.blocker_distance)
+    }
+}
+
+/// Everything the navigator needs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NavigatorConfig {
+    /// The local costmap.
+    pub costmap: LocalCostmapConfig,
+    /// The local planner.
+    pub planner: LocalPlannerConfig,
+    /// The safety layer.
+    pub safety: SafetyConfig,
+    /// Right of way.
+    pub team: TeamConfig,
+    /// Recoveries.
+    pub recovery: RecoveryConfig,
+    /// Path bookkeeping (lookahead = the carrot's distance, arrival radius).
+    pub follower: FollowerConfig,
+}
+
+impl Default for NavigatorConfig {
+    /// The parts' defaults; the follower's carrot 0.8 m ahead (a little over the planner's
+    /// 2 s reach at cruise) and an arrival radius of 0.2 m (the explorer's goals count as
+    /// reached within 0.3 m).
+    fn default() -> Self {
+        NavigatorConfig {
+            costmap: LocalCostmapConfig::default(),
+            planner: LocalPlannerConfig::default(),
+            safety: SafetyConfig::default(),
+            team: TeamConfig::default(),
+            recovery: RecoveryConfig::default(),
+            follower: FollowerConfig {
+                lookahead: 0.8,
+                goal_tolerance: 0.2,
+                ..FollowerConfig::default()
+            },
+        }
+    }
+}
+
+impl NavigatorConfig {
+    /// Validates every part.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        self.costmap.validate()?;
+        self.planner.validate()?;
+        self.safety.validate()?;
+        self.team.validate()?;
+        self.recovery.validate()?;
+        self.follower.validate()
+    }
+}
+
+/// A recovery behaviour.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Recovery {
+    /// Wait for a teammate (its name is in the output's `other`).
+    WaitForTeammate,
+    /// Back up to this distance (m).
+    BackUp,
+    /// Turn towards the plan.
+    Spin,
+    /// Wait (nothing else possible).
+    Wait,
+}
+
+impl Recovery {
+    /// Its name in logs and statuses.
+    pub fn name(self) -> &'static str {
+        match self {
+            Recovery::WaitForTeammate => "wait for teammate",
+            Recovery::BackUp => "back up",
+            Recovery::Spin => "spin",
+            Recovery::Wait => "wait",
+        }
+    }
+}
+
+/// Counters for the report.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct NavStats {
+    /// Recoveries started.
+    pub recoveries: u32,
+    /// Times the robot started yielding.
+    pub yields: u32,
+    /// Times the safety layer stopped the robot (onsets).
+    pub safety_stops: u32,
+    /// Distance driven (m, from the poses).
+    pub distance: f64,
+    /// Time spent yielding (s): the priority's ageing.
+    pub yield_time: f64,
+    /// Time without progress in the current episode (s).
+    pub stalled: f64,
+    /// Longest time without progress (yielding excluded) so far (s).
+    pub longest_stall: f64,
+}
+
+/// What one step decided.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NavOutput {
+    /// Forward speed command (m/s; negative: backing up).
+    pub v: f64,
+    /// Yaw-rate command (rad/s).
+    pub w: f64,
+    /// The state.
+    pub state: NavState,
+    /// The teammate the state refers to ("" if none).
+    pub other: String,
+    /// The local arc chosen (empty when not planning).
+    pub trajectory: Vec<Pose2>,
+    /// What the safety layer did.
+    pub safety: SafetyAction,
+    /// A line worth logging (a recovery started, yielding began or ended), if any.
+    pub event: Option<String>,
+}
+
+/// My inputs of one step.
+#[derive(Debug, Clone, Copy)]
+pub struct NavInput<'a> {
+    /// Time (s).
+    pub t: f64,
+    /// Pose (map frame).
+    pub pose: Pose2,
+    /// Laser points of the latest scan in the robot frame (m).
+    pub scan_points: &'a [(f64, f64)],
+    /// Fresh, valid teammates.
+    pub teammates: &'a [Teammate],
+}
+
+#[derive(Debug, Clone)]
+struct RunningRecovery {
+    kind: Recovery,
+    since: f64,
+    start: Pose2,
+    target_yaw: f64,
+    other: String,
+}
+
+/// The navigator (see the module docs).
+#[derive(Debug, Clone)]
+pub struct Navigator {
+    cfg: NavigatorConfig,
+    name: String,
+    follower: PathFollower,
+    costmap: LocalCostmap,
+    planner: LocalPlanner,
+    safety: SafetyLayer,
+    map: Option<StaticMap>,
+    /// Last command (v, w).
+    command: (f64, f64),
+    last_t: Option<f64>,
+    last_pose: Option<Pose2>,
+    last_plan_t: f64,
+    trajectory: Vec<Pose2>,
+    blocked: bool,
+    best_progress: f64,
+    best_progress_t: f64,
+    recovery: Option<RunningRecovery>,
+    recovery_round: usize,
+    yielding_to: Option<String>,
+    making_way: Option<(String, (f64, f64), f64)>,
+    last_safety: SafetyAction,
+    stats: NavStats,
+}
+
+/// Planning period of the local planner (s): 20 Hz.
+const PLAN_PERIOD: f64 = 0.05;
+
+impl Navigator {
+    /// A navigator for robot `name` with a validated configuration.
+    pub fn new(name: &str, cfg: NavigatorConfig) -> Result<Navigator, ControlError> {
+        cfg.validate()?;
+        Ok(Navigator {
+            name: name.to_string(),
+            follower: PathFollower::new(cfg.follower.clone())?,
+            costmap: LocalCostmap::new(cfg.costmap.clone())?,
+            planner: LocalPlanner::new(cfg.planner.clone())?,
+            safety: SafetyLayer::new(cfg.safety.clone())?,
+            map: None,
+            command: (0.0, 0.0),
+            last_t: None,
+            last_pose: None,
+            last_plan_t: f64::NEG_INFINITY,
+            trajectory: vec![],
+            blocked: false,
+            best_progress: f64::INFINITY,
+            best_progress_t: 0.0,
+            recovery: None,
+            recovery_round: 0,
+            yielding_to: None,
+            making_way: None,
+            last_safety: SafetyAction::None,
+            stats: NavStats::default(),
+            cfg,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &NavigatorConfig {
+        &self.cfg
+    }
+
+    /// The robot's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The local costmap (the node feeds it scans).
+    pub fn costmap_mut(&mut self) -> &mut LocalCostmap {
+        &mut self.costmap
+    }
+
+    /// The local costmap.
+    pub fn costmap(&self) -> &LocalCostmap {
+        &self.costmap
+    }
+
+    /// Replaces the static layer (the global map); `None` drops it.
+    pub fn set_map(&mut self, map: Option<StaticMap>) {
+        self.map = map;
+    }
+
+    /// Counters.
+    pub fn stats(&self) -> &NavStats {
+        &self.stats
+    }
+
+    /// The priority (ageing: the time spent yielding so far).
+    pub fn priority(&self) -> f64 {
+        self.stats.yield_time
+    }
+
+    /// The path bookkeeping.
+    pub fn follower(&self) -> &PathFollower {
+        &self.follower
+    }
+
+    /// A new global plan (refused if empty or non-finite: the old one stays).
+    pub fn set_path(&mut self, path: &[(f64, f64)], t: f64) -> Result<(), ControlError> {
+        self.follower.set_path(path)?;
+        self.reset_progress(t);
+        self.recovery = None;
+        self.making_way = None;
+        Ok(())
+    }
+
+    /// Drops the plan (stop).
+    pub fn clear_path(&mut self) {
+        self.follower.clear();
+        self.recovery = None;
+        self.making_way = None;
+        self.yielding_to = None;
+    }
+
+    /// Forgets time-dependent state (time went back, the pose jumped): the plan stays,
+    /// the costmap's laser layer is cleared.
+    pub fn reset(&mut self) {
+        self.costmap.clear();
+        self.command = (0.0, 0.0);
+        self.last_t = None;
+        self.last_pose = None;
+        self.last_plan_t = f64::NEG_INFINITY;
+        self.recovery = None;
+        self.making_way = None;
+        self.yielding_to = None;
+        self.best_progress = f64::INFINITY;
+    }
+
+    fn reset_progress(&mut self, t: f64) {
+        self.best_progress = f64::INFINITY;
+        self.best_progress_t = t;
+        self.stats.stalled = 0.0;
+    }
+
+    /// Points of the plan ahead (the published intent).
+    pub fn path_ahead(&self) -> Vec<(f64, f64)> {
+        if self.follower.status() != FollowStatus::Following {
+            return vec![];
+        }
+        self.follower.points_ahead(self.cfg.team.path_ahead, 0.2)
+    }
+
+    fn teammate_discs(&self, teammates: &[Teammate]) -> Vec<(f64, f64, f64)> {
+        teammates.iter().map(|t| (t.x, t.y, t.radius)).collect()
+    }
+
+    /// The nearest teammate within `blocker_distance` in the front half, if any.
+    fn blocker(&self, pose: Pose2, teammates: &[Teammate]) -> Option<String> {
+        teammates
+            .iter()
+            .filter(|t| {
+                let (dx, dy) = (t.x - pose.x, t.y - pose.y);
+                let d = dx.hypot(dy);
+                let ahead = wrap_angle(dy.atan2(dx) - pose.yaw).abs() < 1.9;
+                d <= self.cfg.recovery.blocker_distance + t.radius - 0.18 && ahead
+            })
+            .min_by(|a, b| {
+                let da = (a.x - pose.x).hypot(a.y - pose.y);
+                let db = (b.x - pose.x).hypot(b.y - pose.y);
+                da.total_cmp(&db)
+            })
+            .map(|t| t.name.clone())
+    }
+
+    /// Whether backing up `distance` m from `pose` stays clear on the costmap.
+    fn rear_clear(&self, pose: Pose2, distance: f64) -> bool {
+        let steps = (distance / 0.05).ceil() as usize;
+        (1..=steps).all(|k| {
+            let s = k as f64 * 0.05;
+            let (x, y) = (pose.x - s * pose.yaw.cos(), pose.y - s * pose.yaw.sin());
+            self.planner.admissible(&self.costmap, x, y)
+        })
+    }
+
+    fn start_recovery(&mut self, t: f64, pose: Pose2, teammates: &[Teammate]) -> String {
+        self.stats.recoveries += 1;
+        let carrot = self
+            .follower
+            .point_ahead(self.cfg.follower.lookahead)
+            .unwrap_or((pose.x + pose.yaw.cos(), pose.y + pose.yaw.sin()));
+        let target_yaw = (carrot.1 - pose.y).atan2(carrot.0 - pose.x);
+        let (kind, other) = match self.blocker(pose, teammates) {
+            Some(b) => (Recovery::WaitForTeammate, b),
+            None => {
+                let order = [Recovery::BackUp, Recovery::Spin, Recovery::Wait];
+                let mut k = order[self.recovery_round % order.len()];
+                self.recovery_round += 1;
+                if k == Recovery::BackUp
+                    && !self.rear_clear(pose, self.cfg.recovery.backup_distance + 0.05)
+                {
+                    k = Recovery::Spin;
+                }
+                if k == Recovery::Spin && wrap_angle(target_yaw - pose.yaw).abs() < 0.3 {
+                    // Already facing the plan: turning achieves nothing; back up or wait.
+                    k = if self.rear_clear(pose, self.cfg.recovery.backup_distance + 0.05) {
+                        Recovery::BackUp
+                    } else {
+                        Recovery::Wait
+                    };
+                }
+                (k, String::new())
+            }
+        };
+        let msg = format!(
+            "no progress for {:.1} s at ({:.2}, {:.2}): recovery '{}'{} (#{})",
+            t - self.best_progress_t,
+            pose.x,
+            pose.y,
+            kind.name(),
+            if other.is_empty() {
+                String::new()
+            } else {
+                format!(" ({other} is in the way)")
+            },
+            self.stats.recoveries
+        );
+        self.recovery = Some(RunningRecovery {
+            kind,
+            since: t,
+            start: pose,
+            target_yaw,
+            other,
+        });
+        msg
+    }
+
+    /// One step (see the module docs).
+    pub fn step(&mut self, input: NavInput) -> NavOutput {
+        let NavInput {
+            t,
+            pose,
+            scan_points,
+            teammates,
+        } = input;
+        let dt = match self.last_t {
+            Some(l) if t >= l => (t - l).min(1.0),
+            _ => 0.0,
+        };
+        self.last_t = Some(t);
+        if let Some(p) = self.last_pose {
+            let d = (pose.x - p.x).hypot(pose.y - p.y);
+            if d < 1.0 {
+                self.stats.distance += d;
+            }
+        }
+        self.last_pose = Some(pose);
+        self.costmap.recentre(pose.x, pose.y);
+        let discs = self.teammate_discs(teammates);
+        self.costmap.update(self.map.as_ref(), &discs);
+        let mut out = NavOutput {
+            v: 0.0,
+            w: 0.0,
+            state: NavState::Idle,
+            other: String::new(),
+            trajectory: vec![],
+            safety: SafetyAction::None,
+            event: None,
+        };
+        if pose.check().is_err() {
+            self.command = (0.0, 0.0);
+            return out;
+        }
+        let status = match self.follower.status() {
+            FollowStatus::Idle => None,
+            _ => self.follower.update(&pose).ok().map(|o| o.status),
+        };
+        match status {
+            None => {
+                self.command = (0.0, 0.0);
+                self.yielding_to = None;
+                return out;
+            }
+            Some(FollowStatus::Arrived) => {
+                self.command = (0.0, 0.0);
+                self.yielding_to = None;
+                out.state = NavState::Arrived;
+                return out;
+            }
+            _ => {}
+        }
+        // Progress along the plan: remaining path length.
+        let remaining = self.follower.length() - self.follower.progress();
+        let to_end = self
+            .follower
+            .path()
+            .last()
+            .map(|e| (e.0 - pose.x).hypot(e.1 - pose.y))
+            .unwrap_or(0.0);
+        let left = remaining.max(to_end);
+        if left < self.best_progress - self.cfg.recovery.progress_distance {
+            self.best_progress = left;
+            self.best_progress_t = t;
+            self.recovery_round = 0;
+        }
+        // Right of way.
+        let ahead = self.path_ahead();
+        let me = Me {
+            name: &self.name,
+            x: pose.x,
+            y: pose.y,
+            yaw: pose.yaw,
+            radius: self.cfg.planner.robot_radius,
+            priority: self.priority(),
+            yielding_to: self.yielding_to.as_deref(),
+            path_ahead: &ahead,
+        };
+        let decision = right_of_way(&self.cfg.team, &me, teammates);
+        let (mut v, mut w);
+        match decision {
+            RightOfWay::Yield(to) | RightOfWay::MakeWay(to)
+                if self.making_way.as_ref().is_some_and(|m| m.0 == to) =>
+            {
+                // Keep driving to the make-way point.
+                let (_, goal, since) = self.making_way.clone().expect("checked");
+                let reached = (goal.0 - pose.x).hypot(goal.1 - pose.y) < 0.12;
+                if reached || t - since > 8.0 {
+                    self.making_way = None;
+                    (v, w) = (0.0, 0.0);
+                    out.state = NavState::Yielding;
+                } else {
+                    (v, w) = self.drive_to(pose, goal, &[goal], true, t);
+                    out.state = NavState::MakingWay;
+                }
+                self.stats.yield_time += dt;
+                self.yielding_to = Some(to.clone());
+                out.other = to;
+                self.best_progress_t = t;
+            }
+            RightOfWay::MakeWay(to) => {
+                let mate = teammates.iter().find(|m| m.name == to).cloned();
+                let goal = mate.and_then(|m| {
+                    make_way_goal((pose.x, pose.y), &m, &|x, y| {
+                        self.planner.admissible(&self.costmap, x, y)
+                    })
+                });
+                match goal {
+                    Some(g) => {
+                        out.event = Some(format!(
+                            "{to} is blocked by me: making way to ({:.2}, {:.2})",
+                            g.0, g.1
+                        ));
+                        self.making_way = Some((to.clone(), g, t));
+                        (v, w) = self.drive_to(pose, g, &[g], true, t);
+                        out.state = NavState::MakingWay;
+                    }
+                    None => {
+                        (v, w) = (0.0, 0.0);
+                        out.state = NavState::Yielding;
+                    }
+                }
+                self.stats.yield_time += dt;
+                self.yielding_to = Some(to.clone());
+                out.other = to;
+                self.best_progress_t = t;
+            }
+            RightOfWay::Yield(to) => {
+                if self.yielding_to.as_deref() != Some(to.as_str()) {
+                    self.stats.yields += 1;
+                    out.event = Some(format!(
+                        "yielding to {to} (priority {:.1} against mine {:.1})",
+                        teammates
+                            .iter()
+                            .find(|m| m.name == to)
+                            .map(|m| m.priority)
+                            .unwrap_or(0.0),
+                        self.priority()
+                    ));
+                }
+                self.making_way = None;
+                self.recovery = None;
+                self.stats.yield_time += dt;
+                self.yielding_to = Some(to.clone());
+                (v, w) = (0.0, 0.0);
+                out.state = NavState::Yielding;
+                out.other = to;
+                // Waiting for a teammate is not a stall.
+                self.best_progress_t = t;
+            }
+            RightOfWay::Proceed => {
+                if let Some(was) = self.yielding_to.take() {
+                    out.event = Some(format!("{was} has passed: going on"));
+                    self.best_progress_t = t;
+                }
+                self.making_way = None;
+                (v, w, out.state, out.other) = self.proceed(t, pose, teammates, &mut out.event);
+            }
+        }
+        self.stats.stalled = t - self.best_progress_t;
+        if out.state != NavState::Yielding && out.state != NavState::MakingWay {
+            self.stats.longest_stall = self.stats.longest_stall.max(self.stats.stalled);
+        }
+        // The safety layer, last (backing up is checked on the costmap by the recovery).
+        let (sv, sw, action) = if v < 0.0 {
+            (v, w, SafetyAction::None)
+        } else {
+            self.safety.limit(scan_points, v, w)
+        };
+        if action == SafetyAction::Stop && self.last_safety != SafetyAction::Stop {
+            self.stats.safety_stops += 1;
+        }
+        self.last_safety = action;
+        (v, w) = (sv, sw);
+        self.command = (v, w);
+        out.v = v;
+        out.w = w;
+        out.safety = action;
+        out.trajectory = self.trajectory.clone();
+        out
+    }
+
+    /// Following (or recovering): returns (v, w, state, other).
+    fn proceed(
+        &mut self,
+        t: f64,
+        pose: Pose2,
+        teammates: &[Teammate],
+        event: &mut Option<String>,
+    ) -> (f64, f64, NavState, String) {
+        if let Some(r) = self.recovery.clone() {
+            let elapsed = t - r.since;
+            let rc = &self.cfg.recovery;
+            let done = elapsed > rc.max_duration;
+            let (v, w, finished) = match r.kind {
+                Recovery::WaitForTeammate => {
+                    let still = self.blocker(pose, teammates).is_some();
+                    (0.0, 0.0, done || elapsed > rc.wait_time || !still)
+                }
+                Recovery::Wait => (0.0, 0.0, done || elapsed > rc.wait_time),
+                Recovery::BackUp => {
+                    let d = (pose.x - r.start.x).hypot(pose.y - r.start.y);
+                    let clear = self.rear_clear(pose, 0.1);
+                    (
+                        -rc.backup_speed,
+                        0.0,
+                        done || d >= rc.backup_distance || !clear,
+                    )
+                }
+                Recovery::Spin => {
+                    let e = wrap_angle(r.target_yaw - pose.yaw);
+                    (
+                        0.0,
+                        (2.0 * e).clamp(-rc.spin_rate, rc.spin_rate),
+                        done || e.abs() < 0.15,
+                    )
+                }
+            };
+            if !finished {
+                self.trajectory.clear();
+                let state = if r.kind == Recovery::WaitForTeammate {
+                    NavState::Blocked
+                } else {
+                    NavState::Recovering
+                };
+                return (v, w, state, r.other.clone());
+            }
+            self.recovery = None;
+            // A fresh chance for the planner.
+            self.best_progress_t = t;
+            self.best_progress = f64::INFINITY;
+            *event = Some(format!(
+                "recovery '{}' done after {elapsed:.1} s",
+                r.kind.name()
+            ));
+        }
+        let carrot = self
+            .follower
+            .point_ahead(self.cfg.follower.lookahead)
+            .unwrap_or((pose.x, pose.y));
+        let ahead = self
+            .follower
+            .points_ahead(self.cfg.follower.lookahead + 1.0, 0.1);
+        let blocked_path = ahead
+            .iter()
+            .skip(2)
+            .any(|p| !self.planner.admissible(&self.costmap, p.0, p.1));
+        let (v, w) = self.drive_to(pose, carrot, &ahead, blocked_path, t);
+        let mut state = if self.blocked {
+            NavState::Blocked
+        } else {
+            NavState::Following
+        };
+        let mut other = String::new();
+        if self.blocked {
+            other = self.blocker(pose, teammates).unwrap_or_default();
+        }
+        if t - self.best_progress_t > self.cfg.recovery.progress_timeout {
+            *event = Some(self.start_recovery(t, pose, teammates));
+            let r = self.recovery.as_ref().expect("just started");
+            state = if r.kind == Recovery::WaitForTeammate {
+                NavState::Blocked
+            } else {
+                NavState::Recovering
+            };
+            other = r.other.clone();
+            return (0.0, 0.0, state, other);
+        }
+        (v, w, state, other)
+    }
+
+    /// The local planner towards `carrot` (replanned every [`PLAN_PERIOD`]).
+    fn drive_to(
+        &mut self,
+        pose: Pose2,
+        carrot: (f64, f64),
+        path: &[(f64, f64)],
+        path_blocked: bool,
+        t: f64,
+    ) -> (f64, f64) {
+        if t - self.last_plan_t < PLAN_PERIOD && !self.trajectory.is_empty() {
+            return self.command;
+        }
+        self.last_plan_t = t;
+        // Slow down over the last metre to the carrot when it is the plan's end.
+        let end = self.follower.path().last().copied();
+        let mut limit = f64::INFINITY;
+        let mut is_goal = false;
+        if let Some(e) = end {
+            if (e.0 - carrot.0).hypot(e.1 - carrot.1) < 1e-6 {
+                is_goal = true;
+                let d = (e.0 - pose.x).hypot(e.1 - pose.y);
+                let f = &self.cfg.follower;
+                limit = (f.max_speed * (d / f.slow_down_distance).min(1.0)).max(f.min_speed);
+            }
+        }
+        let req = PlanRequest {
+            pose,
+            previous: self.command,
+            carrot,
+            path_ahead: path,
+            path_blocked,
+            carrot_is_goal: is_goal,
+            speed_limit: limit,
+        };
+        match self.planner.plan(&req, &self.costmap) {
+            PlanOutcome::Drive(tr) => {
+                self.blocked = tr.v == 0.0 && tr.w == 0.0;
+                self.trajectory = tr.poses;
+                (tr.v, tr.w)
+            }
+            PlanOutcome::Blocked => {
+                self.blocked = true;
+                self.trajectory.clear();
+                (0.0, 0.0)
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

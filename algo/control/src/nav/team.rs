@@ -1,0 +1,506 @@
+//! Right of way between teammates (a priority rule with ageing, after Open-RMF's traffic
+//! negotiation reduced to its simplest deterministic form).
+//!
+//! Every robot publishes its navigation state: pose, the next metres of its global path
+//! (`path_ahead`), its priority and what it is doing. Two robots are in **conflict** when
+//! they are within `coordination_radius` of each other and their intents (position plus
+//! path ahead) come within `2 * radius + conflict_margin`, unless they go the same way
+//! (the one behind just follows: the planner and the safety layer keep its distance).
+//! In a conflict:
+//!
+//! 1. a teammate already yielding to me, or making way for me, leaves me the way;
+//! 2. a robot that yields keeps yielding to the same teammate while the conflict lasts
+//!    (no flip-flop when priorities cross), unless that teammate is itself yielding to a
+//!    third robot and I rank above it (a waiting cycle is broken by its top robot);
+//! 3. otherwise the lower priority yields. Priority is the time a robot has spent
+//!    yielding so far (it ages, so nobody starves), ties broken by name (smaller first).
+//!
+//! A yielding robot stops where it is, before the conflict (detection reaches
+//! `coordination_radius` ahead, so it waits outside a door rather than in it). When the
+//! robot with the way reports itself blocked by a yielding robot, that one **makes way**:
+//! it drives to the nearby free point farthest from the other's path
+//! ([`make_way_goal`]).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{positive, ControlError};
+
+/// What a robot's navigation is doing (as `multibot_msgs/NavigationStatus.state`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum NavState {
+    /// No plan.
+    Idle,
+    /// Following its plan.
+    Following,
+    /// Waiting for a teammate to pass.
+    Yielding,
+    /// Moving out of a teammate's way.
+    MakingWay,
+    /// Running a recovery.
+    Recovering,
+    /// No admissible motion.
+    Blocked,
+    /// At the plan's end.
+    Arrived,
+}
+
+impl NavState {
+    /// The message constant.
+    pub fn code(self) -> u8 {
+        match self {
+            NavState::Idle => 0,
+            NavState::Following => 1,
+            NavState::Yielding => 2,
+            NavState::MakingWay => 3,
+            NavState::Recovering => 4,
+            NavState::Blocked => 5,
+            NavState::Arrived => 6,
+        }
+    }
+
+    /// From the message constant (unknown codes: `None`).
+    pub fn from_code(c: u8) -> Option<NavState> {
+        Some(match c {
+            0 => NavState::Idle,
+            1 => NavState::Following,
+            2 => NavState::Yielding,
+            3 => NavState::MakingWay,
+            4 => NavState::Recovering,
+            5 => NavState::Blocked,
+            6 => NavState::Arrived,
+            _ => return None,
+        })
+    }
+}
+
+/// A teammate as its navigation status describes it (map frame).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Teammate {
+    /// Its name (namespace).
+    pub name: String,
+    /// Stamp of the status (s).
+    pub stamp: f64,
+    /// Position (m).
+    pub x: f64,
+    /// Position (m).
+    pub y: f64,
+    /// Heading (rad).
+    pub yaw: f64,
+    /// Radius (m).
+    pub radius: f64,
+    /// Commanded speed (m/s).
+    pub speed: f64,
+    /// Its priority.
+    pub priority: f64,
+    /// What it does.
+    pub state: NavState,
+    /// The teammate its state refers to (yielding to, making way for, blocked by).
+    pub other: String,
+    /// The next metres of its global path.
+    pub path_ahead: Vec<(f64, f64)>,
+}
+
+impl Teammate {
+    /// Why this teammate's data cannot be used, if it cannot (non-finite values, a
+    /// negative radius).
+    pub fn invalid(&self) -> Option<&'static str> {
+        let finite = [
+            self.x,
+            self.y,
+            self.yaw,
+            self.radius,
+            self.speed,
+            self.priority,
+            self.stamp,
+        ]
+        .iter()
+        .all(|v| v.is_finite());
+        if !finite {
+            return Some("non-finite pose, radius, speed, priority or stamp");
+        }
+        if self.radius <= 0.0 || self.radius > 5.0 {
+            return Some("radius outside (0, 5] m");
+        }
+        if self
+            .path_ahead
+            .iter()
+            .any(|p| !(p.0.is_finite() && p.1.is_finite()))
+        {
+            return Some("non-finite path point");
+        }
+        None
+    }
+}
+
+/// Coordination parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TeamConfig {
+    /// Teammates farther than this are not coordinated with (m); 2.5.
+    pub coordination_radius: f64,
+    /// Intents closer than `2 * radius + conflict_margin` conflict (m); 0.25.
+    pub conflict_margin: f64,
+    /// Length of the path ahead that counts (and is published) (m); 2.0.
+    pub path_ahead: f64,
+    /// Headings within this angle go "the same way" (rad); 1.0 (57 degrees).
+    pub same_way_angle: f64,
+    /// A teammate's status older than this is ignored (s); 1.0.
+    pub stale_after: f64,
+}
+
+impl Default for TeamConfig {
+    fn default() -> Self {
+        TeamConfig {
+            coordination_radius: 2.5,
+            conflict_margin: 0.25,
+            path_ahead: 2.0,
+            same_way_angle: 1.0,
+            stale_after: 1.0,
+        }
+    }
+}
+
+impl TeamConfig {
+    /// Rejects impossible values, naming the field.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        positive("coordination_radius", self.coordination_radius)?;
+        crate::error::non_negative("conflict_margin", self.conflict_margin)?;
+        positive("path_ahead", self.path_ahead)?;
+        positive("same_way_angle", self.same_way_angle)?;
+        positive("stale_after", self.stale_after)
+    }
+}
+
+/// My side of a decision.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Me<'a> {
+    /// My name.
+    pub name: &'a str,
+    /// Position (m).
+    pub x: f64,
+    /// Position (m).
+    pub y: f64,
+    /// Heading (rad).
+    pub yaw: f64,
+    /// Radius (m).
+    pub radius: f64,
+    /// Priority.
+    pub priority: f64,
+    /// The teammate I yield to now, if any.
+    pub yielding_to: Option<&'a str>,
+    /// My path ahead.
+    pub path_ahead: &'a [(f64, f64)],
+}
+
+/// The decision.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RightOfWay {
+    /// No conflict, or I have the way.
+    Proceed,
+    /// Yield to this teammate (wait).
+    Yield(String),
+    /// Make way for this teammate (it is blocked by me while I yield to it).
+    MakeWay(String),
+}
+
+/// The direction of travel: along the path's first half metre, else the heading.
+fn direction(x: f64, y: f64, yaw: f64, path: &[(f64, f64)]) -> f64 {
+    path.iter()
+        .find(|p| (p.0 - x).hypot(p.1 - y) > 0.3)
+        .map(|p| (p.1 - y).atan2(p.0 - x))
+        .unwrap_or(yaw)
+}
+
+fn intent(x: f64, y: f64, path: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    std::iter::once((x, y))
+        .chain(path.iter().copied())
+        .collect()
+}
+
+/// Smallest distance between two point sequences, treated as polylines sampled at their
+/// points (the paths are dense: 0.25 m or less between points).
+fn closest(a: &[(f64, f64)], b: &[(f64, f64)]) -> f64 {
+    let mut d = f64::INFINITY;
+    for p in a {
+        for q in b {
+            d = d.min((p.0 - q.0).hypot(p.1 - q.1));
+        }
+    }
+    d
+}
+
+/// Whether I and `t` are in conflict (see the module docs).
+pub fn in_conflict(cfg: &TeamConfig, me: &Me, t: &Teammate) -> bool {
+    if (me.x - t.x).hypot(me.y - t.y) > cfg.coordination_radius {
+        return false;
+    }
+    let mine = intent(me.x, me.y, me.path_ahead);
+    let theirs = intent(t.x, t.y, &t.path_ahead);
+    if closest(&mine, &theirs) >= me.radius + t.radius + cfg.conflict_margin {
+        return false;
+    }
+    // Same way: one follows the other; no right of way to settle. A teammate that stands
+    // (no path) has no direction: only a moving one can be followed.
+    if !t.path_ahead.is_empty() && !me.path_ahead.is_empty() {
+        let a = direction(me.x, me.y, me.yaw, me.path_ahead);
+        let b = direction(t.x, t.y, t.yaw, &t.path_ahead);
+        if crate::types::wrap_angle(a - b).abs() < cfg.same_way_angle {
+            return false;
+        }
+    }
+    true
+}
+
+/// Priorities closer than this (s) count as equal, so that two robots reading each
+/// other's status a control step late still agree on who ranks first.
+pub const PRIORITY_HYSTERESIS: f64 = 0.5;
+
+/// Whether `a` ranks above `b` (priority beyond [`PRIORITY_HYSTERESIS`], then name).
+pub fn ranks_above(a_priority: f64, a_name: &str, b_priority: f64, b_name: &str) -> bool {
+    if (a_priority - b_priority).abs() <= PRIORITY_HYSTERESIS {
+        a_name < b_name
+    } else {
+        a_priority > b_priority
+    }
+}
+
+/// The decision for me against my (fresh, valid) teammates (see the module docs).
+pub fn right_of_way(cfg: &TeamConfig, me: &Me, teammates: &[Teammate]) -> RightOfWay {
+    // A teammate blocked by me while I yield to it: make way first.
+    if let Some(to) = me.yielding_to {
+        if let Some(t) = teammates.iter().find(|t| t.name == to) {
+            if t.state == NavState::Blocked && t.other == me.name {
+                return RightOfWay::MakeWay(t.name.clone());
+            }
+        }
+    }
+    let mut conflicts: Vec<&Teammate> = teammates
+        .iter()
+        .filter(|t| in_conflict(cfg, me, t))
+        .collect();
+    // Rule 1: those who leave me the way are no conflict. Both yielding to each other
+    // (each decided on the other's slightly older status): the smaller name goes, a rule
+    // that no timing can make both sides read differently.
+    let mut keep_yielding = None;
+    conflicts.retain(|t| {
+        let leaves_me =
+            matches!(t.state, NavState::Yielding | NavState::MakingWay) && t.other == me.name;
+        if leaves_me && me.yielding_to == Some(t.name.as_str()) && t.name.as_str() < me.name {
+            keep_yielding = Some(t.name.clone());
+        }
+        !leaves_me
+    });
+    if let Some(t) = keep_yielding {
+        return RightOfWay::Yield(t);
+    }
+    if conflicts.is_empty() {
+        return RightOfWay::Proceed;
+    }
+    // Rule 2: keep yielding to the same teammate while the conflict lasts.
+    if let Some(to) = me.yielding_to {
+        if let Some(t) = conflicts.iter().find(|t| t.name == to) {
+            let cycle = t.state == NavState::Yielding
+                && t.other != me.name
+                && ranks_above(me.priority, me.name, t.priority, &t.name);
+            if !cycle {
+                return RightOfWay::Yield(t.name.clone());
+            }
+        }
+    }
+    // Rule 3: the highest-ranked conflicting teammate above me gets the way.
+    conflicts
+        .iter()
+        .filter(|t| ranks_above(t.priority, &t.name, me.priority, me.name))
+        .max_by(|a, b| {
+            a.priority
+                .total_cmp(&b.priority)
+                .then_with(|| b.name.cmp(&a.name))
+        })
+        .map(|t| RightOfWay::Yield(t.name.clone()))
+        .unwrap_or(RightOfWay::Proceed)
+}
+
+/// Where to go to make way for `t`: among points on rings of 0.6 and 1.0 m around me (16
+/// directions each) that `admissible` accepts along the straight line from me, the one
+/// farthest from `t`'s intent (position and path ahead). `None` if none is admissible.
+pub fn make_way_goal(
+    me: (f64, f64),
+    t: &Teammate,
+    admissible: &dyn Fn(f64, f64) -> bool,
+) -> Option<(f64, f64)> {
+    let theirs = intent(t.x, t.y, &t.path_ahead);
+    let mut best: Option<((f64, f64), f64)> = None;
+    for ring in [0.6, 1.0] {
+        for k in 0..16 {
+            let a = k as f64 * std::f64::consts::TAU / 16.0;
+            let g = (me.0 + ring * a.cos(), me.1 + ring * a.sin());
+            let steps = (ring / 0.05).ceil() as usize;
+            let ok = (1..=steps).all(|s| {
+                let f = s as f64 / steps as f64;
+                admissible(me.0 + f * (g.0 - me.0), me.1 + f * (g.1 - me.1))
+            });
+            if !ok {
+                continue;
+            }
+            let score = closest(&[g], &theirs);
+            if best.is_none_or(|(_, s)| score > s + 1e-9) {
+                best = Some((g, score));
+            }
+        }
+    }
+    best.map(|(g, _)| g)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mate(name: &str, x: f64, y: f64, path: Vec<(f64, f64)>, priority: f64) -> Teammate {
+        Teammate {
+            name: name.into(),
+            stamp: 0.0,
+            x,
+            y,
+            yaw: 0.0,
+            radius: 0.18,
+            speed: 0.3,
+            priority,
+            state: NavState::Following,
+            other: String::new(),
+            path_ahead: path,
+        }
+    }
+
+    fn line(from: (f64, f64), to: (f64, f64)) -> Vec<(f64, f64)> {
+        (1..=8)
+            .map(|k| {
+                let f = k as f64 / 8.0;
+                (from.0 + f * (to.0 - from.0), from.1 + f * (to.1 - from.1))
+            })
+            .collect()
+    }
+
+    fn me<'a>(name: &'a str, x: f64, y: f64, path: &'a [(f64, f64)], p: f64) -> Me<'a> {
+        Me {
+            name,
+            x,
+            y,
+            yaw: 0.0,
+            radius: 0.18,
+            priority: p,
+            yielding_to: None,
+            path_ahead: path,
+        }
+    }
+
+    #[test]
+    fn head_on_the_lower_priority_yields_and_the_other_proceeds() {
+        let cfg = TeamConfig::default();
+        // Robot a at (0, 0) going +x, robot b at (2, 0) going -x: a head-on conflict.
+        let pa = line((0.0, 0.0), (2.0, 0.0));
+        let pb = line((2.0, 0.0), (0.0, 0.0));
+        let a = me("robot1", 0.0, 0.0, &pa, 0.0);
+        let b = mate("robot2", 2.0, 0.0, pb.clone(), 0.0);
+        assert!(in_conflict(&cfg, &a, &b));
+        // Equal priorities: the name decides (robot1 first).
+        assert_eq!(
+            right_of_way(&cfg, &a, std::slice::from_ref(&b)),
+            RightOfWay::Proceed
+        );
+        let b_me = me("robot2", 2.0, 0.0, &pb, 0.0);
+        let a_mate = mate("robot1", 0.0, 0.0, pa.clone(), 0.0);
+        assert_eq!(
+            right_of_way(&cfg, &b_me, std::slice::from_ref(&a_mate)),
+            RightOfWay::Yield("robot1".into())
+        );
+        // Ageing: robot2 has waited 5 s: it now ranks first.
+        let b_aged = Me {
+            priority: 5.0,
+            ..b_me.clone()
+        };
+        assert_eq!(
+            right_of_way(&cfg, &b_aged, std::slice::from_ref(&a_mate)),
+            RightOfWay::Proceed
+        );
+        // ...but a robot already yielding keeps yielding while the conflict lasts.
+        let b_locked = Me {
+            priority: 5.0,
+            yielding_to: Some("robot1"),
+            ..b_me.clone()
+        };
+        assert_eq!(
+            right_of_way(&cfg, &b_locked, std::slice::from_ref(&a_mate)),
+            RightOfWay::Yield("robot1".into())
+        );
+        // And robot1 keeps the way when robot2 yields to it, whatever the priorities.
+        let b_yielding = Teammate {
+            state: NavState::Yielding,
+            other: "robot1".into(),
+            priority: 5.0,
+            ..b.clone()
+        };
+        assert_eq!(right_of_way(&cfg, &a, &[b_yielding]), RightOfWay::Proceed);
+    }
+
+    #[test]
+    fn same_way_far_apart_and_crossing_cases() {
+        let cfg = TeamConfig::default();
+        // Following in a corridor: both go +x, b 1 m ahead: no conflict.
+        let pa = line((0.0, 0.0), (2.0, 0.0));
+        let a = me("robot2", 0.0, 0.0, &pa, 0.0);
+        let b = mate("robot1", 1.0, 0.0, line((1.0, 0.0), (3.0, 0.0)), 0.0);
+        assert!(!in_conflict(&cfg, &a, &b));
+        // Far apart: none.
+        let c = mate("robot1", 6.0, 0.0, line((6.0, 0.0), (4.0, 0.0)), 0.0);
+        assert!(!in_conflict(&cfg, &a, &c));
+        // Crossing at a junction: a goes +x, d comes down -y through (1, 0).
+        let d = mate("robot1", 1.0, 1.0, line((1.0, 1.0), (1.0, -1.0)), 0.0);
+        assert!(in_conflict(&cfg, &a, &d));
+        assert_eq!(
+            right_of_way(&cfg, &a, &[d]),
+            RightOfWay::Yield("robot1".into())
+        );
+        // A standing teammate on my path (no path of its own) is a conflict.
+        let s = mate("robot1", 1.0, 0.0, vec![], 0.0);
+        assert!(in_conflict(&cfg, &a, &s));
+    }
+
+    #[test]
+    fn a_waiting_cycle_is_broken_by_its_top_robot_and_blocked_teammates_get_way() {
+        let cfg = TeamConfig::default();
+        let pa = line((0.0, 0.0), (2.0, 0.0));
+        // I (priority 3) yield to robot2 (priority 1), which yields to robot3: I go.
+        let mut t = mate("robot2", 2.0, 0.0, line((2.0, 0.0), (0.0, 0.0)), 1.0);
+        t.state = NavState::Yielding;
+        t.other = "robot3".into();
+        let m = Me {
+            yielding_to: Some("robot2"),
+            ..me("robot1", 0.0, 0.0, &pa, 3.0)
+        };
+        assert_eq!(
+            right_of_way(&cfg, &m, std::slice::from_ref(&t)),
+            RightOfWay::Proceed
+        );
+        // The teammate I yield to reports itself blocked by me: make way.
+        t.state = NavState::Blocked;
+        t.other = "robot1".into();
+        assert_eq!(
+            right_of_way(&cfg, &m, std::slice::from_ref(&t)),
+            RightOfWay::MakeWay("robot2".into())
+        );
+        // The make-way goal is admissible and away from its path (along y here).
+        let g = make_way_goal((0.0, 0.0), &t, &|_, y| y > -0.5).unwrap();
+        assert!(g.1 > 0.5, "{g:?}");
+        assert!(make_way_goal((0.0, 0.0), &t, &|_, _| false).is_none());
+        // Bad teammate data is recognised.
+        let mut bad = t.clone();
+        bad.x = f64::NAN;
+        assert!(bad.invalid().is_some());
+        assert!(t.invalid().is_none());
+        assert_eq!(
+            NavState::from_code(NavState::MakingWay.code()),
+            Some(NavState::MakingWay)
+        );
+        assert_eq!(NavState::from_code(99), None);
+    }
+}
