@@ -89,6 +89,39 @@ impl Collision {
 }
 
 ros_message! {
+    /// `multibot_msgs/NavigationStatus` (topic `nav/status`): a robot's local navigation.
+    "multibot_msgs" / "NavigationStatus" => pub struct NavigationStatus {
+        pub header: Header,
+        pub robot: String,
+        pub state: u8,
+        pub other: String,
+        pub message: String,
+        pub pose: crate::geometry_msgs::Pose,
+        pub radius: f64,
+        pub speed: f64,
+        pub yaw_rate: f64,
+        pub priority: f64,
+        pub path_ahead: Vec<Point>,
+        pub trajectory: Vec<Point>,
+        pub recoveries: u32,
+        pub yields: u32,
+        pub safety_stops: u32,
+        pub distance: f64,
+        pub stalled: f64,
+        pub longest_stall: f64,
+    }
+}
+impl NavigationStatus {
+    pub const STATE_IDLE: u8 = 0;
+    pub const STATE_FOLLOWING: u8 = 1;
+    pub const STATE_YIELDING: u8 = 2;
+    pub const STATE_MAKING_WAY: u8 = 3;
+    pub const STATE_RECOVERING: u8 = 4;
+    pub const STATE_BLOCKED: u8 = 5;
+    pub const STATE_ARRIVED: u8 = 6;
+}
+
+ros_message! {
     /// `multibot_msgs/PoseGraph` (topic `slam/pose_graph`): nodes with marginals, edges.
     "multibot_msgs" / "PoseGraph" => pub struct PoseGraph {
         pub header: Header,
@@ -271,6 +304,41 @@ pub fn constants() -> Vec<(&'static str, &'static str, i64)> {
             "Collision",
             "OBSTACLE_ROBOT",
             Collision::OBSTACLE_ROBOT as i64,
+        ),
+        (
+            "NavigationStatus",
+            "STATE_IDLE",
+            NavigationStatus::STATE_IDLE as i64,
+        ),
+        (
+            "NavigationStatus",
+            "STATE_FOLLOWING",
+            NavigationStatus::STATE_FOLLOWING as i64,
+        ),
+        (
+            "NavigationStatus",
+            "STATE_YIELDING",
+            NavigationStatus::STATE_YIELDING as i64,
+        ),
+        (
+            "NavigationStatus",
+            "STATE_MAKING_WAY",
+            NavigationStatus::STATE_MAKING_WAY as i64,
+        ),
+        (
+            "NavigationStatus",
+            "STATE_RECOVERING",
+            NavigationStatus::STATE_RECOVERING as i64,
+        ),
+        (
+            "NavigationStatus",
+            "STATE_BLOCKED",
+            NavigationStatus::STATE_BLOCKED as i64,
+        ),
+        (
+            "NavigationStatus",
+            "STATE_ARRIVED",
+            NavigationStatus::STATE_ARRIVED as i64,
         ),
         (
             "PoseGraph",

@@ -47,6 +47,7 @@ macro_rules! for_each_message {
             $crate::multibot_msgs::RelativeObservations,
             $crate::multibot_msgs::GameState,
             $crate::multibot_msgs::Collision,
+            $crate::multibot_msgs::NavigationStatus,
             $crate::multibot_msgs::PoseGraph,
             $crate::multibot_msgs::LearningStats,
             $crate::multibot_msgs::FrontierCandidate,

@@ -1,7 +1,11 @@
 //! Parameters of the controller node (every field is a ROS parameter).
 
+use multibot_control::nav::{
+    LocalCostmapConfig, LocalPlannerConfig, NavigatorConfig, RecoveryConfig, SafetyConfig,
+    TeamConfig,
+};
 use multibot_control::{ControllerKind, FollowerConfig, WheelLoopConfig};
-use multibot_ros::{require, Invalid, NodeConfig};
+use multibot_ros::{require, require_namespace_names, ArrayKind, Invalid, NodeConfig};
 use serde::{Deserialize, Serialize};
 
 /// Controller node configuration; follower and loop defaults are those of
@@ -41,12 +45,40 @@ pub struct Config {
     pub slow_down_distance: f64,
     pub max_yaw_rate: f64,
     pub rotate_in_place_angle: f64,
+    /// What follows the plan: `dwa` (the team navigation layer: local costmap, dynamic
+    /// window planner, safety layer, recoveries, right of way; `multibot_control::nav`) or
+    /// `pure_pursuit` (the follower above, which stops for nothing).
+    pub local_planner: String,
+    /// Teammates' namespaces (e.g. `[robot2, robot3]`): their `nav/status` is read for the
+    /// local costmap and the right of way (`dwa` only).
+    pub team: Vec<String>,
+    /// The global (team) map for the local costmap's static layer; empty: none.
+    pub map_topic: String,
+    /// The laser's mount ahead of `base_link` (m); 0.1 (the simulator's `N/laser`).
+    pub laser_offset_x: f64,
+    /// Footprint radius (m); 0.18 (the simulator's robots).
+    pub robot_radius: f64,
+    /// `dwa`: the carrot's distance ahead on the plan (m); 0.8.
+    pub carrot_distance: f64,
+    /// `dwa`: arrival radius around the plan's end (m); 0.2.
+    pub arrival_tolerance: f64,
+    /// `dwa`: the rolling local costmap.
+    pub costmap: LocalCostmapConfig,
+    /// `dwa`: the dynamic-window planner (speed and acceleration limits, critics).
+    pub planner: LocalPlannerConfig,
+    /// `dwa`: the safety layer on the raw laser points.
+    pub safety: SafetyConfig,
+    /// `dwa`: right of way between teammates.
+    pub coordination: TeamConfig,
+    /// `dwa`: progress checking and recoveries.
+    pub recovery: RecoveryConfig,
 }
 
 impl Default for Config {
     fn default() -> Self {
         let f = FollowerConfig::default();
         let l = WheelLoopConfig::default();
+        let n = NavigatorConfig::default();
         Config {
             controller: "sfsmnn".into(),
             mode: "dynamic".into(),
@@ -64,6 +96,18 @@ impl Default for Config {
             slow_down_distance: f.slow_down_distance,
             max_yaw_rate: f.max_yaw_rate,
             rotate_in_place_angle: f.rotate_in_place_angle,
+            local_planner: "dwa".into(),
+            team: vec![],
+            map_topic: String::new(),
+            laser_offset_x: 0.1,
+            robot_radius: n.robot_radius,
+            carrot_distance: n.follower.lookahead,
+            arrival_tolerance: n.follower.goal_tolerance,
+            costmap: n.costmap,
+            planner: n.planner,
+            safety: n.safety,
+            coordination: n.team,
+            recovery: n.recovery,
         }
     }
 }
@@ -84,6 +128,32 @@ impl Config {
             effort_limit: self.effort_limit,
             max_reference_accel: self.max_reference_accel,
             ..WheelLoopConfig::for_kind(self.kind())
+        }
+    }
+
+    /// Whether the navigation layer follows the plan.
+    pub fn dwa(&self) -> bool {
+        self.local_planner == "dwa"
+    }
+
+    /// The navigation layer's configuration.
+    pub fn navigator(&self) -> NavigatorConfig {
+        NavigatorConfig {
+            robot_radius: self.robot_radius,
+            costmap: self.costmap.clone(),
+            planner: self.planner.clone(),
+            safety: self.safety.clone(),
+            team: self.coordination.clone(),
+            recovery: self.recovery.clone(),
+            follower: FollowerConfig {
+                lookahead: self.carrot_distance,
+                goal_tolerance: self.arrival_tolerance,
+                max_speed: self.planner.max_speed,
+                min_speed: self.planner.min_speed,
+                slow_down_distance: self.slow_down_distance,
+                max_yaw_rate: self.planner.max_yaw_rate,
+                rotate_in_place_angle: self.rotate_in_place_angle,
+            },
         }
     }
 
@@ -147,7 +217,53 @@ impl NodeConfig for Config {
         };
         self.loops().validate().map_err(named)?;
         self.follower().validate().map_err(named)?;
+        require(
+            ["dwa", "pure_pursuit"].contains(&self.local_planner.as_str()),
+            "local_planner",
+            "must be dwa or pure_pursuit",
+        )?;
+        require_namespace_names(&self.team, "team")?;
+        for (name, v) in [
+            ("laser_offset_x", self.laser_offset_x),
+            ("robot_radius", self.robot_radius),
+            ("carrot_distance", self.carrot_distance),
+            ("arrival_tolerance", self.arrival_tolerance),
+        ] {
+            require(
+                v.is_finite() && (v > 0.0 || name == "laser_offset_x"),
+                name,
+                "must be a positive number",
+            )?;
+        }
+        // Each section's own check names its field: prefix the section.
+        let section = |prefix: &'static str| {
+            move |e: multibot_control::ControlError| match e {
+                multibot_control::ControlError::InvalidParameter { name, reason } => Invalid {
+                    param: format!("{prefix}.{name}"),
+                    reason,
+                },
+                e => Invalid {
+                    param: prefix.into(),
+                    reason: e.to_string(),
+                },
+            }
+        };
+        let nav = self.navigator();
+        nav.costmap.validate().map_err(section("costmap"))?;
+        let mut planner = nav.planner.clone();
+        planner.robot_radius = self.robot_radius;
+        planner.validate().map_err(section("planner"))?;
+        let mut safety = nav.safety.clone();
+        safety.robot_radius = self.robot_radius;
+        safety.validate().map_err(section("safety"))?;
+        nav.team.validate().map_err(section("coordination"))?;
+        nav.recovery.validate().map_err(section("recovery"))?;
+        nav.validate().map_err(named)?;
         Ok(())
+    }
+
+    fn array_kinds() -> Vec<(&'static str, ArrayKind)> {
+        vec![("team", ArrayKind::String)]
     }
 }
 

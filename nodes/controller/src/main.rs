@@ -7,8 +7,17 @@
 //! Publishes `tracking_error` (std_msgs/Float64MultiArray, labelled). Stale feedback or
 //! teleop, NaN and pose jumps stop or hold the robot with a warning; an empty `plan` is a
 //! stop; a `goal` equal to the current plan's end is that plan's goal (ignored).
+//!
+//! With `local_planner:=dwa` (the default) the plan goes through the team navigation
+//! layer (`multibot_control::nav`): a rolling local costmap from `scan` (and `map_topic`,
+//! and the teammates of `team` from their `nav/status`), a dynamic-window planner, the
+//! safety layer on the raw laser, recoveries and the right of way between teammates; its
+//! `(v, w)` goes through the same torque loops (or out as `cmd_vel`). It publishes
+//! `nav/status` (multibot_msgs/NavigationStatus), `local_plan` (nav_msgs/Path, the chosen
+//! arc) and `local_costmap` (nav_msgs/OccupancyGrid, 2 Hz).
 
 mod config;
+mod nav;
 
 /// Kinematic mode, turning in place: yaw rate per radian of azimuth error (1/s).
 const TURN_GAIN: f64 = 2.0;
@@ -23,13 +32,16 @@ use multibot_msgs::builtin_interfaces::Time;
 use multibot_msgs::geometry_msgs::{
     Pose, PoseStamped, PoseWithCovarianceStamped, Twist, TwistStamped, Vector3,
 };
-use multibot_msgs::nav_msgs::{Odometry, Path};
+use multibot_msgs::multibot_msgs::NavigationStatus;
+use multibot_msgs::nav_msgs::{OccupancyGrid, Odometry, Path};
+use multibot_msgs::sensor_msgs::LaserScan;
 use multibot_msgs::std_msgs::{Float64MultiArray, Header, MultiArrayDimension, MultiArrayLayout};
 use multibot_ros::{qos, RosNode, Warnings};
 use nalgebra::Isometry2;
 use ros2_client::Publisher;
 
 use config::Config;
+use nav::{NavGlue, NavPublishers};
 
 /// Labels of the `tracking_error` entries.
 const ERROR_LABELS: [&str; 7] = [
@@ -71,6 +83,14 @@ struct Node {
     cmd_vel: Option<Publisher<TwistStamped>>,
     errors: Publisher<Float64MultiArray>,
     warnings: Warnings,
+    /// The navigation layer (`local_planner: dwa`).
+    nav: Option<NavGlue>,
+    /// The navigation layer's (v, w) through the torque loops.
+    nav_reference: TeleopReference,
+    /// Its last command (for `cmd_vel` in kinematic mode).
+    nav_cmd: Option<(f64, f64)>,
+    /// Latest message time seen (s).
+    now: f64,
 }
 
 impl Node {
@@ -101,8 +121,25 @@ impl Node {
         if pts.is_empty() {
             // An empty plan is a stop (a planner with nothing left to do, a cancel).
             self.follower.clear();
+            if let Some(n) = &mut self.nav {
+                n.nav.clear_path();
+            }
             self.teleop_cmd = None;
             log::info!("empty plan: stopping");
+            return;
+        }
+        if let Some(n) = &mut self.nav {
+            match n.nav.set_path(&pts, self.now) {
+                Ok(()) => {
+                    self.teleop_cmd = None;
+                    log::info!("navigating a path of {} points", pts.len());
+                }
+                Err(e) => {
+                    n.nav.clear_path();
+                    self.warnings
+                        .warn("plan", format!("plan refused ({e}): stopping"));
+                }
+            }
             return;
         }
         match self.follower.set_path(&pts) {
@@ -125,10 +162,25 @@ impl Node {
         let g = (m.pose.position.x, m.pose.position.y);
         // A planner publishes its goal beside its plan: the plan's own end is not a new
         // goal (driving straight to it would cut through walls).
-        if let Some(end) = self.follower.path().last() {
-            if self.follower.path().len() > 1 && (end.0 - g.0).hypot(end.1 - g.1) < 1e-3 {
+        let current = match &self.nav {
+            Some(n) => n.nav.follower().path().to_vec(),
+            None => self.follower.path().to_vec(),
+        };
+        if let Some(end) = current.last() {
+            if current.len() > 1 && (end.0 - g.0).hypot(end.1 - g.1) < 1e-3 {
                 return;
             }
+        }
+        if let Some(n) = &mut self.nav {
+            match n.nav.set_path(&[g], self.now) {
+                Ok(()) => self.teleop_cmd = None,
+                Err(e) => {
+                    n.nav.clear_path();
+                    self.warnings
+                        .warn("goal", format!("goal refused ({e}): stopping"));
+                }
+            }
+            return;
         }
         match self.follower.set_goal(g) {
             Ok(()) => self.teleop_cmd = None,
@@ -154,6 +206,9 @@ impl Node {
             self.teleop.reset();
         }
         self.follower.clear();
+        if let Some(n) = &mut self.nav {
+            n.nav.clear_path();
+        }
         self.teleop_cmd = Some((v, w, now));
     }
 
@@ -172,11 +227,52 @@ impl Node {
                 self.loops.reset();
                 self.last_update = None;
                 self.pose = Some((t, p, frame.to_string()));
+                if let Some(n) = &mut self.nav {
+                    n.reset();
+                    n.on_pose(t, p, frame, self.cfg.pose_topic == "odom");
+                }
                 self.send_stop();
                 return;
             }
         }
         self.pose = Some((t, p, frame.to_string()));
+        let same = self.cfg.pose_topic == "odom";
+        if let Some(n) = &mut self.nav {
+            n.on_pose(t, p, frame, same);
+        }
+    }
+
+    fn on_scan(&mut self, m: LaserScan) {
+        let Some((_, p, _)) = self.pose.clone() else {
+            return;
+        };
+        if let Some(n) = &mut self.nav {
+            let now = n.current(p);
+            n.on_scan(&m, now, &mut self.warnings);
+        }
+    }
+
+    fn on_map(&mut self, m: OccupancyGrid) {
+        if !self.frame_ok(&m.header.frame_id, "map") {
+            return;
+        }
+        if let Some(n) = &mut self.nav {
+            n.on_map(&m, &mut self.warnings);
+        }
+    }
+
+    fn on_status(&mut self, robot: &str, m: NavigationStatus) {
+        if let Some(n) = &mut self.nav {
+            n.on_status(robot, &m, &mut self.warnings);
+        }
+    }
+
+    /// Whether a plan is being followed (by the navigation layer or the follower).
+    fn moving(&self) -> bool {
+        match &self.nav {
+            Some(n) => n.nav.follower().status() == FollowStatus::Following,
+            None => self.follower.status() == FollowStatus::Following,
+        }
     }
 
     fn on_odom(&mut self, m: Odometry) {
@@ -191,6 +287,15 @@ impl Node {
             self.teleop_cmd = None;
             self.last_update = None;
             self.loops.reset();
+            if let Some(n) = &mut self.nav {
+                n.reset();
+            }
+        }
+        if t.is_finite() {
+            self.now = t;
+            if let Some(n) = &mut self.nav {
+                n.on_odom(t, pose2(&m.pose.pose));
+            }
         }
         if self.cfg.pose_topic == "odom" {
             self.on_pose(t, pose2(&m.pose.pose), &m.header.frame_id.clone());
@@ -247,10 +352,26 @@ impl Node {
                     self.warnings
                         .warn("teleop", "cmd_vel reference stale: stopping");
                 }
-                self.follower.update(&pose).map(|o| {
-                    self.cross_track = o.cross_track;
-                    o.reference
-                })
+                self.nav_cmd = None;
+                match &mut self.nav {
+                    Some(n) if n.nav.follower().status() != FollowStatus::Idle => {
+                        let now = n.current(pose);
+                        let out = n.step(t, now, &mut self.warnings);
+                        self.cross_track = multibot_control::nav::dwa::distance_to_path(
+                            (now.x, now.y),
+                            n.nav.follower().path(),
+                        );
+                        self.nav_cmd = Some((out.v, out.w));
+                        self.nav_reference.update(out.v, out.w, pose.yaw, dt)
+                    }
+                    _ => {
+                        self.nav_reference.reset();
+                        self.follower.update(&pose).map(|o| {
+                            self.cross_track = o.cross_track;
+                            o.reference
+                        })
+                    }
+                }
             }
         };
         let reference: MotionReference = match reference {
@@ -263,11 +384,13 @@ impl Node {
             }
         };
         self.stopped = false;
-        let idle = self.teleop_cmd.is_none() && self.follower.status() != FollowStatus::Following;
+        let idle = self.teleop_cmd.is_none() && !self.moving();
         let stamp = Time::from_secs_f64(t);
         if let Some(p) = &self.cmd_vel {
             let (v, w) = if idle {
                 (0.0, 0.0)
+            } else if let Some(cmd) = self.nav_cmd {
+                cmd
             } else if reference.v == 0.0 {
                 // Turning in place towards the path: the follower's yaw rate is v * kappa = 0
                 // there, so the azimuth error sets the rate (the dynamic mode's azimuth loop
@@ -397,7 +520,63 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     } else {
         None
     };
+    let nav_on = cfg.dwa();
+    let mut scan = if nav_on {
+        Some(ros.subscription::<LaserScan>("scan", qos::best_effort(2))?)
+    } else {
+        None
+    };
+    let mut map = if nav_on && !cfg.map_topic.is_empty() {
+        Some(ros.subscription::<OccupancyGrid>(&cfg.map_topic, qos::latched())?)
+    } else {
+        None
+    };
+    let (tx, mut statuses) =
+        tokio::sync::mpsc::unbounded_channel::<(String, Box<NavigationStatus>)>();
+    if nav_on {
+        for robot in &cfg.team {
+            let mut sub = ros.subscription::<NavigationStatus>(
+                &format!("/{robot}/nav/status"),
+                qos::reliable(10),
+            )?;
+            let (tx, robot) = (tx.clone(), robot.clone());
+            ros.spawn(async move {
+                loop {
+                    let m = sub.recv().await;
+                    if tx.send((robot.clone(), Box::new(m))).is_err() {
+                        return;
+                    }
+                }
+            });
+        }
+    }
+    drop(tx);
+    let nav = if nav_on {
+        let name = ros
+            .namespace()
+            .trim_matches('/')
+            .rsplit('/')
+            .next()
+            .unwrap_or("")
+            .to_string();
+        let navigator = multibot_control::nav::Navigator::new(&name, cfg.navigator())?;
+        Some(NavGlue::new(
+            navigator,
+            cfg.laser_offset_x,
+            NavPublishers {
+                status: ros.publisher("nav/status", qos::reliable(10))?,
+                local_plan: ros.publisher("local_plan", qos::reliable(1))?,
+                costmap: ros.publisher("local_costmap", qos::reliable(1))?,
+            },
+        ))
+    } else {
+        None
+    };
     let mut node = Node {
+        nav,
+        nav_reference: TeleopReference::new(cfg.max_yaw_rate.max(0.5))?,
+        nav_cmd: None,
+        now: 0.0,
         loops: WheelTorqueLoop::new(cfg.loops())?,
         follower: PathFollower::new(cfg.follower())?,
         teleop: TeleopReference::new(cfg.max_yaw_rate.max(0.5))?,
@@ -422,10 +601,15 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         cfg: cfg.clone(),
     };
     log::info!(
-        "{} control, {} mode, pose from '{}'",
+        "{} control, {} mode, pose from '{}', {}",
         node.cfg.kind().name(),
         node.cfg.mode,
-        node.cfg.pose_topic
+        node.cfg.pose_topic,
+        if nav_on {
+            format!("navigation layer (dwa; team {:?})", node.cfg.team)
+        } else {
+            "pure pursuit".to_string()
+        }
     );
     let mut watchdog = tokio::time::interval(Duration::from_millis(100));
     // Optional subscriptions as futures that never complete when absent.
@@ -443,6 +627,9 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
             m = next(&mut teleop) => node.on_cmd_vel(m),
             m = next(&mut pose_odom) => node.on_pose(m.header.stamp.as_secs_f64(), pose2(&m.pose.pose), &m.header.frame_id),
             m = next(&mut pose_cov) => node.on_pose(m.header.stamp.as_secs_f64(), pose2(&m.pose.pose), &m.header.frame_id),
+            m = next(&mut scan) => node.on_scan(m),
+            m = next(&mut map) => node.on_map(m),
+            Some((r, m)) = statuses.recv() => node.on_status(&r, *m),
             _ = watchdog.tick() => node.watchdog(),
         }
     }
