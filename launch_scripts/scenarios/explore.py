@@ -27,7 +27,12 @@ def build(sc):
         # The SLAM map frame is the world's: the map starts at the robot's spawn pose.
         sc.node("multibot_slam", "slam", ns=r.name, params={"initial_x": r.x, "initial_y": r.y, "initial_yaw": r.yaw},
                 wait=["map", "slam/pose"])
-        sc.node("multibot_controller", "controller", ns=r.name, params={"mode": r.drive}, wait=["tracking_error"])
+        # The navigation layer: the team map as its static layer, the teammates' nav/status
+        # for the right of way.
+        mates = [t.name for t in sc.robots if t is not r]
+        sc.node("multibot_controller", "controller", ns=r.name,
+                params={"mode": r.drive, "team": mates, "map_topic": "/map" if mates else "map"},
+                wait=["tracking_error", "nav/status"])
         # Every explorer plans on the team map (/map, below) and reads its teammates' goals,
         # so that the robots share what they map and spread out.
         e = sc.node("multibot_explorer", "explorer", ns=r.name, optional=True, rename=True,

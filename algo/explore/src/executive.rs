@@ -11,8 +11,10 @@
 //!   waypoint ahead plus the path length from it) for `progress_timeout` is a failure: within `early_failure` of the action's start the next-best candidate of the
 //!   same plan is taken (the failed goal blacklisted), later a fresh cycle runs with the
 //!   goal blacklisted.
-//! - Team coordination: candidates whose goal lies within `team_radius` of a teammate's
-//!   current goal are ranked after all others (robots do not chase the same frontier unless
+//! - Team coordination: what the sensor would see from a teammate's current goal counts
+//!   as seen (Burgard et al.'s discounting: a candidate is worth only what nobody else is
+//!   about to reveal), and candidates whose goal lies within `team_radius` of a teammate's
+//!   goal are ranked after all others (robots do not chase the same frontier unless
 //!   nothing else is left).
 
 use crate::error::{check, positive, Result};
@@ -293,8 +295,9 @@ impl Executive {
         true
     }
 
-    /// One planning cycle at `t`: plans, ranks candidates near `teammate_goals` last, and
-    /// starts the best candidate (or no action). Errors only on invalid input.
+    /// One planning cycle at `t`: plans with what `teammate_goals` will reveal discounted
+    /// ([`Planner::plan_claimed`]), ranks candidates near those goals last, and starts the
+    /// best candidate (or no action). Errors only on invalid input.
     pub fn cycle(
         &mut self,
         t: f64,
@@ -303,7 +306,9 @@ impl Executive {
         nodes: &[NodeEstimate],
         teammate_goals: &[(f64, f64)],
     ) -> Result<&PlanResult> {
-        let mut result = self.planner.plan(grid, robot, nodes)?;
+        let mut result = self
+            .planner
+            .plan_claimed(grid, robot, nodes, teammate_goals)?;
         deconflict(
             &mut result.candidates,
             teammate_goals,
@@ -452,6 +457,48 @@ mod tests {
         assert!(e.check_path(&g, 2.0, (0.5, 1.5)));
         assert!(e.action().is_none());
         assert!(e.cycle_due(2.0));
+    }
+
+    #[test]
+    fn a_teammates_target_discounts_what_it_will_reveal() {
+        // Shannon utility: without claims the best goal is in one of the two frontier
+        // regions; a teammate heading there leaves that region's information to it.
+        let pc = PlannerConfig {
+            utility: crate::Utility::Shannon,
+            ..Default::default()
+        };
+        let mut e = Executive::new(pc, ExecutiveConfig::default()).unwrap();
+        let g = room();
+        let r = robot(1.0, 1.5);
+        let free = e.cycle(0.0, &g, &r, &[], &[]).unwrap().clone();
+        let best = free.candidates[0].clone();
+        let plain = e.planner.plan(&g, &r, &[]).unwrap();
+        assert_eq!(
+            plain.candidates[0].goal, best.goal,
+            "no claims: the same plan"
+        );
+        let claimed = e.planner.plan_claimed(&g, &r, &[], &[best.goal]).unwrap();
+        let same = claimed
+            .candidates
+            .iter()
+            .find(|c| c.goal == best.goal)
+            .expect("still a candidate");
+        assert!(
+            same.utility < 0.5 * best.utility,
+            "claimed information is discounted: {} -> {}",
+            best.utility,
+            same.utility
+        );
+        assert_ne!(claimed.candidates[0].goal, best.goal);
+        assert!(
+            (claimed.candidates[0].goal.1 - best.goal.1).abs() > 0.5,
+            "the other region: {:?} vs {:?}",
+            claimed.candidates[0].goal,
+            best.goal
+        );
+        // The claims do not leak into the next plain plan.
+        let again = e.planner.plan(&g, &r, &[]).unwrap();
+        assert_eq!(again.candidates[0].goal, best.goal);
     }
 
     #[test]

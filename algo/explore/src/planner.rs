@@ -268,6 +268,23 @@ impl Planner {
         robot: &RobotEstimate,
         nodes: &[NodeEstimate],
     ) -> Result<PlanResult> {
+        self.plan_claimed(grid, robot, nodes, &[])
+    }
+
+    /// One planning cycle with the teammates' targets `claims` (m): what the sensor sees
+    /// all round from them counts as seen already, so a candidate's information is only
+    /// what no teammate is about to reveal (the coordinated exploration of Burgard, Moors,
+    /// Stachniss and Schneider, T-RO 2005: the discount applied to the paper's utilities).
+    pub fn plan_claimed(
+        &mut self,
+        grid: &ProbabilityGrid,
+        robot: &RobotEstimate,
+        nodes: &[NodeEstimate],
+        claims: &[(f64, f64)],
+    ) -> Result<PlanResult> {
+        let sensor = self.config.sensor;
+        let thresholds = self.config.thresholds;
+        self.scratch.claim(grid, &thresholds, &sensor, claims);
         let t = self.config.thresholds;
         let (x, y) = (robot.pose.translation.x, robot.pose.translation.y);
         if !(x.is_finite() && y.is_finite() && robot.pose.rotation.angle().is_finite()) {

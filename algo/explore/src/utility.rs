@@ -78,6 +78,44 @@ pub struct Evaluation {
 pub struct Scratch {
     last_node: Vec<u32>,
     touched: Vec<usize>,
+    /// Cells a teammate's target will reveal (Burgard et al.'s discounting): they add no
+    /// information to our candidates. Empty: none.
+    claimed: Vec<bool>,
+}
+
+impl Scratch {
+    /// Marks the cells `sensor` sees all round (360 degrees) from each of `targets` on
+    /// `grid` as claimed; an empty list clears the claims.
+    pub fn claim(
+        &mut self,
+        grid: &ProbabilityGrid,
+        thresholds: &CellThresholds,
+        sensor: &SensorModel,
+        targets: &[(f64, f64)],
+    ) {
+        self.claimed.clear();
+        if targets.is_empty() {
+            return;
+        }
+        self.claimed = vec![false; grid.width() * grid.height()];
+        let all_round = SensorModel {
+            fov: std::f64::consts::TAU,
+            beams: sensor.beams.max(2) * 4 / 3,
+            ..*sensor
+        };
+        for &(x, y) in targets {
+            if !(x.is_finite() && y.is_finite()) {
+                continue;
+            }
+            let claimed = &mut self.claimed;
+            all_round.cast(grid, thresholds, (x, y, 0.0), |i| claimed[i] = true);
+        }
+    }
+
+    /// Cells currently claimed.
+    pub fn claimed_cells(&self) -> usize {
+        self.claimed.iter().filter(|&&c| c).count()
+    }
 }
 
 /// Evaluates one action: cells seen by `sensor` from each pose of `prediction` (the plan
@@ -99,11 +137,22 @@ pub fn evaluate(
         scratch.last_node = vec![0; n];
         scratch.touched.clear();
     }
+    if scratch.claimed.len() != n {
+        // Claims made on a grid of another size do not apply.
+        scratch.claimed.clear();
+    }
     for (k, p) in prediction.poses.iter().enumerate() {
         let pose = (p.translation.x, p.translation.y, p.rotation.angle());
         let stamp = k as u32 + 1;
-        let Scratch { last_node, touched } = scratch;
+        let Scratch {
+            last_node,
+            touched,
+            claimed,
+        } = scratch;
         sensor.cast(grid, thresholds, pose, |i| {
+            if claimed.get(i).copied().unwrap_or(false) {
+                return;
+            }
             if last_node[i] == 0 {
                 touched.push(i);
             }
