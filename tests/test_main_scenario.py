@@ -1,7 +1,9 @@
 """The README's first command keeps working: the main scenario (without the set-up step,
-which the test command has just done; shortened to 20 s of simulated time) runs the three
+which the test command has just done; shortened to 60 s of simulated time) runs the three
 robots with every node, ends by itself with exit 0, prints its summary and leaves a complete
-run folder."""
+run folder; and the team really explores: the explored share keeps growing over the whole
+run, nobody touches a wall or a teammate, nobody stands still for long while frontiers
+remain, and the share at 60 s is within the measured spread (README, main scenario)."""
 import json
 import os
 import subprocess
@@ -9,17 +11,36 @@ import subprocess
 from conftest import ROOT, next_domain
 
 
+DURATION = 60
+# The share of the office's free space known at 60 s over the measured spread (README: the
+# main scenario, bench.sh team), less a margin.
+MIN_SHARE = 0.55
+
+
 def test_main_scenario_runs(tmp_path):
     env = dict(os.environ, ROS_DOMAIN_ID_RUN=str(next_domain()))
     run = tmp_path / "run"
-    r = subprocess.run([str(ROOT / "launch_scripts" / "run.sh"), "--no-setup", "--duration", "20",
+    r = subprocess.run([str(ROOT / "launch_scripts" / "run.sh"), "--no-setup", "--duration", str(DURATION),
                         "--run-dir", str(run)], env=env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-2000:]
-    assert "explore: completed (20 s simulated)" in r.stdout
+    assert f"explore: completed ({DURATION} s simulated)" in r.stdout
     assert "team map (/map)" in r.stdout
+    assert "navigation:" in r.stdout and "contacts" in r.stdout
     m = json.loads((run / "metrics.json").read_text())
     assert set(m["exploration"]["per_robot"]) == {"robot1", "robot2", "robot3"}
-    assert m["exploration"]["explored_share"] > 0.1
+    share = m["exploration"]["explored_share"]
+    hist = [(h["t"], h["share"]) for h in m["exploration"]["history"]]
+    print(f"[test_main_scenario] explored {share:.3f} at {DURATION} s; history {[(round(t), round(s, 3)) for t, s in hist]}")
+    # Progress over the whole run: every 20 s window gains while the share is below 0.9.
+    for t0 in range(10, DURATION - 19, 10):
+        a = max((s for t, s in hist if t <= t0), default=0.0)
+        b = max((s for t, s in hist if t <= t0 + 20), default=0.0)
+        assert b > a + 0.005 or a >= 0.9, f"no progress from {t0} to {t0 + 20} s: {a:.3f} -> {b:.3f}; {hist}"
+    assert share >= MIN_SHARE, (share, hist)
+    nav = m["navigation"]
+    assert nav["contacts"] == 0, nav
+    assert nav["longest_stall_s"] <= 15.0, nav["robots"]
+    assert all(p["distance_m"] > 5.0 for p in nav["robots"].values()), nav["robots"]
     assert all(n["exit_code"] == 0 for n in m["nodes"]), m["nodes"]
     for f in ("map.png", "errors.png", "maps/team.yaml", "maps/robot1.yaml", "bag/metadata.yaml"):
         assert (run / f).exists(), f

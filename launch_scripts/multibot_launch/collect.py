@@ -1,6 +1,7 @@
 """What the launcher keeps from the run's messages for its report: simulated time, the
 ground-truth world, each robot's ground truth, odometry and estimates (rtls/pose, kf/pose,
-coop/pose, slam/pose), SLAM maps, explorer status, and the game's trials and statistics."""
+coop/pose, slam/pose), SLAM maps, explorer status, navigation status, contacts
+(/sim/collisions), and the game's trials and statistics."""
 import math
 import time
 
@@ -31,6 +32,9 @@ class RunData:
         self.maps = {}                                   # robot -> OccupancyGrid
         self.team_map = None                             # /map (multibot_map_merge), if any
         self.explorer = {}                               # robot -> (state, explored_share, utility)
+        self.explorer_states = {r: [] for r in self.robots}   # robot -> [(t, state)] on changes
+        self.collisions = []                             # (t, robot, obstacle, other) contact onsets
+        self.nav = {}                                    # robot -> latest NavigationStatus
         self.explored = []                               # (sim t, team share) at progress ticks
         self.game_trial = None                           # current trial counter
         self.game_outcomes = {}                          # trial -> outcome (1 scored, 2 timeout)
@@ -54,6 +58,8 @@ class RunData:
             obs.on_message(f"/{r}/map", "nav_msgs/msg/OccupancyGrid", LATCHED, self._map(r))
             obs.on_message(f"/{r}/exploration/status", "multibot_msgs/msg/ExplorationStatus", RELIABLE,
                            self._explorer(r))
+            obs.on_message(f"/{r}/nav/status", "multibot_msgs/msg/NavigationStatus", RELIABLE, self._nav(r))
+        obs.on_message("/sim/collisions", "multibot_msgs/msg/Collision", RELIABLE, self._collision)
         if len(self.robots) > 1:
             obs.on_message("/map", "nav_msgs/msg/OccupancyGrid", LATCHED, self._team_map)
         if game:
@@ -101,7 +107,20 @@ class RunData:
     def _explorer(self, r):
         def h(m):
             self.explorer[r] = (m.state, m.explored_share, m.utility)
+            hist = self.explorer_states[r]
+            if not hist or hist[-1][1] != m.state:
+                hist.append((stamp(m.header), m.state))
         return h
+
+    def _nav(self, r):
+        def h(m):
+            self.nav[r] = m
+        return h
+
+    def _collision(self, m):
+        # One message at a contact's onset (duration 0), then reminders while it lasts.
+        if m.duration == 0.0:
+            self.collisions.append((stamp(m.header), m.robot, int(m.obstacle), m.other_robot))
 
     def _game_state(self, m):
         self.game_seen = True

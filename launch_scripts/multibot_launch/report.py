@@ -9,7 +9,15 @@ Definitions (all against the simulator's ground truth):
   balanced = their mean (BAC, the exploration paper's measure);
 - pose errors: each estimate's position against ground truth interpolated at its stamp
   (m): count, mean, RMS, max, final; `odom` is dead reckoning (the odometry placed at the
-  known start pose), the baseline."""
+  known start pose), the baseline;
+- navigation (per robot): contacts (onsets on /sim/collisions, by walls and robots),
+  recoveries, yields and safety stops (its nav/status), distance driven (ground truth),
+  stalls: intervals of at least STALL_MIN_S in which the robot's true position stayed
+  within STALL_RADIUS_M while its explorer still had frontiers (state exploring), the
+  longest and their total; team: the smallest gap between two robots' footprints (ground
+  truth at 10 Hz), the time to 95 % of the free space, and the redundant coverage (of the
+  ground-truth free cells known to the team, the share that two or more robots' maps know)."""
+import bisect
 import json
 import math
 from pathlib import Path
@@ -92,6 +100,113 @@ def map_accuracy(map_msg, world_msg):
     out["balanced"] = 0.5 * (out["free"] + out["occupied"]) \
         if out["free"] is not None and out["occupied"] is not None else None
     return out
+
+
+# --- navigation ------------------------------------------------------------------------------
+STALL_RADIUS_M = 0.25
+STALL_MIN_S = 5.0
+ROBOT_RADIUS_M = 0.18      # the simulator's robots (nav/status says it per robot)
+EXPLORING = 1              # multibot_msgs/ExplorationStatus.STATE_EXPLORING
+
+
+def stalls(gt, states):
+    """(longest, total) s of stalls in ground truth `gt` (t, x, y, yaw rows) while `states`
+    [(t, state)] says exploring (no explorer: always)."""
+    if len(gt) < 2:
+        return 0.0, 0.0
+    t, x, y = gt[:, 0], gt[:, 1], gt[:, 2]
+    keep = np.searchsorted(t, np.arange(t[0], t[-1], 0.5))   # 2 Hz is plenty
+    t, x, y = t[keep], x[keep], y[keep]
+
+    starts = [s for s, _ in states]
+
+    def exploring(at):
+        if not states:
+            return True
+        k = max(bisect.bisect_right(starts, at) - 1, 0)
+        return states[k][1] == EXPLORING
+
+    longest = total = 0.0
+    i = 0
+    n = len(t)
+    while i < n:
+        j = i
+        while j + 1 < n and math.hypot(x[j + 1] - x[i], y[j + 1] - y[i]) <= STALL_RADIUS_M:
+            j += 1
+        span = t[j] - t[i]
+        if span >= STALL_MIN_S and exploring(t[i]) and exploring(t[j]):
+            longest = max(longest, span)
+            total += span
+            i = j + 1
+        else:
+            i += 1
+    return float(longest), float(total)
+
+
+def min_separation(data):
+    """Smallest gap (m) between two robots' footprints, ground truth at 10 Hz; None with
+    fewer than two robots."""
+    names = sorted(data.robots)
+    tracks = {r: truth_arrays(data, r) for r in names}
+    tracks = {r: a for r, a in tracks.items() if len(a) > 1}
+    if len(tracks) < 2:
+        return None
+    t0 = max(a[0, 0] for a in tracks.values())
+    t1 = min(a[-1, 0] for a in tracks.values())
+    if t1 <= t0:
+        return None
+    ts = np.arange(t0, t1, 0.1)
+    pos = {r: (np.interp(ts, a[:, 0], a[:, 1]), np.interp(ts, a[:, 0], a[:, 2])) for r, a in tracks.items()}
+    radius = {r: float(data.nav[r].radius) if r in data.nav else ROBOT_RADIUS_M for r in tracks}
+    best = math.inf
+    keys = list(tracks)
+    for i, a in enumerate(keys):
+        for b in keys[i + 1:]:
+            d = np.hypot(pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]) - radius[a] - radius[b]
+            best = min(best, float(d.min()))
+    return best
+
+
+def redundant_coverage(world_msg, maps):
+    """Of the ground-truth free cells the team knows, the share known to two or more maps."""
+    if world_msg is None or len(maps) < 2:
+        return None
+    w = grid(world_msg)
+    xs, ys = centres(w, w[0] == 0)
+    counts = np.zeros(xs.shape, dtype=np.int32)
+    for m in maps.values():
+        counts += lookup(grid(m), xs, ys) >= 0
+    known = counts >= 1
+    return float((counts >= 2).sum() / known.sum()) if known.any() else None
+
+
+def navigation(data):
+    """Per-robot and team navigation figures (see the module docs); None when no robot
+    moved under a navigation layer and no contact happened."""
+    if not data.nav and not data.collisions:
+        return None
+    per = {}
+    for r in sorted(data.robots):
+        gt = truth_arrays(data, r)
+        walls = sum(1 for _, who, kind, _ in data.collisions if who == r and kind == 0)
+        robots = sum(1 for _, who, kind, _ in data.collisions if who == r and kind == 1)
+        longest, total = stalls(gt, data.explorer_states.get(r, []))
+        dist = float(np.hypot(np.diff(gt[:, 1]), np.diff(gt[:, 2])).sum()) if len(gt) > 1 else 0.0
+        n = data.nav.get(r)
+        per[r] = {"contacts_wall": walls, "contacts_robot": robots,
+                  "recoveries": int(n.recoveries) if n else None, "yields": int(n.yields) if n else None,
+                  "safety_stops": int(n.safety_stops) if n else None,
+                  "distance_m": dist, "longest_stall_s": longest, "stalled_s": total}
+    t95 = next((t for t, s in data.explored if s >= 0.95), None)
+    return {"robots": per,
+            "contacts": len(data.collisions),
+            "contacts_wall": sum(p["contacts_wall"] for p in per.values()),
+            "contacts_robot": sum(p["contacts_robot"] for p in per.values()),
+            "min_separation_m": min_separation(data),
+            "time_to_95_s": t95,
+            "redundant_coverage": redundant_coverage(data.world, data.maps),
+            "longest_stall_s": max((p["longest_stall_s"] for p in per.values()), default=0.0),
+            "stall_limit_s": 30.0}
 
 
 # --- poses -----------------------------------------------------------------------------------
@@ -214,6 +329,7 @@ def metrics(data, sc, run):
     series = error_series(data)
     m["pose_errors"] = {r: {e: stats(err) for e, (_, err) in s.items()} for r, s in series.items()}
     m["tracking"] = tracking(data, sc.path[1], sc.path[0]) if sc.path else None
+    m["navigation"] = navigation(data)
     m["game"] = game(data)
     m["maps"] = run["maps"]
     m["recording"] = run["recording"]
@@ -331,6 +447,21 @@ def summary(m, run_dir):
         lines.append(f"  {r} pose error (m)  " + "  ".join(
             f"{e}: mean {s['mean']:.3f} rms {s['rms']:.3f} max {s['max']:.3f} final {s['final']:.3f}"
             for e, s in es.items()))
+    nv = m.get("navigation")
+    if nv:
+        sep = nv["min_separation_m"]
+        lines.append(f"  contacts {nv['contacts']} (walls {nv['contacts_wall']}, robots {nv['contacts_robot']}); "
+                     f"closest robots {f(sep, '{:.2f}')} m apart; 95 % explored at "
+                     f"{f(nv['time_to_95_s'], '{:.0f} s')}; redundant coverage {f(nv['redundant_coverage'], '{:.2f}')}")
+        for r, p in nv["robots"].items():
+            lines.append(f"  {r} navigation: {p['distance_m']:.1f} m driven, contacts {p['contacts_wall']} wall "
+                         f"{p['contacts_robot']} robot, recoveries {p['recoveries']}, yields {p['yields']}, "
+                         f"safety stops {p['safety_stops']}, longest stall {p['longest_stall_s']:.0f} s "
+                         f"(stalled {p['stalled_s']:.0f} s)")
+        stuck = [r for r, p in nv["robots"].items() if p["longest_stall_s"] > nv["stall_limit_s"]]
+        if stuck:
+            lines.append(f"  WARNING: {', '.join(stuck)} made no progress for more than {nv['stall_limit_s']:.0f} s "
+                         "of simulated time while frontiers remained")
     if m["tracking"]:
         t = m["tracking"]
         lines.append(f"  tracking {t['robot']}: cross-track mean {t['cross_track']['mean']:.3f} m, max "

@@ -203,6 +203,7 @@ class Run:
         duration = float(o["duration"])
         now = time.monotonic()
         next_discover, next_check, next_progress = now + 1.0, now + 0.5, now + o["progress_every"]
+        next_sample = now + 1.0   # the explored share between progress lines (time to 95 %)
         up_at = now
         last_progress = None
         while True:
@@ -235,7 +236,17 @@ class Run:
                     return
             if now >= next_progress:
                 next_progress = now + o["progress_every"]
+                next_sample = now + 1.0
                 last_progress = self.progress(last_progress)
+            elif now >= next_sample:
+                next_sample = now + 1.0
+                self.sample_explored()
+
+    def sample_explored(self):
+        from .report import explored_shares
+        team, _ = explored_shares(self.data.world, self.data.maps)
+        if team is not None and self.data.sim_time is not None:
+            self.data.explored.append((self.data.sim_time, team))
 
     def progress(self, last):
         from .report import explored_shares
@@ -252,6 +263,8 @@ class Run:
         if team is not None:
             d.explored.append((d.sim_time or 0.0, team))
             parts.append(f"explored {100 * team:5.1f} %")
+        if d.nav or d.collisions:
+            parts.append(f"contacts {len(d.collisions)}")
         if d.game_seen:
             parts.append(f"trial {d.game_trial}")
         if self.recorder:

@@ -42,6 +42,7 @@ COMMON_OPTIONS = {
     # The simulator's real_time_factor (simulated seconds per wall second; > 0 here: 0 would
     # lock-step the simulator to its slowest reliable subscriber, this recorder included).
     "rtf": 1.0,
+    # An embedded world (office, cave, lab, arena) or a map_server YAML file.
     "world": "office",
     # Robots: name, start pose (x, y m, yaw rad), drive (kinematic or dynamic), high_level.
     "robots": [],
@@ -281,8 +282,10 @@ class Scenario:
         (plus `params`). It starts paused: the launcher resumes it (/sim/pause) once every
         node is up, so simulated time 0 is when the scenario starts for all of them."""
         r = self.robots
-        p = {"world": self.options["world"], "seed": self.options["seed"],
-             "real_time_factor": float(self.options["rtf"]), "paused": True}
+        w = str(self.options["world"])
+        # A map_server YAML is a world file; anything else names an embedded world.
+        p = {"world_file": str(Path(w).resolve())} if w.endswith(".yaml") else {"world": w}
+        p.update({"seed": self.options["seed"], "real_time_factor": float(self.options["rtf"]), "paused": True})
         if r:
             p.update(robots=[x.name for x in r], robot_x=[x.x for x in r], robot_y=[x.y for x in r],
                      robot_yaw=[x.yaw for x in r], robot_drive=[x.drive for x in r],

@@ -67,6 +67,26 @@ impl World {
     }
 
     /// The landmark called `id`, if any.
+    /// The cells (row-major, as the grid) whose centre has `clearance` m of free space
+    /// around it and that belong to the largest 4-connected region of such cells: where a
+    /// robot of that radius can be placed and reach every other placement.
+    pub fn largest_free_region(&self, clearance: f64) -> Vec<bool> {
+        let g = &self.grid;
+        let (nx, ny) = (g.width(), g.height());
+        let (ox, oy) = g.origin();
+        let r = g.resolution();
+        let ok: Vec<bool> = (0..nx * ny)
+            .map(|k| {
+                let x = ox + ((k % nx) as f64 + 0.5) * r;
+                let y = oy + ((k / nx) as f64 + 0.5) * r;
+                !g.disc_collides(x, y, clearance)
+            })
+            .collect();
+        let (label, sizes) = components(&ok, nx, ny);
+        let best = (0..sizes.len()).max_by_key(|&i| sizes[i]);
+        label.iter().map(|&l| Some(l) == best).collect()
+    }
+
     pub fn landmark(&self, id: &str) -> Option<&Landmark> {
         self.landmarks.iter().find(|l| l.id == id)
     }

@@ -263,7 +263,7 @@ impl Node {
 
     fn on_status(&mut self, robot: &str, m: NavigationStatus) {
         if let Some(n) = &mut self.nav {
-            n.on_status(robot, &m, &mut self.warnings);
+            n.on_status(robot, &m, self.now, &mut self.warnings);
         }
     }
 
@@ -353,14 +353,21 @@ impl Node {
                         .warn("teleop", "cmd_vel reference stale: stopping");
                 }
                 self.nav_cmd = None;
-                match &mut self.nav {
-                    Some(n) if n.nav.follower().status() != FollowStatus::Idle => {
-                        let now = n.current(pose);
-                        let out = n.step(t, now, &mut self.warnings);
-                        self.cross_track = multibot_control::nav::dwa::distance_to_path(
-                            (now.x, now.y),
-                            n.nav.follower().path(),
-                        );
+                // The navigation layer steps even when idle: its status keeps going out
+                // (teammates and tools see an idle robot too) and its costmap stays current.
+                let nav_out = self.nav.as_mut().map(|n| {
+                    let now = n.current(pose);
+                    let following = n.nav.follower().status() != FollowStatus::Idle;
+                    let out = n.step(t, now, &mut self.warnings);
+                    let cross = multibot_control::nav::dwa::distance_to_path(
+                        (now.x, now.y),
+                        n.nav.follower().path(),
+                    );
+                    (following, out, cross)
+                });
+                match nav_out {
+                    Some((true, out, cross)) => {
+                        self.cross_track = if cross.is_finite() { cross } else { 0.0 };
                         self.nav_cmd = Some((out.v, out.w));
                         self.nav_reference.update(out.v, out.w, pose.yaw, dt)
                     }

@@ -203,8 +203,16 @@ impl NavGlue {
         }
     }
 
-    /// A teammate's `nav/status` (checked now; its age is checked at use).
-    pub fn on_status(&mut self, robot: &str, m: &NavigationStatus, warnings: &mut Warnings) {
+    /// A teammate's `nav/status` at my time `now`: kept only if valid, in my pose's frame
+    /// and not older than `stale_after` (nor from the future), so that a bad message never
+    /// replaces a good one; its age is checked again at use (a teammate that went silent).
+    pub fn on_status(
+        &mut self,
+        robot: &str,
+        m: &NavigationStatus,
+        now: f64,
+        warnings: &mut Warnings,
+    ) {
         let Some(state) = NavState::from_code(m.state) else {
             warnings.warn(
                 &format!("team {robot}"),
@@ -242,8 +250,27 @@ impl NavGlue {
                 format!("{robot}'s nav/status names '{}': taken as {robot}", m.robot),
             );
         }
-        self.frames
-            .insert(robot.to_string(), m.header.frame_id.clone());
+        let frame = m.header.frame_id.as_str();
+        if !self.frame.is_empty() && frame != self.frame {
+            warnings.warn(
+                &format!("team frame {robot}"),
+                format!(
+                    "{robot}'s nav/status is in frame '{frame}', not '{}': ignored",
+                    self.frame
+                ),
+            );
+            return;
+        }
+        let stale = self.nav.config().team.stale_after;
+        let age = now - t.stamp;
+        if now > 0.0 && !(-stale..=stale).contains(&age) {
+            warnings.warn(
+                &format!("team age {robot}"),
+                format!("{robot}'s nav/status is {age:.1} s old: ignored"),
+            );
+            return;
+        }
+        self.frames.insert(robot.to_string(), frame.to_string());
         self.teammates.insert(robot.to_string(), t);
     }
 

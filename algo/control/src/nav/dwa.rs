@@ -35,7 +35,9 @@ use crate::types::{wrap_angle, Pose2};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LocalPlannerConfig {
-    /// Robot radius (m); 0.18 (the simulator's robots).
+    /// Robot radius (m); 0.18 (the simulator's robots). Not a parameter of its own: the
+    /// navigator sets it from [`super::NavigatorConfig::robot_radius`].
+    #[serde(skip)]
     pub robot_radius: f64,
     /// Hard clearance beyond the radius (m), to obstacle cell centres: arcs closer are
     /// never taken; 0.06 (more than the safety layer's stop margin plus half a cell).

@@ -83,6 +83,8 @@ impl RecoveryConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct NavigatorConfig {
+    /// The robot's footprint radius (m); 0.18 (the simulator's robots).
+    pub robot_radius: f64,
     /// The local costmap.
     pub costmap: LocalCostmapConfig,
     /// The local planner.
@@ -103,6 +105,7 @@ impl Default for NavigatorConfig {
     /// reached within 0.3 m).
     fn default() -> Self {
         NavigatorConfig {
+            robot_radius: 0.18,
             costmap: LocalCostmapConfig::default(),
             planner: LocalPlannerConfig::default(),
             safety: SafetyConfig::default(),
@@ -118,11 +121,20 @@ impl Default for NavigatorConfig {
 }
 
 impl NavigatorConfig {
+    /// The configuration with the radius copied into the planner's and the safety layer's.
+    fn with_radius(&self) -> NavigatorConfig {
+        let mut c = self.clone();
+        c.planner.robot_radius = self.robot_radius;
+        c.safety.robot_radius = self.robot_radius;
+        c
+    }
+
     /// Validates every part.
     pub fn validate(&self) -> Result<(), ControlError> {
+        positive("robot_radius", self.robot_radius)?;
         self.costmap.validate()?;
-        self.planner.validate()?;
-        self.safety.validate()?;
+        self.with_radius().planner.validate()?;
+        self.with_radius().safety.validate()?;
         self.team.validate()?;
         self.recovery.validate()?;
         self.follower.validate()
@@ -248,6 +260,7 @@ impl Navigator {
     /// A navigator for robot `name` with a validated configuration.
     pub fn new(name: &str, cfg: NavigatorConfig) -> Result<Navigator, ControlError> {
         cfg.validate()?;
+        let cfg = cfg.with_radius();
         Ok(Navigator {
             name: name.to_string(),
             follower: PathFollower::new(cfg.follower.clone())?,
@@ -370,7 +383,7 @@ impl Navigator {
                 let (dx, dy) = (t.x - pose.x, t.y - pose.y);
                 let d = dx.hypot(dy);
                 let ahead = wrap_angle(dy.atan2(dx) - pose.yaw).abs() < 1.9;
-                d <= self.cfg.recovery.blocker_distance + t.radius - 0.18 && ahead
+                d <= self.cfg.recovery.blocker_distance && ahead
             })
             .min_by(|a, b| {
                 let da = (a.x - pose.x).hypot(a.y - pose.y);
@@ -517,7 +530,7 @@ impl Navigator {
             x: pose.x,
             y: pose.y,
             yaw: pose.yaw,
-            radius: self.cfg.planner.robot_radius,
+            radius: self.cfg.robot_radius,
             priority: self.priority(),
             yielding_to: self.yielding_to.as_deref(),
             path_ahead: &ahead,

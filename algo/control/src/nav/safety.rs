@@ -24,7 +24,9 @@ use crate::types::Pose2;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SafetyConfig {
-    /// Robot radius (m); 0.18.
+    /// Robot radius (m); 0.18. Not a parameter of its own: the navigator sets it from
+    /// [`super::NavigatorConfig::robot_radius`].
+    #[serde(skip)]
     pub robot_radius: f64,
     /// Stop zone: the disc grown by this (m); 0.02 (less than the planner's hard
     /// clearance, so that only what the planner did not foresee stops the robot).
