@@ -263,6 +263,21 @@ impl Executive {
         Progress::Failed
     }
 
+    /// A teammate announced `goal`. If it ranks above this robot (`ranks_above`: a fixed
+    /// order, robot names) and the goal lies within `2 * team_radius` of our current goal,
+    /// the region is left to it: a planning cycle is due now (which discounts what its goal
+    /// will reveal). Robots that planned at the same moment (at the start, all of them) so
+    /// do not both head for one room. Returns whether a cycle became due.
+    pub fn on_teammate_goal(&mut self, goal: (f64, f64), ranks_above: bool) -> bool {
+        let Some(a) = &self.action else { return false };
+        let near = (a.goal.0 - goal.0).hypot(a.goal.1 - goal.1) <= 2.0 * self.config.team_radius;
+        if ranks_above && near && !self.need_cycle {
+            self.need_cycle = true;
+            return true;
+        }
+        false
+    }
+
     /// Whether a planning cycle is due at `t`.
     pub fn cycle_due(&self, t: f64) -> bool {
         self.need_cycle || t - self.last_cycle >= self.config.replan_period
@@ -499,6 +514,20 @@ mod tests {
         // The claims do not leak into the next plain plan.
         let again = e.planner.plan(&g, &r, &[]).unwrap();
         assert_eq!(again.candidates[0].goal, best.goal);
+    }
+
+    #[test]
+    fn a_higher_ranked_teammates_nearby_goal_makes_a_cycle_due() {
+        let mut e = exec();
+        let g = room();
+        e.cycle(0.0, &g, &robot(1.0, 1.5), &[], &[]).unwrap();
+        let goal = e.action().unwrap().goal;
+        assert!(!e.cycle_due(1.0));
+        assert!(!e.on_teammate_goal((goal.0, goal.1 + 0.5), false), "a lower-ranked teammate: ours");
+        assert!(!e.on_teammate_goal((goal.0 + 20.0, goal.1), true), "far away: no matter");
+        assert!(!e.cycle_due(1.0));
+        assert!(e.on_teammate_goal((goal.0, goal.1 + 0.5), true));
+        assert!(e.cycle_due(1.0));
     }
 
     #[test]

@@ -39,6 +39,8 @@ const STATUS_PERIOD: Duration = Duration::from_secs(1);
 
 struct Node {
     cfg: Config,
+    /// This robot's name (the namespace's last part): the fixed order between teammates.
+    name: String,
     exec: Executive,
     grid: Option<ProbabilityGrid>,
     /// A map arrived since the current path was last checked.
@@ -118,6 +120,9 @@ impl Node {
                 format!("{robot}'s goal ignored (non-finite or not in the map frame)"),
             );
             return;
+        }
+        if self.exec.on_teammate_goal((x, y), robot.as_str() < self.name.as_str()) {
+            log::info!("{robot} heads for ({x:.2}, {y:.2}), near my goal: replanning");
         }
         self.teammates.insert(robot, (x, y));
     }
@@ -379,7 +384,15 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         });
     }
     drop(tx);
+    let name = ros
+        .namespace()
+        .trim_matches('/')
+        .rsplit('/')
+        .next()
+        .unwrap_or("")
+        .to_string();
     let mut node = Node {
+        name,
         exec: Executive::new(cfg.planner(), cfg.executive())?,
         grid: None,
         grid_fresh: false,

@@ -55,6 +55,9 @@ pub struct LocalPlannerConfig {
     pub max_accel: f64,
     /// Yaw acceleration limit (rad/s^2).
     pub max_yaw_accel: f64,
+    /// Beyond this angle between the heading and the way to the carrot, turn in place
+    /// (rad); 1.2 (the follower's).
+    pub rotate_in_place_angle: f64,
     /// The dynamic window: what the limits allow within this time (s); 0.4.
     pub window: f64,
     /// Rollout horizon (s); 2.0 (0.8 m at cruise: well inside half the 4 m window).
@@ -88,6 +91,7 @@ impl Default for LocalPlannerConfig {
             max_yaw_rate: 1.5,
             max_accel: 0.8,
             max_yaw_accel: 3.0,
+            rotate_in_place_angle: 1.2,
             window: 0.4,
             horizon: 2.0,
             step: 0.1,
@@ -116,6 +120,7 @@ impl LocalPlannerConfig {
         positive("max_yaw_rate", self.max_yaw_rate)?;
         positive("max_accel", self.max_accel)?;
         positive("max_yaw_accel", self.max_yaw_accel)?;
+        positive("rotate_in_place_angle", self.rotate_in_place_angle)?;
         positive("window", self.window)?;
         positive("horizon", self.horizon)?;
         positive("step", self.step)?;
@@ -281,13 +286,6 @@ impl LocalPlanner {
         let v_hi = (v0 + c.max_accel * c.window).min(vmax).max(0.0);
         let w_lo = (w0 - c.max_yaw_accel * c.window).max(-c.max_yaw_rate);
         let w_hi = (w0 + c.max_yaw_accel * c.window).min(c.max_yaw_rate);
-        let mut vs: Vec<f64> = (0..c.v_samples)
-            .map(|k| v_lo + (v_hi - v_lo) * k as f64 / (c.v_samples - 1) as f64)
-            .filter(|&v| v == 0.0 || v >= c.min_speed.min(vmax))
-            .collect();
-        if !vs.contains(&0.0) {
-            vs.push(0.0);
-        }
         let ws: Vec<f64> = (0..c.w_samples)
             .map(|k| w_lo + (w_hi - w_lo) * k as f64 / (c.w_samples - 1) as f64)
             .chain([0.0])
@@ -300,6 +298,20 @@ impl LocalPlanner {
                 .descent(p.x, p.y)
                 .unwrap_or_else(|| (carrot.1 - p.y).atan2(carrot.0 - p.x))
         };
+        // Facing away from where the field leads: turn in place first (Nav2's rotation
+        // shim), instead of looping round on an arc.
+        let turn_first = wrap_angle(bearing_to(&pose) - pose.yaw).abs() > c.rotate_in_place_angle;
+        let mut vs: Vec<f64> = if turn_first {
+            vec![]
+        } else {
+            (0..c.v_samples)
+                .map(|k| v_lo + (v_hi - v_lo) * k as f64 / (c.v_samples - 1) as f64)
+                .filter(|&v| v == 0.0 || v >= c.min_speed.min(vmax))
+                .collect()
+        };
+        if !vs.contains(&0.0) {
+            vs.push(0.0);
+        }
         let start_clear = costmap.clearance(pose.x, pose.y);
         let mut best: Option<Trajectory> = None;
         for &v in &vs {
@@ -680,7 +692,7 @@ mod tests {
             panic!()
         };
         assert!(t.w > 0.5 && t.w <= 1.5 + 1e-12, "{t:?}");
-        assert!(t.v < 0.2);
+        assert_eq!(t.v, 0.0, "turns in place first");
     }
 
     #[test]

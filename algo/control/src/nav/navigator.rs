@@ -248,10 +248,15 @@ pub struct Navigator {
     recovery: Option<RunningRecovery>,
     recovery_round: usize,
     yielding_to: Option<String>,
+    /// Since when the conflict of the current yield has been gone (s).
+    clear_since: Option<f64>,
     making_way: Option<(String, (f64, f64), f64)>,
     last_safety: SafetyAction,
     stats: NavStats,
 }
+
+/// A yield ends once its conflict has been gone this long (s).
+const YIELD_RELEASE: f64 = 0.5;
 
 /// Planning period of the local planner (s): 20 Hz.
 const PLAN_PERIOD: f64 = 0.05;
@@ -279,6 +284,7 @@ impl Navigator {
             recovery: None,
             recovery_round: 0,
             yielding_to: None,
+            clear_since: None,
             making_way: None,
             last_safety: SafetyAction::None,
             stats: NavStats::default(),
@@ -341,6 +347,7 @@ impl Navigator {
         self.recovery = None;
         self.making_way = None;
         self.yielding_to = None;
+        self.clear_since = None;
     }
 
     /// Forgets time-dependent state (time went back, the pose jumped): the plan stays,
@@ -354,6 +361,7 @@ impl Navigator {
         self.recovery = None;
         self.making_way = None;
         self.yielding_to = None;
+        self.clear_since = None;
         self.best_progress = f64::INFINITY;
     }
 
@@ -536,6 +544,9 @@ impl Navigator {
             path_ahead: &ahead,
         };
         let decision = right_of_way(&self.cfg.team, &me, teammates);
+        if decision != RightOfWay::Proceed {
+            self.clear_since = None;
+        }
         let (mut v, mut w);
         match decision {
             RightOfWay::Yield(to) | RightOfWay::MakeWay(to)
@@ -605,6 +616,18 @@ impl Navigator {
                 out.state = NavState::Yielding;
                 out.other = to;
                 // Waiting for a teammate is not a stall.
+                self.best_progress_t = t;
+            }
+            RightOfWay::Proceed
+                if self.yielding_to.is_some()
+                    && t - *self.clear_since.get_or_insert(t) < YIELD_RELEASE =>
+            {
+                // The conflict must stay gone a moment before the yield ends (no flicker
+                // when a teammate's intent brushes the conflict distance).
+                (v, w) = (0.0, 0.0);
+                self.stats.yield_time += dt;
+                out.state = NavState::Yielding;
+                out.other = self.yielding_to.clone().unwrap_or_default();
                 self.best_progress_t = t;
             }
             RightOfWay::Proceed => {
