@@ -340,9 +340,24 @@ impl LocalCostmap {
     }
 
     /// Combines the layers (static map where the laser has not seen; teammate discs
-    /// `(x, y, radius)`, the margin added) and recomputes the distance field.
-    pub fn update(&mut self, map: Option<&StaticMap>, teammates: &[(f64, f64, f64)]) {
+    /// `(x, y, radius)`, the margin added) and recomputes the distance field. The robot's
+    /// own `footprint` `(x, y, radius)`, if given, is cleared in every layer (Nav2's
+    /// footprint clearing): the laser never sees under the robot, and a teammate's map
+    /// holds the robot's own body wherever it stood in that teammate's view.
+    pub fn update(
+        &mut self,
+        map: Option<&StaticMap>,
+        teammates: &[(f64, f64, f64)],
+        footprint: Option<(f64, f64, f64)>,
+    ) {
         let n = self.n;
+        if let Some((fx, fy, fr)) = footprint {
+            if fx.is_finite() && fy.is_finite() && fr.is_finite() && fr > 0.0 {
+                for k in self.disc_cells(fx, fy, fr) {
+                    self.laser[k] = FREE;
+                }
+            }
+        }
         for k in 0..n * n {
             let occ = match self.laser[k] {
                 OCCUPIED => true,
@@ -357,27 +372,35 @@ impl LocalCostmap {
             };
             self.occupied[k] = occ;
         }
-        let r = self.cfg.resolution;
         for &(tx, ty, tr) in teammates {
             if !(tx.is_finite() && ty.is_finite() && tr.is_finite() && tr >= 0.0) {
                 continue;
             }
-            let rad = tr + self.cfg.teammate_margin;
-            let (ci, cj) = self.world_cell(tx, ty);
-            let span = (rad / r).ceil() as i64 + 1;
-            for dj in -span..=span {
-                for di in -span..=span {
-                    if let Some(idx) = self.local((ci + di, cj + dj)) {
-                        let (x, y) = self.centre(idx);
-                        if (x - tx).hypot(y - ty) <= rad {
-                            self.occupied[idx] = true;
-                        }
-                    }
-                }
+            for k in self.disc_cells(tx, ty, tr + self.cfg.teammate_margin) {
+                self.occupied[k] = true;
             }
         }
         self.any_obstacle = self.occupied.iter().any(|&o| o);
         self.distance_transform();
+    }
+
+    /// Window cells whose centre lies within `rad` of `(x, y)`.
+    fn disc_cells(&self, x: f64, y: f64, rad: f64) -> Vec<usize> {
+        let r = self.cfg.resolution;
+        let (ci, cj) = self.world_cell(x, y);
+        let span = (rad / r).ceil() as i64 + 1;
+        let mut out = vec![];
+        for dj in -span..=span {
+            for di in -span..=span {
+                if let Some(k) = self.local((ci + di, cj + dj)) {
+                    let (cx, cy) = self.centre(k);
+                    if (cx - x).hypot(cy - y) <= rad {
+                        out.push(k);
+                    }
+                }
+            }
+        }
+        out
     }
 
     /// Exact squared-Euclidean distance transform (Felzenszwalb and Huttenlocher 2012),
@@ -547,7 +570,7 @@ mod tests {
             0.05,
             10.0,
         );
-        c.update(None, &[]);
+        c.update(None, &[], None);
         assert!(c.occupied(1.01, 0.01));
         assert_eq!(c.laser_state(0.5, 0.01), Some(Some(false)));
         assert_eq!(c.laser_state(0.5, 0.5), Some(None), "off the beam: unknown");
@@ -568,7 +591,7 @@ mod tests {
             0.05,
             10.0,
         );
-        c.update(None, &[]);
+        c.update(None, &[], None);
         assert!(!c.occupied(1.01, 0.01));
         assert!(c.occupied(1.81, 0.01));
         // No return: clears to the raytrace range, marks nothing.
@@ -584,7 +607,7 @@ mod tests {
             0.05,
             10.0,
         );
-        c.update(None, &[]);
+        c.update(None, &[], None);
         assert!(!c.occupied(1.81, 0.01));
         assert!(c.clearance(0.0, 0.0).is_infinite());
     }
@@ -607,7 +630,7 @@ mod tests {
             10.0,
         );
         assert_eq!(used, 1, "NaN and below-minimum returns are skipped");
-        c.update(None, &[]);
+        c.update(None, &[], None);
         assert!(c.occupancy().iter().all(|&o| !o));
         assert_eq!(c.laser_state(1.9, 0.01), Some(Some(false)));
     }
@@ -628,7 +651,7 @@ mod tests {
             10.0,
         );
         c.recentre(1.0, 0.0);
-        c.update(None, &[]);
+        c.update(None, &[], None);
         assert!(
             c.occupied(1.51, 0.01),
             "the mark stays at its world position"
@@ -639,7 +662,7 @@ mod tests {
             "entered cells are unknown"
         );
         c.recentre(10.0, 0.0);
-        c.update(None, &[]);
+        c.update(None, &[], None);
         assert!(!c.occupied(1.51, 0.01));
         assert!(c.occupancy().iter().all(|&o| !o));
     }
@@ -659,7 +682,7 @@ mod tests {
             m.occupied[j * 100 + 70] = true;
         }
         m.validate().unwrap();
-        c.update(Some(&m), &[]);
+        c.update(Some(&m), &[], None);
         assert!(c.occupied(1.01, 0.51));
         // The laser saw free space through the wall at y ~ 0: it wins there.
         c.add_scan(
@@ -674,11 +697,11 @@ mod tests {
             0.05,
             10.0,
         );
-        c.update(Some(&m), &[]);
+        c.update(Some(&m), &[], None);
         assert!(!c.occupied(1.01, 0.01));
         assert!(c.occupied(1.01, 0.51));
         // A teammate disc of 0.18 m + 0.05 m margin at (-1, -1).
-        c.update(None, &[(-1.0, -1.0, 0.18)]);
+        c.update(None, &[(-1.0, -1.0, 0.18)], None);
         assert!(c.occupied(-1.0, -1.0));
         assert!(c.occupied(-1.2, -1.0));
         assert!(!c.occupied(-1.3, -1.0));
@@ -686,7 +709,7 @@ mod tests {
         let d = c.clearance(0.0, -1.0);
         assert!((d - 0.775).abs() < 0.06, "{d}");
         // Non-finite teammates are ignored.
-        c.update(None, &[(f64::NAN, 0.0, 0.18)]);
+        c.update(None, &[(f64::NAN, 0.0, 0.18)], None);
         assert!(c.occupancy().iter().all(|&o| !o));
         assert!(StaticMap {
             occupied: vec![],
@@ -694,6 +717,32 @@ mod tests {
         }
         .validate()
         .is_err());
+    }
+
+    #[test]
+    fn the_robots_own_footprint_is_cleared_in_every_layer() {
+        let mut c = cm();
+        // A teammate's map holds this robot's body at (0, 0) (a ghost under the robot).
+        let mut m = StaticMap {
+            width: 100,
+            height: 100,
+            resolution: 0.05,
+            origin: (-2.5, -2.5),
+            occupied: vec![false; 10000],
+        };
+        for j in 47..53 {
+            for i in 47..53 {
+                m.occupied[j * 100 + i] = true;
+            }
+        }
+        c.update(Some(&m), &[], None);
+        assert!(c.occupied(0.01, 0.01));
+        c.update(Some(&m), &[], Some((0.0, 0.0, 0.2)));
+        assert!(!c.occupied(0.01, 0.01));
+        assert!(c.occupancy().iter().all(|&o| !o), "the whole ghost was under the footprint");
+        // Once cleared it stays free while in the window (the laser layer knows it now).
+        c.update(Some(&m), &[], None);
+        assert!(!c.occupied(0.01, 0.01));
     }
 
     #[test]

@@ -555,7 +555,7 @@ mod tests {
 
     fn empty_map() -> LocalCostmap {
         let mut c = LocalCostmap::new(LocalCostmapConfig::default()).unwrap();
-        c.update(None, &[]);
+        c.update(None, &[], None);
         c
     }
 
@@ -591,7 +591,7 @@ mod tests {
                 10.0,
             );
         }
-        c.update(None, &[]);
+        c.update(None, &[], None);
         c
     }
 
