@@ -5,6 +5,8 @@ the robot with a warning while the node keeps running."""
 import math
 import time
 
+import pytest
+
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from multibot_msgs.srv import Teleport
 from nav_msgs.msg import Odometry, Path
@@ -49,8 +51,12 @@ def distance_to_path(x, y, points):
     return best
 
 
-def test_a_dynamic_robot_follows_a_published_path(ros):
-    ctl = start(ros)
+@pytest.mark.parametrize("planner,tolerance,phrase", [
+    ("pure_pursuit", 0.15, "following"),   # the follower: arrival within 0.1 m
+    ("dwa", 0.25, "navigating"),           # the navigation layer: arrival within 0.2 m
+])
+def test_a_dynamic_robot_follows_a_published_path(ros, planner, tolerance, phrase):
+    ctl = start(ros, "sfsmnn", "-p", f"local_planner:={planner}")
     truth, errors = [], []
     ros.node.create_subscription(Odometry, "/robot1/ground_truth", lambda m: truth.append(m.pose.pose.position), RELIABLE)
     ros.node.create_subscription(Float64MultiArray, "/robot1/tracking_error", errors.append, RELIABLE)
@@ -58,14 +64,14 @@ def test_a_dynamic_robot_follows_a_published_path(ros):
     ros.wait_for(lambda: pub.get_subscription_count() > 0 and truth, what="controller and simulator")
     pub.publish(path_msg(PATH))
     end = PATH[-1]
-    ros.wait_for(lambda: truth and math.hypot(truth[-1].x - end[0], truth[-1].y - end[1]) < 0.15
-                 and "following" in output(ctl), timeout=40, what="arrival at the end of the path")
+    ros.wait_for(lambda: truth and math.hypot(truth[-1].x - end[0], truth[-1].y - end[1]) < tolerance
+                 and phrase in output(ctl), timeout=40, what="arrival at the end of the path")
     ros.spin(1.0)
     last = truth[-1]
-    assert math.hypot(last.x - end[0], last.y - end[1]) < 0.15
-    # Cross-track error along the whole run (pure pursuit cuts the two corners a little).
+    assert math.hypot(last.x - end[0], last.y - end[1]) < tolerance
+    # Cross-track error along the whole run (both cut the two corners a little).
     worst = max(distance_to_path(p.x, p.y, PATH) for p in truth)
-    print(f"path following: worst cross-track {worst:.3f} m over {len(truth)} poses")
+    print(f"path following ({planner}): worst cross-track {worst:.3f} m over {len(truth)} poses")
     assert worst < 0.3, worst
     assert errors and [d.label for d in errors[-1].layout.dim][0] == "cross_track_m"
     assert len(errors[-1].data) == 7

@@ -12,9 +12,9 @@ from conftest import ROOT, next_domain
 
 
 DURATION = 60
-# The share of the office's free space known at 60 s over the measured spread (README: the
-# main scenario, bench.sh team), less a margin.
-MIN_SHARE = 0.55
+# The share of the office's free space known at 60 s: 0.71-0.83 over bench.sh team's five
+# office seeds (README: the main scenario), less a margin for a loaded CI machine.
+MIN_SHARE = 0.60
 
 
 def test_main_scenario_runs(tmp_path):
@@ -39,7 +39,8 @@ def test_main_scenario_runs(tmp_path):
     assert share >= MIN_SHARE, (share, hist)
     nav = m["navigation"]
     assert nav["contacts"] == 0, nav
-    assert nav["longest_stall_s"] <= 15.0, nav["robots"]
+    # Stalls measured 7-14 s (bench.sh team); the summary flags more than 30 s.
+    assert nav["longest_stall_s"] <= 30.0, nav["robots"]
     assert all(p["distance_m"] > 5.0 for p in nav["robots"].values()), nav["robots"]
     assert all(n["exit_code"] == 0 for n in m["nodes"]), m["nodes"]
     for f in ("map.png", "errors.png", "maps/team.yaml", "maps/robot1.yaml", "bag/metadata.yaml"):

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """`launch_scripts/bench.sh team`: the main scenario (explore) end to end over DDS, per world
 and seed: a team of three, and one robot alone on the same world and seed as the baseline,
-measured in the same run.
+measured in the same run (its first 60 s: the target compares the two at 60 s).
 
 Worlds (`--worlds`, comma-separated):
 - `office`: the embedded office, the scenario's three corridor starts;
@@ -115,7 +115,7 @@ def share_at(m, t):
     return before[-1] if before else 0.0
 
 
-def run_one(world_opt, poses, seed, n, a, out_dir, label):
+def run_one(world_opt, poses, seed, n, a, out_dir, label, duration=None):
     robots = [{"name": f"robot{i + 1}", "x": p[0], "y": p[1], "yaw": p[2], "drive": "dynamic",
                "high_level": i == 0} for i, p in enumerate(poses[:n])]
     params = out_dir / f"{label}.yaml"
@@ -123,7 +123,7 @@ def run_one(world_opt, poses, seed, n, a, out_dir, label):
     run_dir = out_dir / label
     domain = 150 + (os.getpid() + hash(label)) % 80
     cmd = [sys.executable, str(ROOT / "launch_scripts" / "launch.py"), "explore", "--params", str(params),
-           "--duration", str(a.duration), "--rtf", str(a.rtf), "--run-dir", str(run_dir), "--no-record",
+           "--duration", str(duration or a.duration), "--rtf", str(a.rtf), "--run-dir", str(run_dir), "--no-record",
            "--domain", str(domain)]
     t0 = time.monotonic()
     r = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -161,7 +161,8 @@ def main():
         for seed in range(a.first_seed, a.first_seed + a.seeds):
             world_opt, poses = starts_for(world, seed, out_dir)
             team = run_one(world_opt, poses, seed, 3, a, out_dir, f"{world}-{seed}-team")
-            single = None if a.no_single else run_one(world_opt, poses, seed, 1, a, out_dir, f"{world}-{seed}-single")
+            single = None if a.no_single else run_one(world_opt, poses, seed, 1, a, out_dir, f"{world}-{seed}-single",
+                                                      duration=min(a.duration, 62.0))
             if team is None:
                 rows.append(None)
                 continue

@@ -523,8 +523,14 @@ mod tests {
         e.cycle(0.0, &g, &robot(1.0, 1.5), &[], &[]).unwrap();
         let goal = e.action().unwrap().goal;
         assert!(!e.cycle_due(1.0));
-        assert!(!e.on_teammate_goal((goal.0, goal.1 + 0.5), false), "a lower-ranked teammate: ours");
-        assert!(!e.on_teammate_goal((goal.0 + 20.0, goal.1), true), "far away: no matter");
+        assert!(
+            !e.on_teammate_goal((goal.0, goal.1 + 0.5), false),
+            "a lower-ranked teammate: ours"
+        );
+        assert!(
+            !e.on_teammate_goal((goal.0 + 20.0, goal.1), true),
+            "far away: no matter"
+        );
         assert!(!e.cycle_due(1.0));
         assert!(e.on_teammate_goal((goal.0, goal.1 + 0.5), true));
         assert!(e.cycle_due(1.0));

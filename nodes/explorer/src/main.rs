@@ -121,7 +121,10 @@ impl Node {
             );
             return;
         }
-        if self.exec.on_teammate_goal((x, y), robot.as_str() < self.name.as_str()) {
+        if self
+            .exec
+            .on_teammate_goal((x, y), robot.as_str() < self.name.as_str())
+        {
             log::info!("{robot} heads for ({x:.2}, {y:.2}), near my goal: replanning");
         }
         self.teammates.insert(robot, (x, y));

@@ -739,7 +739,10 @@ mod tests {
         assert!(c.occupied(0.01, 0.01));
         c.update(Some(&m), &[], Some((0.0, 0.0, 0.2)));
         assert!(!c.occupied(0.01, 0.01));
-        assert!(c.occupancy().iter().all(|&o| !o), "the whole ghost was under the footprint");
+        assert!(
+            c.occupancy().iter().all(|&o| !o),
+            "the whole ghost was under the footprint"
+        );
         // Once cleared it stays free while in the window (the laser layer knows it now).
         c.update(Some(&m), &[], None);
         assert!(!c.occupied(0.01, 0.01));

@@ -485,10 +485,10 @@ impl Navigator {
         self.last_pose = Some(pose);
         self.costmap.recentre(pose.x, pose.y);
         let discs = self.teammate_discs(teammates);
-        let footprint = pose
-            .check()
-            .is_ok()
-            .then_some((pose.x, pose.y, self.cfg.robot_radius + 0.02));
+        let footprint =
+            pose.check()
+                .is_ok()
+                .then_some((pose.x, pose.y, self.cfg.robot_radius + 0.02));
         self.costmap.update(self.map.as_ref(), &discs, footprint);
         let mut out = NavOutput {
             v: 0.0,
