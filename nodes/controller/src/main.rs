@@ -538,35 +538,14 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     } else {
         None
     };
-    let (tx, mut statuses) =
-        tokio::sync::mpsc::unbounded_channel::<(String, Box<NavigationStatus>)>();
-    if nav_on {
-        for robot in &cfg.team {
-            let mut sub = ros.subscription::<NavigationStatus>(
-                &format!("/{robot}/nav/status"),
-                qos::reliable(10),
-            )?;
-            let (tx, robot) = (tx.clone(), robot.clone());
-            ros.spawn(async move {
-                loop {
-                    let m = sub.recv().await;
-                    if tx.send((robot.clone(), Box::new(m))).is_err() {
-                        return;
-                    }
-                }
-            });
-        }
-    }
-    drop(tx);
+    let team = if nav_on { cfg.team.clone() } else { vec![] };
+    let mut statuses = ros.subscribe_each::<NavigationStatus>(
+        &team,
+        |robot| format!("/{robot}/nav/status"),
+        qos::reliable(10),
+    )?;
     let nav = if nav_on {
-        let name = ros
-            .namespace()
-            .trim_matches('/')
-            .rsplit('/')
-            .next()
-            .unwrap_or("")
-            .to_string();
-        let navigator = multibot_control::nav::Navigator::new(&name, cfg.navigator())?;
+        let navigator = multibot_control::nav::Navigator::new(&ros.robot_name(), cfg.navigator())?;
         Some(NavGlue::new(
             navigator,
             cfg.laser_offset_x,

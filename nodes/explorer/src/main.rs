@@ -29,7 +29,6 @@ use multibot_msgs::std_msgs::Header;
 use multibot_msgs::visualization_msgs::MarkerArray;
 use multibot_ros::{qos, RosNode, Warnings};
 use ros2_client::Publisher;
-use tokio::sync::mpsc;
 
 use config::Config;
 
@@ -363,37 +362,17 @@ impl Node {
     }
 }
 
-enum Event {
-    Goal(String, Box<PoseStamped>),
-}
-
 async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     let cfg = ros.config();
     let mut map = ros.subscription::<OccupancyGrid>("map", qos::latched())?;
     let mut pose = ros.subscription::<PoseWithCovarianceStamped>("slam/pose", qos::reliable(10))?;
     let mut graph = ros.subscription::<PoseGraph>("slam/pose_graph", qos::latched())?;
-    let (tx, mut rx) = mpsc::unbounded_channel();
-    for robot in &cfg.team {
-        let mut sub =
-            ros.subscription::<PoseStamped>(&format!("/{robot}/goal"), qos::reliable(10))?;
-        let (tx, robot) = (tx.clone(), robot.clone());
-        ros.spawn(async move {
-            loop {
-                let m = sub.recv().await;
-                if tx.send(Event::Goal(robot.clone(), Box::new(m))).is_err() {
-                    return;
-                }
-            }
-        });
-    }
-    drop(tx);
-    let name = ros
-        .namespace()
-        .trim_matches('/')
-        .rsplit('/')
-        .next()
-        .unwrap_or("")
-        .to_string();
+    let mut rx = ros.subscribe_each::<PoseStamped>(
+        &cfg.team,
+        |robot| format!("/{robot}/goal"),
+        qos::reliable(10),
+    )?;
+    let name = ros.robot_name();
     let mut node = Node {
         name,
         exec: Executive::new(cfg.planner(), cfg.executive())?,
@@ -430,7 +409,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
             m = map.recv() => node.on_map(m),
             m = graph.recv() => node.on_graph(m),
             m = pose.recv() => node.on_pose(m),
-            Some(Event::Goal(r, m)) = rx.recv() => node.on_teammate_goal(r, *m),
+            Some((r, m)) = rx.recv() => node.on_teammate_goal(r, *m),
             _ = tick.tick() => node.tick(),
         }
     }

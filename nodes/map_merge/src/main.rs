@@ -19,7 +19,6 @@ use multibot_ros::{
 use multibot_slam::{merge_maps, MapLayer};
 use nalgebra::Isometry2;
 use serde::{Deserialize, Serialize};
-use tokio::sync::mpsc;
 
 /// Map-merge node configuration (every field is a ROS parameter).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -165,21 +164,12 @@ fn layer(m: &OccupancyGrid) -> MapLayer<'_> {
 
 async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     let cfg = ros.config();
-    let (tx, mut rx) = mpsc::unbounded_channel();
-    for robot in &cfg.robots {
-        let topic = format!("/{robot}/{}", cfg.map_topic.trim_start_matches('/'));
-        let mut sub = ros.subscription::<OccupancyGrid>(&topic, qos::latched())?;
-        let (tx, robot) = (tx.clone(), robot.clone());
-        ros.spawn(async move {
-            loop {
-                let m = sub.recv().await;
-                if tx.send((robot.clone(), Box::new(m))).is_err() {
-                    return;
-                }
-            }
-        });
-    }
-    drop(tx);
+    let map_topic = cfg.map_topic.trim_start_matches('/').to_string();
+    let mut rx = ros.subscribe_each::<OccupancyGrid>(
+        &cfg.robots,
+        |robot| format!("/{robot}/{map_topic}"),
+        qos::latched(),
+    )?;
     let publisher = ros.publisher::<OccupancyGrid>(&cfg.merged_topic, qos::latched())?;
     let mut inputs = Inputs {
         maps: BTreeMap::new(),

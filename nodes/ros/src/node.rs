@@ -237,6 +237,16 @@ impl<C: NodeConfig> RosNode<C> {
     pub fn namespace(&self) -> &str {
         &self.namespace
     }
+    /// The robot this node serves: the namespace's last part (`robot1` for `/robot1` or
+    /// `/team/robot1`; empty at the root).
+    pub fn robot_name(&self) -> String {
+        self.namespace
+            .trim_matches('/')
+            .rsplit('/')
+            .next()
+            .unwrap_or("")
+            .to_string()
+    }
     /// Fully qualified node name.
     pub fn fully_qualified_name(&self) -> String {
         self.fqn.clone()
@@ -311,6 +321,30 @@ impl<C: NodeConfig> RosNode<C> {
             dropped: 0,
             last_warning: None,
         })
+    }
+
+    /// One subscription per robot of `robots` on `topic(robot)`, fanned into one channel of
+    /// `(robot, message)` (the team's topics: teammates' goals, maps, navigation statuses).
+    pub fn subscribe_each<M: RosMessage>(
+        &mut self,
+        robots: &[String],
+        topic: impl Fn(&str) -> String,
+        qos: QosProfile,
+    ) -> Result<tokio::sync::mpsc::UnboundedReceiver<(String, Box<M>)>, GlueError> {
+        let (tx, rx) = tokio::sync::mpsc::unbounded_channel();
+        for robot in robots {
+            let mut sub = self.subscription::<M>(&topic(robot), qos.clone())?;
+            let (tx, robot) = (tx.clone(), robot.clone());
+            self.spawn(async move {
+                loop {
+                    let m = sub.recv().await;
+                    if tx.send((robot.clone(), Box::new(m))).is_err() {
+                        return;
+                    }
+                }
+            });
+        }
+        Ok(rx)
     }
 
     /// A `/tf` broadcaster.

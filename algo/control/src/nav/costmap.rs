@@ -553,6 +553,17 @@ mod tests {
         LocalCostmap::new(LocalCostmapConfig::default()).unwrap()
     }
 
+    /// A free 5 m x 5 m static map centred on the origin.
+    fn free_map() -> StaticMap {
+        StaticMap {
+            width: 100,
+            height: 100,
+            resolution: 0.05,
+            origin: (-2.5, -2.5),
+            occupied: vec![false; 10000],
+        }
+    }
+
     #[test]
     fn a_beam_marks_its_end_and_clears_its_way() {
         let mut c = cm();
@@ -670,13 +681,7 @@ mod tests {
     #[test]
     fn static_map_fills_only_what_the_laser_has_not_seen_and_teammates_are_discs() {
         let mut c = cm();
-        let mut m = StaticMap {
-            width: 100,
-            height: 100,
-            resolution: 0.05,
-            origin: (-2.5, -2.5),
-            occupied: vec![false; 10000],
-        };
+        let mut m = free_map();
         // Map wall at x in [1.0, 1.05), all y.
         for j in 0..100 {
             m.occupied[j * 100 + 70] = true;
@@ -723,13 +728,7 @@ mod tests {
     fn the_robots_own_footprint_is_cleared_in_every_layer() {
         let mut c = cm();
         // A teammate's map holds this robot's body at (0, 0) (a ghost under the robot).
-        let mut m = StaticMap {
-            width: 100,
-            height: 100,
-            resolution: 0.05,
-            origin: (-2.5, -2.5),
-            occupied: vec![false; 10000],
-        };
+        let mut m = free_map();
         for j in 47..53 {
             for i in 47..53 {
                 m.occupied[j * 100 + i] = true;

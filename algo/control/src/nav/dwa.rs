@@ -599,6 +599,30 @@ mod tests {
         Pose2 { x, y, yaw }
     }
 
+    /// One plan along `path` (the carrot not the goal).
+    #[allow(clippy::too_many_arguments)]
+    fn drive(
+        lp: &LocalPlanner,
+        m: &LocalCostmap,
+        pose: Pose2,
+        previous: (f64, f64),
+        carrot: (f64, f64),
+        path: &[(f64, f64)],
+        path_blocked: bool,
+        speed_limit: f64,
+    ) -> PlanOutcome {
+        let req = PlanRequest {
+            pose,
+            previous,
+            carrot,
+            path_ahead: path,
+            path_blocked,
+            carrot_is_goal: false,
+            speed_limit,
+        };
+        lp.plan(&req, m)
+    }
+
     #[test]
     fn rollout_is_an_exact_arc() {
         let p = rollout(
@@ -627,17 +651,15 @@ mod tests {
         let lp = LocalPlanner::new(LocalPlannerConfig::default()).unwrap();
         let m = empty_map();
         let path = vec![(0.0, 0.0), (3.0, 0.0)];
-        let out = lp.plan(
-            &PlanRequest {
-                pose: pose(0.0, 0.0, 0.0),
-                previous: (0.4, 0.0),
-                carrot: (1.0, 0.0),
-                path_ahead: &path,
-                path_blocked: false,
-                carrot_is_goal: false,
-                speed_limit: 1.0,
-            },
+        let out = drive(
+            &lp,
             &m,
+            pose(0.0, 0.0, 0.0),
+            (0.4, 0.0),
+            (1.0, 0.0),
+            &path,
+            false,
+            1.0,
         );
         let PlanOutcome::Drive(t) = out else {
             panic!("blocked")
@@ -645,49 +667,43 @@ mod tests {
         assert!((t.v - 0.4).abs() < 1e-12, "cruise: {t:?}");
         assert!(t.w.abs() < 0.25, "straight: {}", t.w);
         // Acceleration limit: from rest the window reaches 0.8 * 0.4 = 0.32 m/s at most.
-        let PlanOutcome::Drive(t) = lp.plan(
-            &PlanRequest {
-                pose: pose(0.0, 0.0, 0.0),
-                previous: (0.0, 0.0),
-                carrot: (1.0, 0.0),
-                path_ahead: &path,
-                path_blocked: false,
-                carrot_is_goal: false,
-                speed_limit: 1.0,
-            },
+        let PlanOutcome::Drive(t) = drive(
+            &lp,
             &m,
+            pose(0.0, 0.0, 0.0),
+            (0.0, 0.0),
+            (1.0, 0.0),
+            &path,
+            false,
+            1.0,
         ) else {
             panic!()
         };
         assert!(t.v <= 0.32 + 1e-12 && t.v > 0.2, "{}", t.v);
         // The speed limit caps it.
-        let PlanOutcome::Drive(t) = lp.plan(
-            &PlanRequest {
-                pose: pose(0.0, 0.0, 0.0),
-                previous: (0.4, 0.0),
-                carrot: (1.0, 0.0),
-                path_ahead: &path,
-                path_blocked: false,
-                carrot_is_goal: false,
-                speed_limit: 0.1,
-            },
+        let PlanOutcome::Drive(t) = drive(
+            &lp,
             &m,
+            pose(0.0, 0.0, 0.0),
+            (0.4, 0.0),
+            (1.0, 0.0),
+            &path,
+            false,
+            0.1,
         ) else {
             panic!()
         };
         assert!(t.v <= 0.1 + 1e-12);
         // A carrot behind: turn (in place or nearly), never beyond the yaw-rate limit.
-        let PlanOutcome::Drive(t) = lp.plan(
-            &PlanRequest {
-                pose: pose(0.0, 0.0, 0.0),
-                previous: (0.0, 0.0),
-                carrot: (-1.0, 0.1),
-                path_ahead: &path,
-                path_blocked: true,
-                carrot_is_goal: false,
-                speed_limit: 1.0,
-            },
+        let PlanOutcome::Drive(t) = drive(
+            &lp,
             &m,
+            pose(0.0, 0.0, 0.0),
+            (0.0, 0.0),
+            (-1.0, 0.1),
+            &path,
+            true,
+            1.0,
         ) else {
             panic!()
         };
@@ -701,17 +717,15 @@ mod tests {
         // A 0.4 m wide block 0.8 m ahead, on the path.
         let m = wall(0.8, 0.2);
         let path = vec![(0.0, 0.0), (3.0, 0.0)];
-        let PlanOutcome::Drive(t) = lp.plan(
-            &PlanRequest {
-                pose: pose(0.0, 0.0, 0.0),
-                previous: (0.3, 0.0),
-                carrot: (1.0, 0.0),
-                path_ahead: &path,
-                path_blocked: true,
-                carrot_is_goal: false,
-                speed_limit: 1.0,
-            },
+        let PlanOutcome::Drive(t) = drive(
+            &lp,
             &m,
+            pose(0.0, 0.0, 0.0),
+            (0.3, 0.0),
+            (1.0, 0.0),
+            &path,
+            true,
+            1.0,
         ) else {
             panic!("blocked")
         };
@@ -721,17 +735,15 @@ mod tests {
         // A wall across everything close ahead: only slow arcs or turning remain; never an arc
         // into the wall.
         let m = wall(0.45, 3.0);
-        match lp.plan(
-            &PlanRequest {
-                pose: pose(0.0, 0.0, 0.0),
-                previous: (0.3, 0.0),
-                carrot: (1.0, 0.0),
-                path_ahead: &path,
-                path_blocked: false,
-                carrot_is_goal: false,
-                speed_limit: 1.0,
-            },
+        match drive(
+            &lp,
             &m,
+            pose(0.0, 0.0, 0.0),
+            (0.3, 0.0),
+            (1.0, 0.0),
+            &path,
+            false,
+            1.0,
         ) {
             PlanOutcome::Drive(t) => {
                 assert!(t
