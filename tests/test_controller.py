@@ -53,7 +53,7 @@ def distance_to_path(x, y, points):
 
 @pytest.mark.parametrize("planner,tolerance,phrase", [
     ("pure_pursuit", 0.15, "following"),   # the follower: arrival within 0.1 m
-    ("dwa", 0.25, "navigating"),           # the navigation layer: arrival within 0.2 m
+    ("dwa", 0.25, "navigation layer"),     # the navigation layer: arrival within 0.2 m
 ])
 def test_a_dynamic_robot_follows_a_published_path(ros, planner, tolerance, phrase):
     ctl = start(ros, "sfsmnn", "-p", f"local_planner:={planner}")

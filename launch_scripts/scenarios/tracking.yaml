@@ -13,3 +13,4 @@ launch:
   ros__parameters:
     controller: sfsmnn
     pose_topic: ground_truth  # judge control alone
+    local_planner: pure_pursuit   # the paper's path tracking: follow the path itself

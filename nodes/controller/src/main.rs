@@ -132,7 +132,10 @@ impl Node {
             match n.nav.set_path(&pts, self.now) {
                 Ok(()) => {
                     self.teleop_cmd = None;
-                    log::info!("navigating a path of {} points", pts.len());
+                    log::info!(
+                        "following a path of {} points (navigation layer)",
+                        pts.len()
+                    );
                 }
                 Err(e) => {
                     n.nav.clear_path();
