@@ -6,7 +6,7 @@
 use std::collections::{BTreeMap, VecDeque};
 
 use multibot_control::nav::{
-    harness::scan_points, NavInput, NavOutput, NavState, Navigator, ScanPose, StaticMap, Teammate,
+    safety::scan_points, NavInput, NavOutput, NavState, Navigator, ScanPose, StaticMap, Teammate,
 };
 use multibot_control::Pose2;
 use multibot_msgs::builtin_interfaces::Time;

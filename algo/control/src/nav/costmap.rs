@@ -553,6 +553,22 @@ mod tests {
         LocalCostmap::new(LocalCostmapConfig::default()).unwrap()
     }
 
+    /// One beam from the origin along +x reading `r` (m).
+    fn beam(c: &mut LocalCostmap, r: f32) {
+        c.add_scan(
+            ScanPose {
+                x: 0.0,
+                y: 0.0,
+                yaw: 0.0,
+            },
+            0.0,
+            0.0,
+            &[r],
+            0.05,
+            10.0,
+        );
+    }
+
     /// A free 5 m x 5 m static map centred on the origin.
     fn free_map() -> StaticMap {
         StaticMap {
@@ -569,18 +585,7 @@ mod tests {
         let mut c = cm();
         c.recentre(0.0, 0.0);
         // One beam along +x hitting at 1.0 m.
-        c.add_scan(
-            ScanPose {
-                x: 0.0,
-                y: 0.0,
-                yaw: 0.0,
-            },
-            0.0,
-            0.0,
-            &[1.0],
-            0.05,
-            10.0,
-        );
+        beam(&mut c, 1.0);
         c.update(None, &[], None);
         assert!(c.occupied(1.01, 0.01));
         assert_eq!(c.laser_state(0.5, 0.01), Some(Some(false)));
@@ -590,34 +595,12 @@ mod tests {
         assert!((d - 1.0).abs() < 1e-9, "{d}");
         assert!((c.clearance(1.025, 0.525) - 0.5).abs() < 1e-9);
         // A later beam through the cell clears it (a moving obstacle leaves no ghost).
-        c.add_scan(
-            ScanPose {
-                x: 0.0,
-                y: 0.0,
-                yaw: 0.0,
-            },
-            0.0,
-            0.0,
-            &[1.83],
-            0.05,
-            10.0,
-        );
+        beam(&mut c, 1.83);
         c.update(None, &[], None);
         assert!(!c.occupied(1.01, 0.01));
         assert!(c.occupied(1.81, 0.01));
         // No return: clears to the raytrace range, marks nothing.
-        c.add_scan(
-            ScanPose {
-                x: 0.0,
-                y: 0.0,
-                yaw: 0.0,
-            },
-            0.0,
-            0.0,
-            &[f32::INFINITY],
-            0.05,
-            10.0,
-        );
+        beam(&mut c, f32::INFINITY);
         c.update(None, &[], None);
         assert!(!c.occupied(1.81, 0.01));
         assert!(c.clearance(0.0, 0.0).is_infinite());
@@ -649,18 +632,7 @@ mod tests {
     #[test]
     fn the_window_rolls_with_the_robot_and_keeps_world_fixed_marks() {
         let mut c = cm();
-        c.add_scan(
-            ScanPose {
-                x: 0.0,
-                y: 0.0,
-                yaw: 0.0,
-            },
-            0.0,
-            0.0,
-            &[1.5],
-            0.05,
-            10.0,
-        );
+        beam(&mut c, 1.5);
         c.recentre(1.0, 0.0);
         c.update(None, &[], None);
         assert!(
@@ -690,18 +662,7 @@ mod tests {
         c.update(Some(&m), &[], None);
         assert!(c.occupied(1.01, 0.51));
         // The laser saw free space through the wall at y ~ 0: it wins there.
-        c.add_scan(
-            ScanPose {
-                x: 0.0,
-                y: 0.0,
-                yaw: 0.0,
-            },
-            0.0,
-            0.0,
-            &[f32::INFINITY],
-            0.05,
-            10.0,
-        );
+        beam(&mut c, f32::INFINITY);
         c.update(Some(&m), &[], None);
         assert!(!c.occupied(1.01, 0.01));
         assert!(c.occupied(1.01, 0.51));

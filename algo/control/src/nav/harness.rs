@@ -11,6 +11,7 @@ use multibot_sim::World;
 
 use super::costmap::ScanPose;
 use super::navigator::{NavInput, NavOutput, NavStats, Navigator, NavigatorConfig};
+use super::safety::scan_points;
 use super::team::{NavState, Teammate};
 use crate::types::Pose2;
 
@@ -267,26 +268,4 @@ pub fn run_team(
         min_separation: min_sep,
         duration: t,
     })
-}
-
-/// A scan's returns as points in the robot (base) frame, the laser `mount_x` ahead of the
-/// centre; no-return and out-of-range beams are left out.
-pub fn scan_points(
-    ranges: &[f32],
-    angle_min: f64,
-    angle_increment: f64,
-    mount_x: f64,
-    range_max: f64,
-) -> Vec<(f64, f64)> {
-    ranges
-        .iter()
-        .enumerate()
-        .filter(|(_, r)| r.is_finite() && (**r as f64) <= range_max && **r > 0.0)
-        .filter_map(|(k, &r)| {
-            let a = angle_min + k as f64 * angle_increment;
-            let r = r as f64;
-            // Only what is near matters to the safety layer.
-            (r < 2.0).then(|| (mount_x + r * a.cos(), r * a.sin()))
-        })
-        .collect()
 }
