@@ -252,6 +252,8 @@ pub struct Navigator {
     clear_since: Option<f64>,
     making_way: Option<(String, (f64, f64), f64)>,
     last_safety: SafetyAction,
+    /// The state published last (what the teammates see of me).
+    last_state: NavState,
     stats: NavStats,
 }
 
@@ -287,6 +289,7 @@ impl Navigator {
             clear_since: None,
             making_way: None,
             last_safety: SafetyAction::None,
+            last_state: NavState::Idle,
             stats: NavStats::default(),
             cfg,
         })
@@ -362,6 +365,7 @@ impl Navigator {
         self.making_way = None;
         self.yielding_to = None;
         self.clear_since = None;
+        self.last_state = NavState::Idle;
         self.best_progress = f64::INFINITY;
     }
 
@@ -465,6 +469,12 @@ impl Navigator {
 
     /// One step (see the module docs).
     pub fn step(&mut self, input: NavInput) -> NavOutput {
+        let out = self.step_inner(input);
+        self.last_state = out.state;
+        out
+    }
+
+    fn step_inner(&mut self, input: NavInput) -> NavOutput {
         let NavInput {
             t,
             pose,
@@ -545,6 +555,10 @@ impl Navigator {
             radius: self.cfg.robot_radius,
             priority: self.priority(),
             yielding_to: self.yielding_to.as_deref(),
+            waiting: matches!(
+                self.last_state,
+                NavState::Yielding | NavState::MakingWay | NavState::Blocked | NavState::Recovering
+            ),
             path_ahead: &ahead,
         };
         let decision = right_of_way(&self.cfg.team, &me, teammates);

@@ -4,9 +4,20 @@
 //! Every robot publishes its navigation state: pose, the next metres of its global path
 //! (`path_ahead`), its priority and what it is doing. Two robots are in **conflict** when
 //! they are within `coordination_radius` of each other and their intents (position plus
-//! path ahead) come within `2 * radius + conflict_margin`, unless they go the same way
-//! (the one behind just follows: the planner and the safety layer keep its distance).
-//! In a conflict:
+//! path ahead) come within `2 * radius + conflict_margin` **at about the same time**,
+//! unless they go the same way (the one behind just follows: the planner and the safety
+//! layer keep its distance). Time is measured along the paths (both robots taken at the
+//! same speed): two points closer than `2 * radius + conflict_margin`, `s` metres along
+//! one moving robot's intent and `s'` along the other's, are occupied at the same time if
+//! `|s - s'| < timing_slack` (the slack covers speeds that differ, turns in place, and
+//! the paths' sampling). A robot that waits (yielding, blocked, recovering, or
+//! with no plan) may be anywhere on its intent from the time it could first get there
+//! until any time later, and so may a robot at the end of its plan (its goal): a robot
+//! that would reach a shared place later than such a one conflicts with it, one clearly
+//! earlier does not. Robots crossing a junction seconds apart thus pass without stopping,
+//! while two meeting in a door, or one heading into a place where another waits, still
+//! settle the right of way. The test is symmetric (both robots read the same published
+//! states), so both sides agree on the conflict. In a conflict:
 //!
 //! 1. a teammate already yielding to me, or making way for me, leaves me the way;
 //! 2. a robot that yields keeps yielding to the same teammate while the conflict lasts
@@ -146,6 +157,10 @@ pub struct TeamConfig {
     pub same_way_angle: f64,
     /// A teammate's status older than this is ignored (s); 1.0.
     pub stale_after: f64,
+    /// How much farther along its path one robot may be than the other and still count as
+    /// being there at the same time (m of path); 0.6. More than `path_ahead` makes the
+    /// test purely spatial.
+    pub timing_slack: f64,
 }
 
 impl Default for TeamConfig {
@@ -156,6 +171,7 @@ impl Default for TeamConfig {
             path_ahead: 2.0,
             same_way_angle: 1.0,
             stale_after: 1.0,
+            timing_slack: 0.6,
         }
     }
 }
@@ -167,7 +183,8 @@ impl TeamConfig {
         crate::error::non_negative("conflict_margin", self.conflict_margin)?;
         positive("path_ahead", self.path_ahead)?;
         positive("same_way_angle", self.same_way_angle)?;
-        positive("stale_after", self.stale_after)
+        positive("stale_after", self.stale_after)?;
+        crate::error::non_negative("timing_slack", self.timing_slack)
     }
 }
 
@@ -188,6 +205,9 @@ pub struct Me<'a> {
     pub priority: f64,
     /// The teammate I yield to now, if any.
     pub yielding_to: Option<&'a str>,
+    /// Whether I wait (my last published state was yielding, making way, blocked or
+    /// recovering): as my teammates see me.
+    pub waiting: bool,
     /// My path ahead.
     pub path_ahead: &'a [(f64, f64)],
 }
@@ -229,14 +249,81 @@ fn closest(a: &[(f64, f64)], b: &[(f64, f64)]) -> f64 {
     d
 }
 
+/// When a robot may be at the points of its intent, in metres along it (both robots taken
+/// at the same speed): `[s - h, s + h]` while it moves, `[s - h, inf)` while it waits or at
+/// the end of its plan.
+struct Timed {
+    points: Vec<((f64, f64), f64)>,
+    waiting: bool,
+    /// The last point is the plan's end (the robot will stand there).
+    ends_there: bool,
+}
+
+impl Timed {
+    fn new(x: f64, y: f64, path: &[(f64, f64)], waiting: bool, horizon: f64) -> Timed {
+        let mut s = 0.0;
+        let mut last = (x, y);
+        let mut points = vec![(last, 0.0)];
+        for &p in path {
+            s += (p.0 - last.0).hypot(p.1 - last.1);
+            points.push((p, s));
+            last = p;
+        }
+        // The published path ahead is cut at `horizon`: a shorter one ends at the goal.
+        let ends_there = path.is_empty() || s < horizon - 0.25;
+        Timed {
+            points,
+            waiting: waiting || path.is_empty(),
+            ends_there,
+        }
+    }
+
+    fn window(&self, k: usize, h: f64) -> (f64, f64) {
+        let s = self.points[k].1;
+        let open = self.waiting || (self.ends_there && k + 1 == self.points.len());
+        (s - h, if open { f64::INFINITY } else { s + h })
+    }
+}
+
+/// Whether the two intents come within `d` of each other at overlapping times.
+fn meet(a: &Timed, b: &Timed, d: f64, h: f64) -> bool {
+    for (i, (p, _)) in a.points.iter().enumerate() {
+        for (j, (q, _)) in b.points.iter().enumerate() {
+            if (p.0 - q.0).hypot(p.1 - q.1) >= d {
+                continue;
+            }
+            let (a0, a1) = a.window(i, h);
+            let (b0, b1) = b.window(j, h);
+            if a0 < b1 && b0 < a1 {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Whether a teammate waits (may stay where it is for any time), from its state.
+pub fn waits(state: NavState) -> bool {
+    matches!(
+        state,
+        NavState::Yielding
+            | NavState::MakingWay
+            | NavState::Blocked
+            | NavState::Recovering
+            | NavState::Idle
+            | NavState::Arrived
+    )
+}
+
 /// Whether I and `t` are in conflict (see the module docs).
 pub fn in_conflict(cfg: &TeamConfig, me: &Me, t: &Teammate) -> bool {
     if (me.x - t.x).hypot(me.y - t.y) > cfg.coordination_radius {
         return false;
     }
-    let mine = intent(me.x, me.y, me.path_ahead);
-    let theirs = intent(t.x, t.y, &t.path_ahead);
-    if closest(&mine, &theirs) >= me.radius + t.radius + cfg.conflict_margin {
+    let d = me.radius + t.radius + cfg.conflict_margin;
+    let mine = Timed::new(me.x, me.y, me.path_ahead, me.waiting, cfg.path_ahead);
+    let theirs = Timed::new(t.x, t.y, &t.path_ahead, waits(t.state), cfg.path_ahead);
+    if !meet(&mine, &theirs, d, 0.5 * cfg.timing_slack) {
         return false;
     }
     // Same way: one follows the other; no right of way to settle. A teammate that stands
@@ -389,6 +476,7 @@ mod tests {
             radius: 0.18,
             priority: p,
             yielding_to: None,
+            waiting: false,
             path_ahead: path,
         }
     }
@@ -463,6 +551,63 @@ mod tests {
         // A standing teammate on my path (no path of its own) is a conflict.
         let s = mate("robot1", 1.0, 0.0, vec![], 0.0);
         assert!(in_conflict(&cfg, &a, &s));
+    }
+
+    #[test]
+    fn conflicts_are_timed_along_the_paths() {
+        let cfg = TeamConfig::default();
+        // I go +x from (0, 0); the crossing is at (0.4, 0), 0.4 m along my path.
+        let pa = line((0.0, 0.0), (2.0, 0.0));
+        let a = me("robot2", 0.0, 0.0, &pa, 0.0);
+        // A teammate coming down -y through (0.4, 0) from 1.9 m away: it gets there 1.5 m
+        // of path after me, when I have cleared the crossing: no conflict, nobody stops.
+        let late = mate("robot1", 0.4, 1.9, line((0.4, 1.9), (0.4, -0.1)), 0.0);
+        assert!(!in_conflict(&cfg, &a, &late));
+        // The same teammate 0.5 m from the crossing meets me there: conflict.
+        let near = mate("robot1", 0.4, 0.5, line((0.4, 0.5), (0.4, -1.5)), 0.0);
+        assert!(in_conflict(&cfg, &a, &near));
+        // Symmetric: it sees the same.
+        let late_me = me("robot1", 0.4, 1.9, &late.path_ahead, 0.0);
+        let a_mate = mate("robot2", 0.0, 0.0, pa.clone(), 0.0);
+        assert!(!in_conflict(&cfg, &late_me, &a_mate));
+        // A purely spatial test (a slack beyond the paths' lengths) finds the late one too.
+        let spatial = TeamConfig {
+            timing_slack: 4.0,
+            ..cfg.clone()
+        };
+        assert!(in_conflict(&spatial, &a, &late));
+        // A teammate waiting 1.9 m up its path may start any time: if it waits where my
+        // path goes later than it could get there, we conflict...
+        let waiting = Teammate {
+            state: NavState::Yielding,
+            other: "robot3".into(),
+            ..mate("robot1", 1.6, 0.3, line((1.6, 0.3), (1.6, -1.7)), 0.0)
+        };
+        assert!(in_conflict(&cfg, &a, &waiting));
+        // ...but not when I am clearly past before it could come (the crossing is 2 m
+        // along its path, 0.4 m along mine).
+        let waiting_far = Teammate {
+            state: NavState::Yielding,
+            other: "robot3".into(),
+            ..mate("robot1", 0.4, 2.2, line((0.4, 2.2), (0.4, 0.2)), 0.0)
+        };
+        assert!(!in_conflict(&cfg, &a, &waiting_far));
+        // A robot standing on my path, however far along, is a conflict (it stays there).
+        let parked = Teammate {
+            state: NavState::Arrived,
+            ..mate("robot1", 1.8, 0.0, vec![], 0.0)
+        };
+        assert!(in_conflict(&cfg, &a, &parked));
+        // The end of a teammate's plan (a goal 1 m along its path, short of the 2 m
+        // horizon) on my path farther along than it: it will stand there: conflict.
+        let goal = mate("robot1", 1.5, 1.0, line((1.5, 1.0), (1.5, 0.0)), 0.0);
+        assert!(in_conflict(&cfg, &a, &goal));
+        // Bad slack refused.
+        let bad = TeamConfig {
+            timing_slack: -1.0,
+            ..cfg
+        };
+        assert!(bad.validate().is_err());
     }
 
     #[test]
