@@ -152,6 +152,12 @@ impl Costmap {
             && self.passable[iy as usize * self.width + ix as usize]
     }
 
+    /// Whether (ix, iy) is passable and outside the penalty band (clear of walls by
+    /// `inflation_radius + penalty_band`: not in a doorway or a narrow passage).
+    pub fn clear_of_walls(&self, ix: i64, iy: i64) -> bool {
+        self.passable(ix, iy) && self.factor[self.idx((ix, iy))] == 1.0
+    }
+
     fn idx(&self, c: (i64, i64)) -> usize {
         c.1 as usize * self.width + c.0 as usize
     }

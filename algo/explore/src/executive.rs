@@ -116,9 +116,16 @@ pub struct Executive {
     /// Path length from each waypoint of the action to its end (m).
     remaining: Vec<f64>,
     need_cycle: bool,
+    /// The teammates' goals the current action was planned with (its claims are already
+    /// discounted: announcing them again is no reason to replan).
+    accounted: Vec<(f64, f64)>,
     failures: usize,
     cycles: usize,
 }
+
+/// A teammate's goal within this distance of one already planned with is the same claim
+/// (m): teammates re-announce, and replan to the same region, every few seconds.
+const SAME_CLAIM: f64 = 0.75;
 
 impl Executive {
     /// An executive with validated configurations.
@@ -137,6 +144,7 @@ impl Executive {
             progress_index: 0,
             remaining: vec![],
             need_cycle: true,
+            accounted: vec![],
             failures: 0,
             cycles: 0,
         })
@@ -186,6 +194,7 @@ impl Executive {
         self.set_action(None, 0.0);
         self.last_cycle = f64::NEG_INFINITY;
         self.need_cycle = true;
+        self.accounted.clear();
     }
 
     fn set_action(&mut self, action: Option<NewAction>, t: f64) {
@@ -267,11 +276,19 @@ impl Executive {
     /// order, robot names) and the goal lies within `2 * team_radius` of our current goal,
     /// the region is left to it: a planning cycle is due now (which discounts what its goal
     /// will reveal). Robots that planned at the same moment (at the start, all of them) so
-    /// do not both head for one room. Returns whether a cycle became due.
+    /// do not both head for one room. A goal the current action was already planned with
+    /// (within [`SAME_CLAIM`]) changes nothing: the plan took it into account, and keeping
+    /// a goal near it means nothing better was left (replanning on every re-announcement
+    /// would restart the action, and its progress clock, for ever). Returns whether a
+    /// cycle became due.
     pub fn on_teammate_goal(&mut self, goal: (f64, f64), ranks_above: bool) -> bool {
         let Some(a) = &self.action else { return false };
         let near = (a.goal.0 - goal.0).hypot(a.goal.1 - goal.1) <= 2.0 * self.config.team_radius;
-        if ranks_above && near && !self.need_cycle {
+        let known = self
+            .accounted
+            .iter()
+            .any(|c| (c.0 - goal.0).hypot(c.1 - goal.1) <= SAME_CLAIM);
+        if ranks_above && near && !known && !self.need_cycle {
             self.need_cycle = true;
             return true;
         }
@@ -332,6 +349,7 @@ impl Executive {
         self.cycles += 1;
         self.last_cycle = t;
         self.need_cycle = false;
+        self.accounted = teammate_goals.to_vec();
         let best = result.best().map(|c| (0, c.path.clone(), c.goal));
         self.set_action(best, t);
         Ok(self.plan.insert(result))
@@ -534,6 +552,25 @@ mod tests {
         assert!(!e.cycle_due(1.0));
         assert!(e.on_teammate_goal((goal.0, goal.1 + 0.5), true));
         assert!(e.cycle_due(1.0));
+        // Replanned with that claim: its re-announcements (or a goal moved a little within
+        // the same region) make no new cycle, whatever goal the plan kept.
+        let claim = (goal.0, goal.1 + 0.5);
+        e.cycle(2.0, &g, &robot(1.0, 1.5), &[], &[claim]).unwrap();
+        assert!(!e.cycle_due(2.5));
+        assert!(!e.on_teammate_goal(claim, true));
+        assert!(!e.on_teammate_goal((claim.0 + 0.3, claim.1 - 0.3), true));
+        assert!(!e.cycle_due(2.5));
+        // A new claim near the current goal (1 m from it, away from the old claim) still
+        // does.
+        let now = e.action().unwrap().goal;
+        let (dx, dy) = (now.0 - claim.0, now.1 - claim.1);
+        let n = dx.hypot(dy).max(1e-9);
+        let (ux, uy) = if n > 1e-6 {
+            (dx / n, dy / n)
+        } else {
+            (1.0, 0.0)
+        };
+        assert!(e.on_teammate_goal((now.0 + ux, now.1 + uy), true));
     }
 
     #[test]

@@ -4,7 +4,10 @@
 //! 8-neighbour (cells outside the grid count as unknown). Regions are the 8-connected
 //! components of frontier cells with at least `min_cluster_cells` cells. A region's goal is
 //! the reachable cell (of a [`DistanceField`]) nearest the region's mean, searched within
-//! `goal_search_radius` of the mean; failing that, the region's nearest reachable cell.
+//! `goal_search_radius` of the mean, preferring cells clear of walls (outside the planning
+//! costmap's penalty band, so never a doorway or a narrow passage, where a robot standing
+//! at its goal would block its teammates); failing that, the region's nearest reachable
+//! cell.
 
 use crate::costmap::DistanceField;
 use crate::error::{check, positive, Result};
@@ -124,18 +127,19 @@ pub fn frontier_regions(
     out
 }
 
-/// The goal cell of a region: the reachable cell nearest its mean within `radius` (m), else
-/// the region's reachable cell nearest the mean; `None` if neither exists.
+/// The goal cell of a region: the reachable cell nearest its mean within `radius` (m),
+/// among those `clear` accepts if there is one (cells clear of walls), else the region's
+/// reachable cell nearest the mean; `None` if neither exists.
 pub fn region_goal(
     grid: &ProbabilityGrid,
     region: &FrontierRegion,
     reach: &DistanceField,
     radius: f64,
+    clear: &dyn Fn(i64, i64) -> bool,
 ) -> Option<(i64, i64)> {
     let (mx, my) = region.mean;
     let c = grid.cell_of(mx, my);
     let r = (radius / grid.resolution()).ceil() as i64;
-    let mut best: Option<((i64, i64), f64)> = None;
     let consider = |x: i64, y: i64, best: &mut Option<((i64, i64), f64)>| {
         if !reach.reachable(x, y) {
             return;
@@ -146,13 +150,19 @@ pub fn region_goal(
             *best = Some(((x, y), d));
         }
     };
+    let (mut best, mut best_clear) = (None, None);
     for y in c.1 - r..=c.1 + r {
         for x in c.0 - r..=c.0 + r {
             consider(x, y, &mut best);
+            if clear(x, y) {
+                consider(x, y, &mut best_clear);
+            }
         }
     }
-    if best.is_some_and(|b| b.1 <= radius) {
-        return best.map(|b| b.0);
+    for b in [best_clear, best] {
+        if b.is_some_and(|b| b.1 <= radius) {
+            return b.map(|b| b.0);
+        }
     }
     let mut fallback = None;
     for &(x, y) in &region.cells {
@@ -246,5 +256,48 @@ mod tests {
         assert_eq!(regions[0].cells, vec![(1, 2)]);
         assert_eq!(regions[1].cells, vec![(8, 2)]);
         assert!(frontier_regions(&g, &t, 2).is_empty());
+    }
+
+    #[test]
+    fn a_region_goal_is_never_in_a_doorway() {
+        use crate::costmap::{Costmap, CostmapConfig};
+        // 4 m x 2 m at 0.1 m: free, a wall at x = 2.0 with a 0.8 m door (y 0.6..1.4).
+        let (w, h, res) = (40usize, 20usize, 0.1);
+        let mut p = vec![0.1; w * h];
+        for iy in 0..h {
+            let y = (iy as f64 + 0.5) * res;
+            if !(0.6..1.4).contains(&y) {
+                p[iy * w + 20] = 0.9;
+            }
+        }
+        let g = ProbabilityGrid::new(w, h, res, (0.0, 0.0), p).unwrap();
+        let t = CellThresholds::default();
+        let cm = Costmap::build(&g, &t, &CostmapConfig::default(), (5, 10));
+        let field = cm.dijkstra((5, 10));
+        // A frontier region whose mean lies in the door.
+        let region = FrontierRegion {
+            cells: vec![(20, 10)],
+            mean: (2.05, 1.05),
+        };
+        let clear = |x, y| cm.clear_of_walls(x, y);
+        let goal = region_goal(&g, &region, &field, 1.5, &clear).unwrap();
+        let (gx, gy) = g.center_of(goal.0, goal.1);
+        // Not in the door: at least inflation + band (0.5 m) from the wall's cells.
+        let wall_dist = (0..h)
+            .filter(|&iy| g.state(20, iy as i64, &t) == crate::grid::CellState::Occupied)
+            .map(|iy| {
+                let (cx, cy) = g.center_of(20, iy as i64);
+                (cx - gx).abs().max(0.0).hypot(cy - gy)
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            wall_dist > 0.5,
+            "goal ({gx:.2}, {gy:.2}) {wall_dist:.2} m from the wall"
+        );
+        assert!((gx - 2.05).hypot(gy - 1.05) <= 1.5);
+        // Without the preference the nearest reachable cell is taken (in the door).
+        let anywhere = region_goal(&g, &region, &field, 1.5, &|_, _| false).unwrap();
+        let (ax, _) = g.center_of(anywhere.0, anywhere.1);
+        assert!((ax - 2.05).abs() < 0.2, "{ax}");
     }
 }

@@ -325,8 +325,14 @@ impl Planner {
             if self.blacklisted(r.mean) {
                 continue;
             }
-            let Some(g) = region_goal(grid, r, &field, self.config.frontier.goal_search_radius)
-            else {
+            let clear = |x, y| cm.clear_of_walls(x, y);
+            let Some(g) = region_goal(
+                grid,
+                r,
+                &field,
+                self.config.frontier.goal_search_radius,
+                &clear,
+            ) else {
                 continue;
             };
             let gm = grid.center_of(g.0, g.1);
