@@ -19,8 +19,7 @@
 //! are synced, then renamed over the target (atomic on POSIX file systems).
 
 use std::fs;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use multibot_sim::game::{GameConfig, Role};
 use nalgebra::Vector2;
@@ -361,25 +360,10 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> LearningError + '_ {
     }
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file beside it, synced, then renamed.
+/// Writes `bytes` to `path` atomically ([`multibot_files::write_atomic`]: a temporary
+/// file beside it, synced, renamed, the directory synced).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let name = path.file_name().ok_or_else(|| LearningError::Io {
-        path: path.to_path_buf(),
-        source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "no file name"),
-    })?;
-    let mut tmp_name = name.to_os_string();
-    tmp_name.push(format!(".tmp{}", std::process::id()));
-    let tmp: PathBuf = path.with_file_name(tmp_name);
-    let result = (|| {
-        let mut f = fs::File::create(&tmp).map_err(io(&tmp))?;
-        f.write_all(bytes).map_err(io(&tmp))?;
-        f.sync_all().map_err(io(&tmp))?;
-        fs::rename(&tmp, path).map_err(io(path))
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
+    multibot_files::write_atomic(path, bytes).map_err(io(path))
 }
 
 impl Session {

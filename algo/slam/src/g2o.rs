@@ -160,7 +160,7 @@ pub fn to_g2o(graph: &PoseGraph) -> String {
 
 /// Writes a graph as a g2o file.
 pub fn write_g2o(graph: &PoseGraph, path: &Path) -> Result<()> {
-    std::fs::write(path, to_g2o(graph)).map_err(|source| SlamError::Io {
+    multibot_files::write_atomic(path, to_g2o(graph).as_bytes()).map_err(|source| SlamError::Io {
         path: path.display().to_string(),
         source,
     })

@@ -443,7 +443,7 @@ fn parse_pgm(bytes: &[u8]) -> std::result::Result<(usize, usize, &[u8]), String>
 }
 
 fn write(path: &Path, data: &[u8]) -> Result<()> {
-    std::fs::write(path, data).map_err(|source| SlamError::Io {
+    multibot_files::write_atomic(path, data).map_err(|source| SlamError::Io {
         path: path.display().to_string(),
         source,
     })

@@ -305,7 +305,7 @@ impl World {
                 Cell::Unknown => SAVE_UNKNOWN,
             }));
         }
-        std::fs::write(&image_path, pgm).map_err(|source| WorldError::Write {
+        multibot_files::write_atomic(&image_path, &pgm).map_err(|source| WorldError::Write {
             path: image_path,
             source,
         })?;
@@ -344,9 +344,11 @@ impl World {
             path: yaml_path.clone(),
             source: std::io::Error::other(e.to_string()),
         })?;
-        std::fs::write(&yaml_path, text).map_err(|source| WorldError::Write {
-            path: yaml_path.clone(),
-            source,
+        multibot_files::write_atomic(&yaml_path, text.as_bytes()).map_err(|source| {
+            WorldError::Write {
+                path: yaml_path.clone(),
+                source,
+            }
         })?;
         Ok(yaml_path)
     }
