@@ -36,7 +36,7 @@ use multibot_msgs::multibot_msgs::NavigationStatus;
 use multibot_msgs::nav_msgs::{OccupancyGrid, Odometry, Path};
 use multibot_msgs::sensor_msgs::LaserScan;
 use multibot_msgs::std_msgs::{Float64MultiArray, Header, MultiArrayDimension, MultiArrayLayout};
-use multibot_ros::{qos, RosNode, Warnings};
+use multibot_ros::{qos, Clock, RosNode, StampGate, Warnings};
 use nalgebra::Isometry2;
 use ros2_client::Publisher;
 
@@ -91,6 +91,10 @@ struct Node {
     nav_cmd: Option<(f64, f64)>,
     /// Latest message time seen (s).
     now: f64,
+    clock: Clock,
+    /// Odometry stamps (`multibot_ros::stamps`): the loops restart only when the clock
+    /// went back, never on one message.
+    odom_stamps: StampGate,
 }
 
 impl Node {
@@ -280,6 +284,12 @@ impl Node {
 
     fn on_odom(&mut self, m: Odometry) {
         let t = m.header.stamp.as_secs_f64();
+        if !self
+            .odom_stamps
+            .admit(t, self.clock.reading(), "odometry", &mut self.warnings)
+        {
+            return;
+        }
         if self.last_odom.is_some_and(|(last, _)| t < last - 1.0) {
             // A simulator reset or restart: nothing from before it holds (a teleop
             // reference stamped then would otherwise look fresh until time caught up).
@@ -566,6 +576,8 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         nav_reference: TeleopReference::new(cfg.max_yaw_rate.max(0.5))?,
         nav_cmd: None,
         now: 0.0,
+        clock: ros.clock(),
+        odom_stamps: StampGate::default(),
         loops: WheelTorqueLoop::new(cfg.loops())?,
         follower: PathFollower::new(cfg.follower())?,
         teleop: TeleopReference::new(cfg.max_yaw_rate.max(0.5))?,

@@ -25,7 +25,7 @@ use multibot_msgs::multibot_msgs::RelativeObservations;
 use multibot_msgs::nav_msgs::Odometry;
 use multibot_msgs::std_msgs::Header;
 use multibot_ros::tf::{transform_stamped, TfBroadcaster};
-use multibot_ros::{qos, RosNode, Warnings};
+use multibot_ros::{qos, Clock, RosNode, StampGate, Warnings};
 use nalgebra::{Isometry2, Matrix3, Vector2};
 use rand::SeedableRng;
 use ros2_client::Publisher;
@@ -60,6 +60,10 @@ struct Node {
     tf: TfBroadcaster,
     events: mpsc::UnboundedSender<Event>,
     warnings: Warnings,
+    /// Stamp checks per robot and input (`multibot_ros::stamps`): a single message stamped
+    /// 0 or far ahead is dropped; a robot's filter restarts only when the clock went back.
+    stamps: BTreeMap<(String, &'static str), StampGate>,
+    clock: Clock,
 }
 
 fn pose2(p: &Pose) -> (Isometry2<f64>, Pose2) {
@@ -243,6 +247,18 @@ impl Node {
         Ok(())
     }
 
+    /// Whether event `e` stamped `t` may go on (dropped ones are warned about).
+    fn admit(&mut self, e: &Event, t: f64) -> bool {
+        let (robot, what) = match e {
+            Event::Odom(r, _) => (r, "odometry"),
+            Event::Pose(r, _) => (r, "pose"),
+            Event::Relative(r, _) => (r, "observations"),
+        };
+        let now = self.clock.reading();
+        let gate = self.stamps.entry((robot.clone(), what)).or_default();
+        gate.admit(t, now, &format!("{robot}: {what}"), &mut self.warnings)
+    }
+
     fn stamp(e: &Event) -> f64 {
         match e {
             Event::Odom(_, m) => m.header.stamp.as_secs_f64(),
@@ -277,6 +293,18 @@ impl Node {
 
     fn on_odom(&mut self, r: &str, m: Odometry) {
         let t = m.header.stamp.as_secs_f64();
+        if let Some(io) = self.low.get(r) {
+            if !m.header.frame_id.is_empty() && m.header.frame_id != io.odom_frame {
+                self.warnings.warn(
+                    &format!("frame {r}"),
+                    format!(
+                        "{r}: odometry in frame '{}' ignored: its odometry is '{}'",
+                        m.header.frame_id, io.odom_frame
+                    ),
+                );
+                return;
+            }
+        }
         let (odom_iso, pose) = pose2(&m.pose.pose);
         let mut result = self.team.odometry(r, t, pose);
         if result.as_ref().is_err_and(went_back) {
@@ -291,9 +319,6 @@ impl Node {
         let Some(io) = self.low.get_mut(r) else {
             return;
         };
-        if !m.header.frame_id.is_empty() {
-            io.odom_frame = m.header.frame_id.clone();
-        }
         io.last_odom = Some(odom_iso);
         self.publish(r, &m.header.stamp);
     }
@@ -398,6 +423,8 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         tf: ros.tf_broadcaster()?,
         events: tx,
         warnings: Warnings::default(),
+        stamps: BTreeMap::new(),
+        clock: ros.clock(),
         cfg: cfg.clone(),
     };
     node.sync_robots(&mut ros)?;
@@ -420,8 +447,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
             }
             Some(e) = rx.recv() => {
                 let t = Node::stamp(&e);
-                if !t.is_finite() {
-                    node.warnings.warn("stamp", "message with a non-finite stamp ignored");
+                if !node.admit(&e, t) {
                     continue;
                 }
                 for e in sequencer.push(t, e) {

@@ -27,7 +27,7 @@ use multibot_msgs::multibot_msgs::{ExplorationStatus, PoseGraph};
 use multibot_msgs::nav_msgs::{OccupancyGrid, Path};
 use multibot_msgs::std_msgs::Header;
 use multibot_msgs::visualization_msgs::MarkerArray;
-use multibot_ros::{qos, RosNode, Warnings};
+use multibot_ros::{qos, Clock, RosNode, StampGate, Warnings};
 use ros2_client::Publisher;
 
 use config::Config;
@@ -60,6 +60,10 @@ struct Node {
     status_sent: Instant,
     stamp: Time,
     warnings: Warnings,
+    clock: Clock,
+    /// Pose stamps (`multibot_ros::stamps`): exploration restarts only when the clock
+    /// went back, never on one message.
+    pose_stamps: StampGate,
 }
 
 impl Node {
@@ -134,6 +138,12 @@ impl Node {
             return;
         }
         let t = m.header.stamp.as_secs_f64();
+        if !self
+            .pose_stamps
+            .admit(t, self.clock.reading(), "pose", &mut self.warnings)
+        {
+            return;
+        }
         let robot = match convert::robot(&m.pose) {
             Ok(r) => r,
             Err(e) => {
@@ -396,6 +406,8 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         status_sent: Instant::now() - STATUS_PERIOD,
         stamp: Time::default(),
         warnings: Warnings::default(),
+        clock: ros.clock(),
+        pose_stamps: StampGate::default(),
         cfg,
     };
     log::info!(

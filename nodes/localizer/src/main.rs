@@ -18,7 +18,7 @@ use multibot_msgs::multibot_msgs::LandmarkBearings;
 use multibot_msgs::nav_msgs::Odometry;
 use multibot_msgs::std_msgs::Header;
 use multibot_ros::tf::transform_stamped;
-use multibot_ros::{qos, RosNode, Warnings};
+use multibot_ros::{qos, Clock, RosNode, StampGate, Warnings};
 use nalgebra::{Isometry2, Vector2};
 use ros2_client::Publisher;
 
@@ -36,6 +36,10 @@ struct Node {
     last_publish: f64,
     stale_warned: bool,
     warnings: Warnings,
+    clock: Clock,
+    /// Odometry stamps (any older stamp restarts the estimators: none is taken without
+    /// evidence, see `multibot_ros::stamps`).
+    odom_stamps: StampGate,
 }
 
 impl Node {
@@ -53,6 +57,22 @@ impl Node {
 
     fn on_odom(&mut self, m: Odometry) {
         let t = m.header.stamp.as_secs_f64();
+        if !m.header.frame_id.is_empty() && m.header.frame_id != self.odom_frame {
+            self.warnings.warn(
+                "odom_frame",
+                format!(
+                    "odometry in frame '{}' ignored: this robot's odometry is '{}'",
+                    m.header.frame_id, self.odom_frame
+                ),
+            );
+            return;
+        }
+        if !self
+            .odom_stamps
+            .admit(t, self.clock.reading(), "odometry", &mut self.warnings)
+        {
+            return;
+        }
         let pose: Isometry2<f64> = (&m.pose.pose).into();
         match self.loc.on_odometry(t, pose) {
             Ok(true) => self.warnings.warn(
@@ -64,9 +84,6 @@ impl Node {
                 self.warnings.warn("odom", format!("odometry ignored: {e}"));
                 return;
             }
-        }
-        if !m.header.frame_id.is_empty() {
-            self.odom_frame = m.header.frame_id.clone();
         }
         self.last_odom = Some(m.header.stamp);
         if let Some((fix, _)) = self.loc.last_fix() {
@@ -85,10 +102,19 @@ impl Node {
 
     fn on_bearings(&mut self, m: LandmarkBearings) {
         let mut unknown = Vec::new();
+        // One bearing per landmark and frame: a camera sees a landmark once, and a frame
+        // repeating one (a corrupted or replayed message: thousands of rows from one
+        // landmark) would outweigh every real frame in the least squares.
+        let mut seen = std::collections::HashSet::new();
+        let mut duplicates = 0usize;
         let bearings: Vec<Bearing> = m
             .bearings
             .iter()
             .filter_map(|b| {
+                if !seen.insert(b.id.as_str()) {
+                    duplicates += 1;
+                    return None;
+                }
                 let landmark = if self.landmarks.is_empty() {
                     Vector2::new(b.map_position.x, b.map_position.y)
                 } else if let Some(p) = self.landmarks.get(&b.id) {
@@ -116,6 +142,12 @@ impl Node {
                 })
             })
             .collect();
+        if duplicates > 0 {
+            self.warnings.warn(
+                "duplicates",
+                format!("{duplicates} repeated bearings to one landmark in a frame skipped"),
+            );
+        }
         if !unknown.is_empty() {
             self.warnings.warn(
                 "unknown",
@@ -220,6 +252,9 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         last_publish: f64::NEG_INFINITY,
         stale_warned: false,
         warnings: Warnings::default(),
+        clock: ros.clock(),
+        // No older stamp is let through without evidence: the estimators restart on any.
+        odom_stamps: StampGate::new(2.0, 0.0),
     };
     node.configure(cfg)?;
     let mut updates = ros.config_updates();

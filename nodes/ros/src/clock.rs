@@ -84,6 +84,15 @@ impl Clock {
         }
     }
 
+    /// Now in seconds, or `None` for a sim clock that has not received `/clock` yet.
+    pub fn reading(&self) -> Option<f64> {
+        if self.is_simulated() {
+            self.sim.borrow().as_ref().map(|t| t.as_secs_f64())
+        } else {
+            Some(wall_now().as_secs_f64())
+        }
+    }
+
     /// Sleeps until the clock reads at least `t` (re-evaluated if the time base switches).
     pub async fn sleep_until(&self, t: Time) {
         loop {

@@ -10,6 +10,7 @@
 //! * [`tf`]: `/tf` and `/tf_static` broadcasters.
 //! * [`clock`]: wall or sim time (`use_sim_time` follows `/clock`).
 //! * [`logging`]: stderr and `/rosout`.
+//! * [`stamps`]: one bad stamp is dropped, a time-line reset needs evidence.
 //! * [`node`]: [`RosNode`] and [`run`], the `main` of every node (clean shutdown on
 //!   SIGINT/SIGTERM).
 
@@ -22,6 +23,7 @@ pub mod names;
 pub mod node;
 pub mod params;
 pub mod qos;
+pub mod stamps;
 pub mod tf;
 pub mod throttle;
 
@@ -29,4 +31,5 @@ pub use clock::Clock;
 pub use error::GlueError;
 pub use node::{run, RosNode, Subscriber};
 pub use params::{require, require_namespace_names, ArrayKind, Invalid, NoConfig, NodeConfig};
+pub use stamps::{StampGate, Verdict};
 pub use throttle::Warnings;

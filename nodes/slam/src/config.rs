@@ -36,6 +36,10 @@ pub struct Config {
     /// Map file (path without extension) written at shutdown and by `save_map` with an
     /// empty path; empty: no save at shutdown.
     pub map_file: String,
+    /// Directory `save_map` requests write in: a request names a file relative to it (no
+    /// absolute path, no `..`, at most 200 bytes; `multibot_files::name_inside`). Empty:
+    /// the directory of `map_file` if that is set, else the working directory.
+    pub map_dir: String,
     /// Scans that may wait for the odometry of their stamp (`multibot_slam::OdometryGate`);
     /// beyond this many the oldest is used with the newest odometry. 0: no waiting.
     pub odom_wait_scans: u32,
@@ -60,12 +64,25 @@ impl Default for Config {
             graph_interval: 2.0,
             max_odometry_jump: s.max_odometry_jump,
             map_file: String::new(),
+            map_dir: String::new(),
             odom_wait_scans: 3,
         }
     }
 }
 
 impl Config {
+    /// The directory `save_map` requests write in (see `map_dir`).
+    pub fn save_dir(&self) -> std::path::PathBuf {
+        if !self.map_dir.is_empty() {
+            return self.map_dir.clone().into();
+        }
+        std::path::Path::new(&self.map_file)
+            .parent()
+            .filter(|p| !self.map_file.is_empty() && !p.as_os_str().is_empty())
+            .map(|p| p.to_path_buf())
+            .unwrap_or_else(|| ".".into())
+    }
+
     /// The SLAM configuration.
     pub fn slam(&self) -> SlamConfig {
         SlamConfig {
