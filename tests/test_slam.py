@@ -158,10 +158,20 @@ def test_mapping_a_loop_in_the_office(ros, tmp_path):
     pg = graphs[-1]
     assert len(pg.nodes) > 30 and len(pg.edge_from) == len(pg.edge_to) == len(pg.edge_kind) == len(pg.edge_weight)
     assert all(n.covariance[0] > 0 and n.covariance[7] > 0 for n in pg.nodes[1:])
-    # Saved on request, and at shutdown.
-    r = ros.call(SaveMap, "/robot1/slam/save_map", SaveMap.Request(path=str(tmp_path / "requested")))
+    # Saved on request (a name inside map_dir: here map_file's directory), and at shutdown.
+    r = ros.call(SaveMap, "/robot1/slam/save_map", SaveMap.Request(path="requested"))
     assert r.success, r.message
     assert (tmp_path / "requested.yaml").exists() and (tmp_path / "requested.pgm").exists()
+    assert r.yaml_path == str(tmp_path / "requested.yaml")
+    # A peer cannot write elsewhere: absolute paths, '..', overlong names are refused with
+    # the reason, and nothing is written.
+    before = sorted(p.name for p in tmp_path.parent.rglob("*"))
+    for bad, why in [(str(tmp_path.parent / "outside"), "absolute"), ("../outside", ".."),
+                     ("x" * 300, "bytes")]:
+        r = ros.call(SaveMap, "/robot1/slam/save_map", SaveMap.Request(path=bad))
+        assert not r.success and why in r.message, (bad[:40], r.message)
+    assert sorted(p.name for p in tmp_path.parent.rglob("*")) == before
+    assert not list(tmp_path.parent.glob("outside*"))
     ros.stop(slam)
     assert (tmp_path / "at_shutdown.yaml").exists() and "map saved" in output(slam)
 

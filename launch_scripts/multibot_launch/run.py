@@ -281,8 +281,8 @@ class Run:
         maps_dir.mkdir(exist_ok=True)
         t0 = time.monotonic()
         for robot in self.slam_robots():
-            stem = maps_dir / robot
-            r = self.obs.call(SaveMap, f"/{robot}/slam/save_map", SaveMap.Request(path=str(stem)), timeout=5.0)
+            stem = maps_dir / robot   # the SLAM nodes' map_dir is maps_dir (scenarios/explore.py)
+            r = self.obs.call(SaveMap, f"/{robot}/slam/save_map", SaveMap.Request(path=robot), timeout=5.0)
             if r is not None and r.success and stem.with_suffix(".yaml").exists():
                 self.maps[robot] = {"yaml": str(stem.with_suffix(".yaml")), "from": "slam/save_map"}
             else:

@@ -25,7 +25,8 @@ def build(sc):
     for r in sc.robots:
         sc.node("multibot_localizer", "localizer", ns=r.name, params={"initial_yaw": r.yaw}, wait=["rtls/pose"])
         # The SLAM map frame is the world's: the map starts at the robot's spawn pose.
-        sc.node("multibot_slam", "slam", ns=r.name, params={"initial_x": r.x, "initial_y": r.y, "initial_yaw": r.yaw},
+        sc.node("multibot_slam", "slam", ns=r.name, params={"initial_x": r.x, "initial_y": r.y, "initial_yaw": r.yaw,
+                                                             "map_dir": str((sc.run_dir / "maps").resolve())},
                 wait=["map", "slam/pose"])
         # The navigation layer: the team map as its static layer, the teammates' nav/status
         # for the right of way.

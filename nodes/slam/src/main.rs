@@ -5,7 +5,10 @@
 //! (visualization_msgs/MarkerArray: nodes, odometry edges, loop closures), `slam/pose_graph`
 //! (multibot_msgs/PoseGraph: every node with its marginal, the edges; for planners) and, with
 //! `tf_authority`, `map -> <odom frame>`. Service `slam/save_map` (multibot_msgs/SaveMap)
-//! writes PGM + YAML; `map_file` is also written at shutdown. A scan that arrives before the
+//! writes PGM + YAML (each atomically), under a name relative to `map_dir` (absolute paths
+//! and `..` are refused); `map_file` is also written at shutdown. Stamps are checked per
+//! input (`multibot_ros::stamps`): one message stamped 0 or an hour ahead is dropped with a
+//! warning; the graph restarts only when the clock itself went back. A scan that arrives before the
 //! odometry of its stamp waits for it (`odom_wait_scans`, `multibot_slam::OdometryGate`).
 
 mod config;
@@ -22,7 +25,7 @@ use multibot_msgs::sensor_msgs::LaserScan;
 use multibot_msgs::std_msgs::{ColorRGBA, Header};
 use multibot_msgs::visualization_msgs::{Marker, MarkerArray};
 use multibot_ros::tf::{transform_stamped, TfBroadcaster};
-use multibot_ros::{qos, RosNode, Warnings};
+use multibot_ros::{qos, Clock, RosNode, StampGate, Warnings};
 use multibot_slam::{EdgeKind, OdometryGate, Released, Slam};
 use nalgebra::{Isometry2, Matrix3};
 use ros2_client::Publisher;
@@ -46,6 +49,11 @@ struct Node {
     warnings: Warnings,
     /// Scans waiting for the odometry of their stamp.
     gate: OdometryGate<LaserScan>,
+    /// The node's clock, against which stamps are checked.
+    clock: Clock,
+    /// Stamp checks per input: one bad stamp is dropped, a reset needs the clock too.
+    odom_stamps: StampGate,
+    scan_stamps: StampGate,
 }
 
 impl Drop for Node {
@@ -81,8 +89,32 @@ impl Node {
         self.last_graph = f64::NEG_INFINITY;
     }
 
+    /// Whether a message stamped `t` on `stream` may be used (`multibot_ros::stamps`).
+    fn admit(&mut self, stream: &str, t: f64) -> bool {
+        let now = self.clock.reading();
+        let gate = if stream == "odometry" {
+            &mut self.odom_stamps
+        } else {
+            &mut self.scan_stamps
+        };
+        gate.admit(t, now, stream, &mut self.warnings)
+    }
+
     fn on_odom(&mut self, m: Odometry) {
         let t = m.header.stamp.as_secs_f64();
+        if !m.header.frame_id.is_empty() && m.header.frame_id != self.odom_frame {
+            self.warnings.warn(
+                "odom_frame",
+                format!(
+                    "odometry in frame '{}' ignored: this robot's odometry is '{}'",
+                    m.header.frame_id, self.odom_frame
+                ),
+            );
+            return;
+        }
+        if !self.admit("odometry", t) {
+            return;
+        }
         let pose: Isometry2<f64> = (&m.pose.pose).into();
         match self.slam.add_odometry(t, &pose) {
             Ok(r) => {
@@ -101,9 +133,6 @@ impl Node {
                 return;
             }
         }
-        if !m.header.frame_id.is_empty() {
-            self.odom_frame = m.header.frame_id.clone();
-        }
         let r = self.gate.on_odometry(t);
         self.add_released(r);
     }
@@ -111,6 +140,9 @@ impl Node {
     /// A scan message: added once odometry reaches its stamp (see `OdometryGate`).
     fn on_scan(&mut self, m: LaserScan) {
         let t = m.header.stamp.as_secs_f64();
+        if !self.admit("scan", t) {
+            return;
+        }
         let r = self.gate.on_scan(t, m);
         self.add_released(r);
     }
@@ -319,19 +351,29 @@ impl Node {
         Ok(g.save_map_server(std::path::Path::new(path))?)
     }
 
+    /// A `save_map` request: an empty path writes `map_file` (the operator's); any other
+    /// names a file inside `map_dir` (a peer's request never writes elsewhere).
     fn on_save(&self, path: String) -> SaveMapResponse {
+        let refuse = |message: String| SaveMapResponse {
+            success: false,
+            message,
+            yaml_path: String::new(),
+        };
         let path = if path.is_empty() {
+            if self.cfg.map_file.is_empty() {
+                return refuse("no path given and no map_file parameter set".into());
+            }
             self.cfg.map_file.clone()
         } else {
-            path
+            let dir = self.cfg.save_dir();
+            match multibot_files::name_inside(&dir, &path) {
+                Ok(p) => p.display().to_string(),
+                Err(why) => {
+                    log::warn!("save_map request for '{path:.80}' refused: {why}");
+                    return refuse(format!("refused: {why}"));
+                }
+            }
         };
-        if path.is_empty() {
-            return SaveMapResponse {
-                success: false,
-                message: "no path given and no map_file parameter set".into(),
-                yaml_path: String::new(),
-            };
-        }
         if self.slam.graph().is_empty() {
             return SaveMapResponse {
                 success: false,
@@ -379,6 +421,9 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         stamp: Time::default(),
         warnings: Warnings::default(),
         gate: OdometryGate::new(cfg.odom_wait_scans as usize),
+        clock: ros.clock(),
+        odom_stamps: StampGate::default(),
+        scan_stamps: StampGate::default(),
         cfg,
     };
     log::info!(
