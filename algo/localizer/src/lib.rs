@@ -45,6 +45,8 @@ pub enum Error {
     OutsideHistory { stamp: f64, from: f64, to: f64 },
     #[error("non-finite stamp or odometry")]
     NonFinite,
+    #[error("odometry at ({x:.3e}, {y:.3e}), beyond 1e6 m: not a pose")]
+    OutOfRange { x: f64, y: f64 },
 }
 
 /// One bearing to a known landmark.
@@ -91,6 +93,11 @@ pub struct FrameReport {
     /// Bearings skipped, with the reason.
     pub skipped: Vec<String>,
 }
+
+/// Landmark coordinates beyond this (m, either axis) are no map position (a corrupted
+/// message or a unit error): such bearings are skipped. Their rows would be so large that
+/// no amount of good data, or forgetting, could outweigh them.
+pub const MAX_COORDINATE: f64 = 1e6;
 
 /// The localizer of one robot.
 pub struct Localizer {
@@ -151,6 +158,9 @@ impl Localizer {
         {
             return Err(Error::NonFinite);
         }
+        if v.x.abs() > MAX_COORDINATE || v.y.abs() > MAX_COORDINATE {
+            return Err(Error::OutOfRange { x: v.x, y: v.y });
+        }
         if self.odom.latest().is_some_and(|(last, _)| t < last) {
             self.reset();
             self.odom.push(t, odom_from_base);
@@ -189,6 +199,13 @@ impl Localizer {
                 report
                     .skipped
                     .push(format!("bearing {j}: non-finite value"));
+                continue;
+            }
+            if l.x.abs() > MAX_COORDINATE || l.y.abs() > MAX_COORDINATE {
+                report.skipped.push(format!(
+                    "bearing {j}: landmark at ({:.3e}, {:.3e}), beyond {MAX_COORDINATE:e} m: not a map position",
+                    l.x, l.y
+                ));
                 continue;
             }
             if let Some(p) = here {
@@ -247,8 +264,10 @@ impl Localizer {
         self.last_fix.map(|(d, t)| (t, d))
     }
 
-    /// The estimate of `method` at the newest odometry; `None` before any odometry and, for
-    /// RTLS, before its first solution.
+    /// The estimate of `method` at the newest odometry; `None` before any odometry and
+    /// before the method's first solution: for RTLS enough independent rows, for the KF
+    /// one bearing folded in (its prior alone is a guess, not an estimate: published, it
+    /// would read as the robot standing at the prior's mean).
     pub fn estimate(&self, method: Method) -> Option<Estimate> {
         let (_, odom_pose) = self.odom.latest()?;
         let cap = self.cfg.max_stddev.powi(2);
@@ -263,6 +282,9 @@ impl Localizer {
                 None => return None,
             },
             Method::Kf => {
+                if self.rows == 0 {
+                    return None;
+                }
                 let (x, p) = self.kf.state();
                 (x, p, self.rows < self.cfg.min_rows)
             }

@@ -67,20 +67,40 @@ fn bad_input_is_skipped_or_refused_and_nothing_is_lost() {
         .on_bearings(0.0, &exact_bearings(&Isometry2::identity()))
         .is_err()); // no odometry
     assert!(loc.on_odometry(f64::NAN, Isometry2::identity()).is_err());
+    assert!(matches!(
+        loc.on_odometry(0.0, Isometry2::new(Vector2::new(1e18, 0.0), 0.0)),
+        Err(multibot_localizer::Error::OutOfRange { .. })
+    ));
     loc.on_odometry(0.0, Isometry2::identity()).unwrap();
     loc.on_odometry(1.0, Isometry2::new(Vector2::new(0.5, 0.0), 0.0))
         .unwrap();
+    // Odometry alone is no estimate, for either method.
+    assert!(loc.estimate(Method::Kf).is_none());
+    assert!(loc.estimate(Method::Rtls).is_none());
     let mut b = exact_bearings(&Isometry2::new(Vector2::new(1.0, 1.0), 0.0));
     b[1].bearing = f64::NAN;
     let r = loc.on_bearings(0.0, &b).unwrap();
     assert_eq!(r.used, 2);
     assert!(r.skipped[0].contains("non-finite"));
+    // A landmark 1e9 m away (a corrupted message) is no map position: skipped.
+    let mut far = b.clone();
+    far[0].landmark = Vector2::new(1e9, 0.0);
+    far[1].bearing = 0.3;
+    let r = loc.on_bearings(0.0, &far).unwrap();
+    assert_eq!(r.used, 2, "{:?}", r.skipped);
+    assert!(
+        r.skipped[0].contains("not a map position"),
+        "{:?}",
+        r.skipped
+    );
+    let mut b = exact_bearings(&Isometry2::new(Vector2::new(1.0, 1.0), 0.0));
+    b[1].bearing = f64::NAN;
     // A frame stamped far outside the odometry history is refused, not misplaced.
     assert!(matches!(
         loc.on_bearings(5.0, &b),
         Err(multibot_localizer::Error::OutsideHistory { .. })
     ));
-    assert_eq!(loc.estimate(Method::Kf).unwrap().rows, 2);
+    assert_eq!(loc.estimate(Method::Kf).unwrap().rows, 4);
     // Bad parameters name themselves.
     let bad = LocalizerConfig {
         forgetting: 1.5,

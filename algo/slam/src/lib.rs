@@ -30,7 +30,9 @@ pub mod scan;
 pub use icp::{match_scan, IcpConfig, MatchResult, Reference};
 pub use scan::{scan_points, thin, KeyScan, ScanGeometry};
 pub mod merge;
-pub use merge::{merge_maps, MapLayer, MergedMap};
+pub use merge::{
+    merge_maps, merge_maps_within, union_extent, MapLayer, MergedMap, MAX_MERGED_CELLS,
+};
 pub mod occupancy;
 pub use occupancy::{MapConfig, OccupancyGrid, Trinary};
 pub mod loop_closure;

@@ -89,9 +89,45 @@ fn log_odds(v: i8) -> f64 {
     (p / (1.0 - p)).ln()
 }
 
+/// Largest merged map [`merge_maps`] builds (cells): 64 M, a 400 m x 400 m floor at 5 cm
+/// (64 MB). A union larger than this comes from a map far from the others (a bad origin),
+/// not from a building.
+pub const MAX_MERGED_CELLS: usize = 64_000_000;
+
+/// The union of the layers' bounds, snapped to the first layer's lattice: (origin x,
+/// origin y, width, height) in cells, as counts in f64 (so that an absurd union can be
+/// refused before it is allocated). Layers must be valid and share the first's resolution.
+pub fn union_extent(layers: &[MapLayer<'_>]) -> Option<(f64, f64, f64, f64)> {
+    let first = layers.first()?;
+    let res = first.resolution;
+    let (mut x0, mut y0) = (f64::INFINITY, f64::INFINITY);
+    let (mut x1, mut y1) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for l in layers {
+        x0 = x0.min(l.origin.0);
+        y0 = y0.min(l.origin.1);
+        x1 = x1.max(l.origin.0 + l.width as f64 * res);
+        y1 = y1.max(l.origin.1 + l.height as f64 * res);
+    }
+    // Snap the union to the first layer's cell lattice so that its cells map one to one.
+    let snap = |v: f64, o: f64| o + ((v - o) / res).floor() * res;
+    let (ox, oy) = (
+        snap(x0 + 1e-9, first.origin.0),
+        snap(y0 + 1e-9, first.origin.1),
+    );
+    let width = ((x1 - ox) / res - 1e-9).ceil().max(1.0);
+    let height = ((y1 - oy) / res - 1e-9).ceil().max(1.0);
+    Some((ox, oy, width, height))
+}
+
 /// Merges `layers` over the union of their bounds at the first layer's resolution (all must
-/// share it within 1e-6 m). Errors name the bad layer.
+/// share it within 1e-6 m), refusing a union of more than [`MAX_MERGED_CELLS`] cells.
+/// Errors name the bad layer.
 pub fn merge_maps(layers: &[MapLayer<'_>]) -> Result<MergedMap> {
+    merge_maps_within(layers, MAX_MERGED_CELLS)
+}
+
+/// [`merge_maps`] with a bound of `max_cells` on the merged map.
+pub fn merge_maps_within(layers: &[MapLayer<'_>], max_cells: usize) -> Result<MergedMap> {
     let first = layers
         .first()
         .ok_or_else(|| bad("no map to merge".into()))?;
@@ -108,22 +144,14 @@ pub fn merge_maps(layers: &[MapLayer<'_>]) -> Result<MergedMap> {
         }
     }
     let res = first.resolution;
-    let (mut x0, mut y0) = (f64::INFINITY, f64::INFINITY);
-    let (mut x1, mut y1) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
-    for l in layers {
-        x0 = x0.min(l.origin.0);
-        y0 = y0.min(l.origin.1);
-        x1 = x1.max(l.origin.0 + l.width as f64 * res);
-        y1 = y1.max(l.origin.1 + l.height as f64 * res);
+    let (ox, oy, w, h) = union_extent(layers).expect("at least one layer");
+    if w * h > max_cells as f64 || !(w * h).is_finite() {
+        return Err(bad(format!(
+            "the union of the maps' bounds is {w:.0} x {h:.0} cells, more than {max_cells}: \
+             a map far from the others?"
+        )));
     }
-    // Snap the union to the first layer's cell lattice so that its cells map one to one.
-    let snap = |v: f64, o: f64| o + ((v - o) / res).floor() * res;
-    let (ox, oy) = (
-        snap(x0 + 1e-9, first.origin.0),
-        snap(y0 + 1e-9, first.origin.1),
-    );
-    let width = ((x1 - ox) / res - 1e-9).ceil().max(1.0) as usize;
-    let height = ((y1 - oy) / res - 1e-9).ceil().max(1.0) as usize;
+    let (width, height) = (w as usize, h as usize);
     let mut data = vec![-1i8; width * height];
     for j in 0..height {
         let y = oy + (j as f64 + 0.5) * res;
@@ -217,6 +245,18 @@ mod tests {
         let e = merge_maps(&[layer(2, 1, (0.0, 0.0), &d), bad_len]).unwrap_err();
         assert_eq!(e.to_string(), "bad map: map 1: 2 cells for 3 x 1");
         assert!(merge_maps(&[]).is_err());
+        // A valid 1 x 1 map 10 km away (at 0.5 m: 20000 x 20000 cells): refused before
+        // anything is allocated.
+        let one = [50i8];
+        let far = merge_maps(&[
+            layer(2, 1, (0.0, 0.0), &d),
+            layer(1, 1, (10_000.0, 10_000.0), &one),
+        ])
+        .unwrap_err()
+        .to_string();
+        assert!(far.contains("more than 64000000"), "{far}");
+        assert!(merge_maps_within(&[layer(2, 1, (0.0, 0.0), &d)], 1).is_err());
+        assert!(merge_maps_within(&[layer(2, 1, (0.0, 0.0), &d)], 2).is_ok());
         let v = [101, 0];
         assert!(merge_maps(&[layer(2, 1, (0.0, 0.0), &v)]).is_err());
         let mut other = layer(2, 1, (0.0, 0.0), &d);

@@ -45,6 +45,10 @@ pub struct SlamConfig {
     pub base_from_laser: Pose2,
     /// Readings below this are invalid (m); 0.05.
     pub range_min: f64,
+    /// Readings at or beyond this count as no return, whatever a scan's `range_max` says
+    /// (m); 50, beyond every laser of the stack: a scan claiming kilometres would otherwise
+    /// size the map by its readings (and one such scan in the graph stops every render).
+    pub range_limit: f64,
     /// Spacing of the points kept for matching (m); 0.03.
     pub point_spacing: f64,
     /// Nodes in the odometry submap; 5.
@@ -74,6 +78,7 @@ impl Default for SlamConfig {
             node_angle: 0.3,
             base_from_laser: Pose2::identity(),
             range_min: 0.05,
+            range_limit: 50.0,
             point_spacing: 0.03,
             submap_nodes: 5,
             min_odometry_inlier_ratio: 0.4,
@@ -106,6 +111,16 @@ impl SlamConfig {
             self.range_min.is_finite() && self.range_min >= 0.0,
             "range_min",
             || "must be >= 0".into(),
+        )?;
+        check(
+            self.range_limit.is_finite() && self.range_limit > self.range_min,
+            "range_limit",
+            || {
+                format!(
+                    "must be finite and above range_min, got {}",
+                    self.range_limit
+                )
+            },
         )?;
         positive(self.point_spacing, "point_spacing")?;
         check(self.submap_nodes >= 1, "submap_nodes", || {
@@ -307,7 +322,7 @@ impl Slam {
         let geometry = ScanGeometry {
             angle_min,
             angle_increment,
-            range_max,
+            range_max: range_max.min(self.config.range_limit),
             range_min: self.config.range_min,
         };
         geometry.validate()?;

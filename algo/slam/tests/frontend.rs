@@ -268,4 +268,37 @@ fn slam_reports_resets_jumps_and_bad_scans() {
         ..Default::default()
     })
     .is_err());
+    assert!(Slam::new(SlamConfig {
+        range_limit: 0.01,
+        ..Default::default()
+    })
+    .is_err());
+}
+
+#[test]
+fn a_scan_claiming_kilometres_does_not_size_the_map() {
+    let mut slam = Slam::new(SlamConfig::default()).unwrap();
+    let (r, _) = scan_at("office", (7.5, 5.5, 0.0), 1);
+    let l = LaserConfig::default();
+    slam.add_odometry(0.0, &Pose2::identity()).unwrap();
+    slam.add_scan(0.0, &r, l.angle_min(), l.angle_increment(), l.max_range)
+        .unwrap();
+    let normal = slam.map(&MapConfig::default()).unwrap();
+    // A corrupted scan: readings of 1e18 m, range_max 1e300, as a node of the graph.
+    let huge = vec![1e18f32; r.len()];
+    slam.add_odometry(1.0, &pose(0.35, 0.0, 0.0)).unwrap();
+    let rep = slam
+        .add_scan(1.0, &huge, l.angle_min(), l.angle_increment(), 1e300)
+        .unwrap();
+    assert!(rep.node.is_some());
+    // Its readings count as no return within range_limit (50 m): the map still renders,
+    // bounded by that.
+    let map = slam.map(&MapConfig::default()).unwrap();
+    let side = 2.0 * 50.0 / MapConfig::default().resolution + 2.0 * normal.width() as f64;
+    assert!(
+        (map.width() as f64) < side && (map.height() as f64) < side,
+        "{} x {}",
+        map.width(),
+        map.height()
+    );
 }

@@ -16,7 +16,7 @@ use multibot_msgs::std_msgs::Header;
 use multibot_ros::{
     qos, require, require_namespace_names, ArrayKind, Invalid, NodeConfig, RosNode, Warnings,
 };
-use multibot_slam::{merge_maps, MapLayer};
+use multibot_slam::{merge_maps_within, union_extent, MapLayer};
 use nalgebra::Isometry2;
 use serde::{Deserialize, Serialize};
 
@@ -35,6 +35,10 @@ pub struct Config {
     /// Least wall time between two merges (s): a merge of three 400 x 400 maps costs a few
     /// milliseconds, the maps arrive every ~2 s each.
     pub min_interval: f64,
+    /// Largest merged map (cells; 64 M, a 400 m x 400 m floor at 5 cm): a robot's map that
+    /// would make the union larger (a far-away origin) is ignored with a warning, the
+    /// others are merged as before.
+    pub max_cells: u64,
 }
 
 impl Default for Config {
@@ -45,6 +49,7 @@ impl Default for Config {
             merged_topic: "/map".into(),
             map_frame: "map".into(),
             min_interval: 0.5,
+            max_cells: multibot_slam::MAX_MERGED_CELLS as u64,
         }
     }
 }
@@ -65,6 +70,11 @@ impl NodeConfig for Config {
         )?;
         require(!self.map_frame.is_empty(), "map_frame", "must not be empty")?;
         require(
+            self.max_cells >= 1 && self.max_cells <= 1 << 32,
+            "max_cells",
+            "must be in 1..=4294967296",
+        )?;
+        require(
             self.min_interval >= 0.0 && self.min_interval.is_finite(),
             "min_interval",
             "must be a finite number >= 0",
@@ -81,6 +91,7 @@ struct Inputs {
     maps: BTreeMap<String, OccupancyGrid>,
     warnings: Warnings,
     frame: String,
+    max_cells: u64,
 }
 
 impl Inputs {
@@ -105,11 +116,27 @@ impl Inputs {
                     m.info.resolution, o.info.resolution
                 ),
             ))
+        } else if let Some(e) = layer(&m).validate().err() {
+            Some(("invalid", e.to_string()))
         } else {
-            layer(&m)
-                .validate()
-                .err()
-                .map(|e| ("invalid", e.to_string()))
+            let layers: Vec<MapLayer> = self
+                .maps
+                .iter()
+                .filter(|(r, _)| **r != robot)
+                .map(|(_, o)| layer(o))
+                .chain(std::iter::once(layer(&m)))
+                .collect();
+            match union_extent(&layers) {
+                Some((_, _, w, h)) if w * h > self.max_cells as f64 => Some((
+                    "extent",
+                    format!(
+                        "with it the team map would be {w:.0} x {h:.0} cells, more than \
+                         max_cells ({}): its origin ({:.1}, {:.1}) is far from the others'",
+                        self.max_cells, m.info.origin.position.x, m.info.origin.position.y
+                    ),
+                )),
+                _ => None,
+            }
         };
         if let Some((kind, p)) = problem {
             // Throttled per robot and kind: a flood of one problem does not hide another.
@@ -125,7 +152,7 @@ impl Inputs {
 
     fn merged(&mut self) -> Option<OccupancyGrid> {
         let layers: Vec<MapLayer> = self.maps.values().map(layer).collect();
-        let merged = match merge_maps(&layers) {
+        let merged = match merge_maps_within(&layers, self.max_cells as usize) {
             Ok(m) => m,
             Err(e) => {
                 self.warnings.warn("merge", format!("maps not merged: {e}"));
@@ -175,6 +202,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         maps: BTreeMap::new(),
         warnings: Warnings::default(),
         frame: cfg.map_frame.clone(),
+        max_cells: cfg.max_cells,
     };
     log::info!(
         "merging the maps of {:?} into {}",
