@@ -112,7 +112,10 @@ def test_localizer_survives_bad_input_and_relocalizes(ros):
     marks = {"L1": (5.0, 1.0), "L2": (2.0, 5.0), "L3": (-1.0, -2.0)}
     for k in poses:
         poses[k].clear()
-    for i in range(40):
+    # 20 s of frames: with bad stamps no longer restarting the estimators, the flood's
+    # plausible-looking rows (finite landmark positions given in the messages) are forgotten
+    # (forgetting 0.98 per row), not erased.
+    for i in range(200):
         t = 1000.0 + 0.1 * i
         pubs["/robot1/odom"].publish(odom_msg(t))
         f = LandmarkBearings()
@@ -124,7 +127,7 @@ def test_localizer_survives_bad_input_and_relocalizes(ros):
             f.bearings.append(b)
         pubs["/robot1/landmarks"].publish(f)
         ros.spin(0.02)
-    ros.wait_for(lambda: all(m and stamp(m[-1].header) >= 1003.8 for m in poses.values()), what="poses after the flood")
+    ros.wait_for(lambda: all(m and stamp(m[-1].header) >= 1019.8 for m in poses.values()), what="poses after the flood")
     for k, m in poses.items():
         p = m[-1].pose.pose.position
         print(f"{k} after the flood: ({p.x:.3f}, {p.y:.3f}), truth (2, 1)")
@@ -518,6 +521,45 @@ def test_each_node_killed_and_restarted_the_others_run_on_and_it_catches_up(ros)
     team.others_alive()
     for k in ("sim", "localizer", "slam", "controller", "coop_pf"):
         assert "panicked" not in output(team.procs[k]), k
+
+
+def test_one_message_stamped_0_or_an_hour_ahead_erases_nothing(ros):
+    """rclpy's default header (stamp 0) and a stamp an hour ahead, on every stateful input
+    of the running team: each node drops them with a warning and restarts nothing."""
+    team = Team(ros)
+    ros.wait_for(lambda: team.now() > 8.0 and team.heard["coop"] and team.heard["slam"] and team.heard["map"],
+                 timeout=30, what="the team running")
+    t_in = team.now()
+    pubs = [(ros.node.create_publisher(Odometry, f"/{r}/{topic}", RELIABLE), Odometry)
+            for r, topic in (("robot1", "odom"), ("robot2", "odom"), ("robot2", "ground_truth"))]
+    pubs.append((ros.node.create_publisher(LaserScan, "/robot1/scan", BEST_EFFORT), LaserScan))
+    ros.wait_for(lambda: all(p.get_subscription_count() > 0 for p, _ in pubs), what="the nodes' subscriptions")
+    for bad in (0.0, t_in + 3600.0):
+        for p, t in pubs:
+            m = t()
+            set_stamp(m.header, bad, "robot1/odom" if t is Odometry else "robot1/base_laser")
+            if t is Odometry:
+                m.pose.pose.orientation.w = 1.0
+            else:
+                m.angle_min, m.angle_increment, m.range_max = -1.5, 0.01, 5.0
+                m.ranges = [2.0] * 300
+            p.publish(m)
+        ros.spin(0.2)
+    ros.wait_for(lambda: team.now() > t_in + 4.0, timeout=20, what="4 s more of the run")
+    team.others_alive()
+    for k in ("localizer", "slam", "controller", "coop_pf"):
+        out = output(team.procs[k])
+        assert "time went back" not in out, (k, warnings_of(out)[-10:])
+    for k in ("localizer", "slam", "coop_pf"):
+        assert "ignored" in output(team.procs[k]), (k, warnings_of(output(team.procs[k]))[-10:])
+    # Outputs go on and stay right.
+    rtls_err = team.error("rtls", "truth1", t_in + 1.0)
+    coop_err = team.error("coop", "truth2", t_in + 1.0)
+    slam_err = team.error("slam", "truth1", t_in + 1.0)
+    print(f"after the bad stamps: rtls/pose max error {max(rtls_err):.3f} m, slam/pose {max(slam_err):.3f} m, "
+          f"coop/pose mean {sum(coop_err) / len(coop_err):.3f} m")
+    assert max(rtls_err) < 0.15 and max(slam_err) < 0.1, (rtls_err, slam_err)
+    assert sum(coop_err) / len(coop_err) < 0.2, coop_err
 
 
 def test_simulator_restarted_under_the_running_team(ros):
