@@ -111,7 +111,8 @@ impl Node {
             .bearings
             .iter()
             .filter_map(|b| {
-                if !seen.insert(b.id.as_str()) {
+                // (Non-finite ones go on to be reported as such by the library.)
+                if b.bearing.is_finite() && !seen.insert(b.id.as_str()) {
                     duplicates += 1;
                     return None;
                 }
