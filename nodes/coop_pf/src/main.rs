@@ -294,14 +294,13 @@ impl Node {
     fn on_odom(&mut self, r: &str, m: Odometry) {
         let t = m.header.stamp.as_secs_f64();
         if let Some(io) = self.low.get(r) {
-            if !m.header.frame_id.is_empty() && m.header.frame_id != io.odom_frame {
-                self.warnings.warn(
-                    &format!("frame {r}"),
-                    format!(
-                        "{r}: odometry in frame '{}' ignored: its odometry is '{}'",
-                        m.header.frame_id, io.odom_frame
-                    ),
-                );
+            let what = format!("{r}: odometry");
+            if !multibot_ros::frame_ok(
+                &m.header.frame_id,
+                &io.odom_frame,
+                &what,
+                &mut self.warnings,
+            ) {
                 return;
             }
         }

@@ -31,5 +31,5 @@ pub use clock::Clock;
 pub use error::GlueError;
 pub use node::{run, RosNode, Subscriber};
 pub use params::{require, require_namespace_names, ArrayKind, Invalid, NoConfig, NodeConfig};
-pub use stamps::{StampGate, Verdict};
+pub use stamps::{frame_ok, StampGate, Verdict};
 pub use throttle::Warnings;

@@ -176,6 +176,20 @@ impl StampGate {
     }
 }
 
+/// Whether a message on `what` in `frame` may be used where `expected` is the frame: an
+/// empty frame is taken (as tf does for unset headers), another is refused with a
+/// (throttled) warning instead of adopted.
+pub fn frame_ok(frame: &str, expected: &str, what: &str, warnings: &mut crate::Warnings) -> bool {
+    if frame.is_empty() || frame == expected {
+        return true;
+    }
+    warnings.warn(
+        &format!("{what} frame"),
+        format!("{what} in frame '{frame:.80}' ignored: expected '{expected}'"),
+    );
+    false
+}
+
 /// The clock going back by more than this (s) is evidence of a reset (whatever the
 /// stream's own tolerance: a clock read a step late must not count).
 const CLOCK_BACK: f64 = 1.0;

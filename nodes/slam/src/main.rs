@@ -102,14 +102,12 @@ impl Node {
 
     fn on_odom(&mut self, m: Odometry) {
         let t = m.header.stamp.as_secs_f64();
-        if !m.header.frame_id.is_empty() && m.header.frame_id != self.odom_frame {
-            self.warnings.warn(
-                "odom_frame",
-                format!(
-                    "odometry in frame '{}' ignored: this robot's odometry is '{}'",
-                    m.header.frame_id, self.odom_frame
-                ),
-            );
+        if !multibot_ros::frame_ok(
+            &m.header.frame_id,
+            &self.odom_frame,
+            "odometry",
+            &mut self.warnings,
+        ) {
             return;
         }
         if !self.admit("odometry", t) {
