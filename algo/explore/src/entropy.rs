@@ -41,7 +41,7 @@ fn gain_series(p: f64, e: f64) -> f64 {
 /// Renyi entropy of order `alpha` (> 1) of a Bernoulli variable, in bits:
 /// `1/(1-alpha) log2(p^alpha + (1-p)^alpha)`, computed without underflow for large alpha
 /// (`alpha log2 q_max + log2(1 + (q_min/q_max)^alpha)`) and from its series near 1
-/// (`alpha - 1 < 1e-3`, see [`gain_series`]). `alpha` at or below 1 gives the Shannon
+/// (`alpha - 1 < 1e-3`, see `gain_series`). `alpha` at or below 1 gives the Shannon
 /// entropy (the limit); infinite alpha the min-entropy `-log2 max(p, 1-p)`. NaN inputs
 /// give 0.
 pub fn renyi(p: f64, alpha: f64) -> f64 {

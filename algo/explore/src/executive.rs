@@ -277,7 +277,7 @@ impl Executive {
     /// the region is left to it: a planning cycle is due now (which discounts what its goal
     /// will reveal). Robots that planned at the same moment (at the start, all of them) so
     /// do not both head for one room. A goal the current action was already planned with
-    /// (within [`SAME_CLAIM`]) changes nothing: the plan took it into account, and keeping
+    /// (within `SAME_CLAIM`, 0.75 m) changes nothing: the plan took it into account, and keeping
     /// a goal near it means nothing better was left (replanning on every re-announcement
     /// would restart the action, and its progress clock, for ever). Returns whether a
     /// cycle became due.
