@@ -89,17 +89,6 @@ impl Node {
         self.last_graph = f64::NEG_INFINITY;
     }
 
-    /// Whether a message stamped `t` on `stream` may be used (`multibot_ros::stamps`).
-    fn admit(&mut self, stream: &str, t: f64) -> bool {
-        let now = self.clock.reading();
-        let gate = if stream == "odometry" {
-            &mut self.odom_stamps
-        } else {
-            &mut self.scan_stamps
-        };
-        gate.admit(t, now, stream, &mut self.warnings)
-    }
-
     fn on_odom(&mut self, m: Odometry) {
         let t = m.header.stamp.as_secs_f64();
         if !multibot_ros::frame_ok(
@@ -110,7 +99,10 @@ impl Node {
         ) {
             return;
         }
-        if !self.admit("odometry", t) {
+        if !self
+            .odom_stamps
+            .admit(t, self.clock.reading(), "odometry", &mut self.warnings)
+        {
             return;
         }
         let pose: Isometry2<f64> = (&m.pose.pose).into();
@@ -138,7 +130,10 @@ impl Node {
     /// A scan message: added once odometry reaches its stamp (see `OdometryGate`).
     fn on_scan(&mut self, m: LaserScan) {
         let t = m.header.stamp.as_secs_f64();
-        if !self.admit("scan", t) {
+        if !self
+            .scan_stamps
+            .admit(t, self.clock.reading(), "scan", &mut self.warnings)
+        {
             return;
         }
         let r = self.gate.on_scan(t, m);
