@@ -259,17 +259,21 @@ def error_series(data):
     return out
 
 
-def stats(err, t=None, span=None):
-    """Error statistics; with the estimates' stamps `t` and the run's ground-truth span
-    (t0, t1), also the time without an estimate (before the first one, and gaps over 1 s):
-    an estimator that publishes nothing before its first solution is not charged errors
-    for that time, and this says how long it was."""
-    out = {"count": int(len(err)), "mean": float(err.mean()), "rms": float(np.sqrt((err ** 2).mean())),
-           "max": float(err.max()), "final": float(err[-1])}
-    if t is not None and span is not None and len(t):
-        gaps = np.diff(np.concatenate([[span[0]], np.sort(t), [span[1]]]))
-        out["without_estimate_s"] = float(gaps[gaps > 1.0].sum())
-    return out
+def stats(err):
+    return {"count": int(len(err)), "mean": float(err.mean()), "rms": float(np.sqrt((err ** 2).mean())),
+            "max": float(err.max()), "final": float(err[-1])}
+
+
+def first_estimate_delay(data, r, e):
+    """Seconds from the robot's first odometry to estimator `e`'s first estimate (raw
+    stamps): an estimator that publishes nothing before its first solution is not charged
+    errors for that time, and this says how long it was. Gaps later are not counted: the
+    observer is best-effort and may itself miss messages under load."""
+    odom = [t for t, *_ in data.odom.get(r, [])]
+    est = [t for t, *_ in data.est[r].get(e, [])]
+    if not odom or not est:
+        return None
+    return max(0.0, min(est) - min(odom))
 
 
 # --- tracking and game -------------------------------------------------------------------------
@@ -335,11 +339,11 @@ def metrics(data, sc, run):
     else:
         m["team_map"] = None
     series = error_series(data)
-    # Time without an estimate counts from the robot's first data of any kind (dead
-    # reckoning included): the start-up of the run is nobody's gap.
-    spans = {r: (min(float(t[0]) for t, _ in s.values()), max(float(t[-1]) for t, _ in s.values()))
-             for r, s in series.items()}
-    m["pose_errors"] = {r: {e: stats(err, t, spans.get(r)) for e, (t, err) in s.items()} for r, s in series.items()}
+    m["pose_errors"] = {r: {e: stats(err) for e, (_, err) in s.items()} for r, s in series.items()}
+    for r, es in m["pose_errors"].items():
+        for e, st in es.items():
+            if e != "odom" and (d := first_estimate_delay(data, r, e)) is not None:
+                st["first_after_s"] = d
     m["tracking"] = tracking(data, sc.path[1], sc.path[0]) if sc.path else None
     m["navigation"] = navigation(data)
     m["game"] = game(data)
@@ -458,7 +462,7 @@ def summary(m, run_dir):
     for r, es in m["pose_errors"].items():
         lines.append(f"  {r} pose error (m)  " + "  ".join(
             f"{e}: mean {s['mean']:.3f} rms {s['rms']:.3f} max {s['max']:.3f} final {s['final']:.3f}"
-            + (f" (none for {s['without_estimate_s']:.0f} s)" if s.get("without_estimate_s", 0.0) >= 1.0 else "")
+            + (f" (first after {s['first_after_s']:.1f} s)" if s.get("first_after_s", 0.0) >= 1.0 else "")
             for e, s in es.items()))
     nv = m.get("navigation")
     if nv:
