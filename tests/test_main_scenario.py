@@ -38,7 +38,9 @@ def test_main_scenario_runs(tmp_path):
         assert b > a + 0.005 or a >= 0.9, f"no progress from {t0} to {t0 + 20} s: {a:.3f} -> {b:.3f}; {hist}"
     assert share >= MIN_SHARE, (share, hist)
     nav = m["navigation"]
-    assert nav["contacts"] == 0, nav
+    sim_log = (run / "logs" / "sim.log").read_text()
+    pacing = [ln for ln in sim_log.splitlines() if "pacing" in ln]
+    assert nav["contacts"] == 0, (nav["contact_events"], nav["robots"], pacing)
     # Stalls measured 7-14 s (bench.sh team); the summary flags more than 30 s.
     assert nav["longest_stall_s"] <= 30.0, nav["robots"]
     assert all(p["distance_m"] > 5.0 for p in nav["robots"].values()), nav["robots"]

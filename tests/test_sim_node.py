@@ -289,3 +289,47 @@ def test_the_same_seed_gives_the_same_run_over_dds(ros):
     assert len(a[0]) >= 40 and len(a[1]) >= 8
     assert a[0][-1][2] > 0.15  # it moved (odom frame: starts at 0)
     assert a == b
+
+
+def test_pacing_holds_the_simulation_for_a_lagging_navigator_and_never_stops_it(ros):
+    """`max_lag`: a navigator that can only keep up at 4 Hz of wall time (it reports the
+    latest /clock it has seen every 0.25 s) holds a simulator asked for rtf 2 to within
+    max_lag of what it has acted on; once it falls silent, the simulator runs free again
+    after at most one 0.5 s hold."""
+    from multibot_msgs.msg import NavigationStatus
+    start_sim(ros, "real_time_factor:=2.0", "max_lag:=0.25")
+    clock, echoes = [], []
+    ros.node.create_subscription(Clock, "/clock", lambda m: clock.append(
+        (time.monotonic(), m.clock.sec + m.clock.nanosec * 1e-9)), BEST_EFFORT)
+    pub = ros.node.create_publisher(NavigationStatus, "/robot1/nav/status", RELIABLE)
+    ros.wait_for(lambda: clock and pub.get_subscription_count() > 0, what="/clock and the sim's status reader")
+    state = {"on": True}
+
+    def echo():
+        if state["on"] and clock:
+            m = NavigationStatus(robot="robot1")
+            m.header.stamp.sec, frac = int(clock[-1][1]), clock[-1][1] % 1.0
+            m.header.stamp.nanosec = int(frac * 1e9)
+            m.header.frame_id = "map"
+            pub.publish(m)
+            echoes.append(clock[-1][1])
+    ros.node.create_timer(0.25, echo)
+    ros.spin(1.0)             # the first reports reach the simulator
+    n0, e0 = len(clock), len(echoes)
+    ros.spin(4.0)
+    paced = clock[n0:]
+    rate = (paced[-1][1] - paced[0][1]) / (paced[-1][0] - paced[0][0])
+    # Never more than max_lag (plus a step and the clock's own delivery) ahead of the
+    # latest report, and slowed to about the navigator's pace (free: 2).
+    lead = max(c - max(echoes[:e0 + 1] + [e for e in echoes if e <= c]) for _, c in paced)
+    print(f"[pacing] lead {lead:.3f} s, paced rate {rate:.2f}")
+    assert lead <= 0.25 + 0.1, lead
+    assert 0.6 < rate < 1.6, rate
+    state["on"] = False
+    ros.spin(1.5)
+    n1 = len(clock)
+    ros.spin(2.0)
+    free = clock[n1:]
+    rate = (free[-1][1] - free[0][1]) / (free[-1][0] - free[0][0])
+    print(f"[pacing] free rate {rate:.2f}")
+    assert abs(rate / 2.0 - 1.0) < 0.15, rate

@@ -36,6 +36,7 @@ class RunData:
         self.collisions = []                             # (t, robot, obstacle, other) contact onsets
         self.nav = {}                                    # robot -> latest NavigationStatus
         self.explored = []                               # (sim t, team share) at progress ticks
+        self.explored_robots = []                        # {robot: share} beside each entry of explored
         self.game_trial = None                           # current trial counter
         self.game_outcomes = {}                          # trial -> outcome (1 scored, 2 timeout)
         self.game_stats = {}                             # role -> LearningStats
@@ -65,6 +66,11 @@ class RunData:
         if game:
             obs.on_message("/game/state", "multibot_msgs/msg/GameState", RELIABLE, self._game_state)
             obs.on_message("/game/stats", "multibot_msgs/msg/LearningStats", RELIABLE, self._game_stats)
+
+    def add_explored(self, t, team, per):
+        """One sample of the explored share: the team's and each robot's."""
+        self.explored.append((t, team))
+        self.explored_robots.append(dict(per))
 
     def _clock(self, m):
         t = m.clock.sec + m.clock.nanosec * 1e-9

@@ -129,6 +129,20 @@ class Observer:
             return False
         return set(topics) <= have
 
+    def unmatched(self):
+        """The subscribed topics whose publishers (as the graph lists them) are not all
+        matched to this node's subscription yet: data they send now would be lost to it."""
+        out = []
+        for name, t in self.topics.items():
+            try:
+                listed = self.node.count_publishers(name)
+                matched = t.sub.get_publisher_count()
+            except Exception:  # noqa: BLE001 (the graph changes under us)
+                continue
+            if matched < listed:
+                out.append(name)
+        return sorted(out)
+
     def topic_types(self):
         return {name: types[0] for name, types in self.node.get_topic_names_and_types() if types}
 

@@ -180,6 +180,20 @@ def redundant_coverage(world_msg, maps):
     return float((counts >= 2).sum() / known.sum()) if known.any() else None
 
 
+def contact_events(data):
+    """Each contact's onset: when, who, with what, and where the robot was (ground truth
+    at that time), so that a contact in a run can be found in its recording and logs."""
+    out = []
+    for t, who, kind, other in data.collisions:
+        e = {"t": float(t), "robot": who, "with": "wall" if kind == 0 else (other or "robot")}
+        gt = truth_arrays(data, who) if who in data.robots else np.zeros((0, 4))
+        if len(gt):
+            e["x"] = float(np.interp(t, gt[:, 0], gt[:, 1]))
+            e["y"] = float(np.interp(t, gt[:, 0], gt[:, 2]))
+        out.append(e)
+    return out
+
+
 def navigation(data):
     """Per-robot and team navigation figures (see the module docs); None when no robot
     moved under a navigation layer and no contact happened."""
@@ -200,6 +214,7 @@ def navigation(data):
     t95 = next((t for t, s in data.explored if s >= 0.95), None)
     return {"robots": per,
             "contacts": len(data.collisions),
+            "contact_events": contact_events(data),
             "contacts_wall": sum(p["contacts_wall"] for p in per.values()),
             "contacts_robot": sum(p["contacts_robot"] for p in per.values()),
             "min_separation_m": min_separation(data),
@@ -328,7 +343,8 @@ def metrics(data, sc, run):
     team, per = explored_shares(data.world, data.maps)
     m["exploration"] = None if team is None else {
         "explored_share": team, "per_robot": per,
-        "history": [{"t": t, "share": s} for t, s in data.explored],
+        "history": [{"t": t, "share": s, "per_robot": per}
+                    for (t, s), per in zip(data.explored, data.explored_robots)],
         "explorers": {r: {"state": int(s), "explored_share": float(x), "utility": u}
                       for r, (s, x, u) in sorted(data.explorer.items())}}
     m["map_accuracy"] = {r: map_accuracy(msg, data.world) for r, msg in sorted(data.maps.items())} \

@@ -24,6 +24,9 @@ LOG = "[launch]"
 # still missing from its graph (README "Known limitations": now and then an rclpy participant
 # never lists a Rust node that started next to others, while a fresh participant does).
 REJOIN_AFTER = 5.0
+# Wall seconds the launcher waits for its subscriptions to match the publishers the graph
+# lists, before it starts the simulation.
+MATCH_TIMEOUT = 10.0
 
 
 def say(*parts):
@@ -66,6 +69,7 @@ class Run:
         self.maps = {}
         self.sim_wall = None
         self.up_s = None          # wall seconds from the launcher's start until every node was up
+        self.unmatched_at_start = []   # observed topics not matched when the simulation started
         self.end_sim = None       # simulated time at the scenario's end
 
     def fail(self, reason, code=1):
@@ -196,7 +200,23 @@ class Run:
                 return False
         self.up_s = time.monotonic() - self.t0
         say(f"all {len(self.sup.procs)} nodes up after {time.monotonic() - start:.1f} s")
+        self.wait_matched(interrupts)
         return True
+
+    def wait_matched(self, interrupts):
+        """Before the simulation starts, waits (at most MATCH_TIMEOUT) until the launcher's
+        subscriptions have matched every publisher the graph lists for them: what a
+        publisher sends before the match is lost to the report (a robot's odometry matched
+        10 s late once gave its dead-reckoning figure 8 samples of a 12 s run)."""
+        end = time.monotonic() + MATCH_TIMEOUT
+        missing = self.obs.unmatched()
+        while missing and time.monotonic() < end and not interrupts.count:
+            self.obs.spin(0.1)
+            missing = self.obs.unmatched()
+        self.unmatched_at_start = missing
+        if missing:
+            say(f"WARNING: not matched after {MATCH_TIMEOUT:g} s: {', '.join(missing)} "
+                "(their figures start when they match)")
 
     def supervise(self, interrupts):
         o, d = self.sc.options, self.data
@@ -244,9 +264,9 @@ class Run:
 
     def sample_explored(self):
         from .report import explored_shares
-        team, _ = explored_shares(self.data.world, self.data.maps)
+        team, per = explored_shares(self.data.world, self.data.maps)
         if team is not None and self.data.sim_time is not None:
-            self.data.explored.append((self.data.sim_time, team))
+            self.data.add_explored(self.data.sim_time, team, per)
 
     def progress(self, last):
         from .report import explored_shares
@@ -259,9 +279,9 @@ class Run:
             parts.append(f"sim {d.sim_time:7.1f}" + (f"/{dur:g} s" if dur else " s"))
             if last:
                 parts.append(f"rtf {(d.sim_time - last[1]) / max(now - last[0], 1e-9):4.2f}")
-        team, _ = explored_shares(d.world, d.maps)
+        team, per = explored_shares(d.world, d.maps)
         if team is not None:
-            d.explored.append((d.sim_time or 0.0, team))
+            d.add_explored(d.sim_time or 0.0, team, per)
             parts.append(f"explored {100 * team:5.1f} %")
         if d.nav or d.collisions:
             parts.append(f"contacts {len(d.collisions)}")
@@ -316,9 +336,9 @@ class Run:
         started = hasattr(self, "obs")
         if started:
             from .report import explored_shares
-            team, _ = explored_shares(self.data.world, self.data.maps)
+            team, per = explored_shares(self.data.world, self.data.maps)
             if team is not None:
-                self.data.explored.append((self.data.sim_time or 0.0, team))
+                self.data.add_explored(self.data.sim_time or 0.0, team, per)
             self.data.frozen = True   # the metrics describe the run up to its end
             self.end_wall = time.monotonic()
         if started and self.data.first_clock:
@@ -361,7 +381,8 @@ class Run:
                "nodes": [p.info() for p in self.sup.procs], "maps": self.maps, "recording": rec}
         m = report.metrics(self.data, self.sc, run)
         own = resource.getrusage(resource.RUSAGE_SELF)
-        m["launcher"] = {"cpu_s": round(own.ru_utime + own.ru_stime, 2), "peak_rss_mb": round(own.ru_maxrss / 1024, 1)}
+        m["launcher"] = {"cpu_s": round(own.ru_utime + own.ru_stime, 2), "peak_rss_mb": round(own.ru_maxrss / 1024, 1),
+                         "unmatched_at_start": self.unmatched_at_start}
         try:
             m["plots"] = report.plots(self.data, self.sc, self.run_dir)
         except Exception as e:  # noqa: BLE001 (a plot must not lose the metrics)

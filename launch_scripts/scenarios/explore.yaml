@@ -13,6 +13,12 @@ launch:
     subsample: {"/clock": 10}            # 10 Hz of simulated time is plenty to replay
 # Node parameters (ROS 2 params-file sections, passed to every node with --params-file).
 # Exactly one map -> odom authority per robot: SLAM (its tf_authority default, true).
+/sim:
+  ros__parameters:
+    # Pacing: the rtf above is a ceiling. While a robot's navigation (nav/status) is more than
+    # 0.25 s of simulated time behind, the simulator waits for it, so a machine too slow for
+    # the factor runs the scenario slower instead of robots driving on stale sensing.
+    max_lag: 0.25
 /**/localizer:
   ros__parameters:
     tf_authority: none

@@ -30,6 +30,13 @@ pub struct Config {
     /// watchdog does when its controller dies. 0 (the default) = off: the last command
     /// holds until the next, as before.
     pub command_timeout: f64,
+    /// Pacing (s of simulated time; 0, the default, = off): while a robot's navigation
+    /// status (`<robot>/nav/status`, stamped with the odometry time it acted on) is more than
+    /// this far behind, the simulator holds its next step (at most 0.5 s of wall-clock time
+    /// per hold; a robot that stays silent longer is ignored until its status moves). The
+    /// real-time factor becomes a ceiling: a machine too slow for it slows the simulation
+    /// instead of letting the robots drive on commands computed from stale sensing.
+    pub max_lag: f64,
     /// Robot names (namespaces).
     pub robots: Vec<String>,
     /// Start x of each robot (m); empty: the world's spawn poses.
@@ -105,6 +112,7 @@ impl Default for Config {
             lockstep_timeout: 1.0,
             step: 0.01,
             command_timeout: 0.0,
+            max_lag: 0.0,
             robots: vec!["robot1".into()],
             robot_x: vec![],
             robot_y: vec![],
@@ -155,6 +163,11 @@ impl NodeConfig for Config {
             self.command_timeout >= 0.0 && self.command_timeout.is_finite(),
             "command_timeout",
             "must be >= 0 s (0: off)",
+        )?;
+        require(
+            self.max_lag == 0.0 || (0.05..=10.0).contains(&self.max_lag),
+            "max_lag",
+            "must be 0 (off) or in [0.05, 10] s (the navigation status comes at 20 Hz)",
         )?;
         require(
             self.step > 0.0 && self.step <= 0.1,

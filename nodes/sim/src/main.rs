@@ -9,6 +9,7 @@
 mod config;
 mod contacts;
 mod convert;
+mod pacing;
 
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -18,7 +19,8 @@ use multibot_msgs::builtin_interfaces::Time;
 use multibot_msgs::geometry_msgs::PoseStamped;
 use multibot_msgs::geometry_msgs::{Twist, TwistStamped};
 use multibot_msgs::multibot_msgs::{
-    Collision, GameState, LandmarkBearings, RelativeObservations, Reset, Step, Teleport,
+    Collision, GameState, LandmarkBearings, NavigationStatus, RelativeObservations, Reset, Step,
+    Teleport,
 };
 use multibot_msgs::nav_msgs::{OccupancyGrid, Odometry};
 use multibot_msgs::rosgraph_msgs::Clock;
@@ -40,6 +42,7 @@ use ros2_client::Publisher;
 use config::Config;
 use contacts::Contacts;
 use multibot_sim::sim::Obstacle;
+use pacing::{Pace, Pacer};
 
 /// Endpoints of one robot.
 struct RobotIo {
@@ -54,7 +57,14 @@ struct RobotIo {
     joints: Publisher<JointState>,
     landmarks: Publisher<LandmarkBearings>,
     relative: Option<Publisher<RelativeObservations>>,
+    /// The robot's navigation status, read for pacing (`max_lag` > 0).
+    nav_status: Option<Subscriber<NavigationStatus>>,
 }
+
+/// Longest wall-clock hold for one lagging robot (`max_lag`).
+const MAX_HOLD: Duration = Duration::from_millis(500);
+/// Wall-clock period of the pacing summary in the log.
+const PACING_LOG_PERIOD: Duration = Duration::from_secs(10);
 
 fn load_world(cfg: &Config) -> anyhow::Result<World> {
     if cfg.world_file.is_empty() {
@@ -164,6 +174,8 @@ struct Node {
     arena: Option<Arena>,
     contacts: Contacts,
     collisions: Publisher<Collision>,
+    /// `max_lag` pacing, when on.
+    pacer: Option<Pacer>,
     /// Kept alive for the endpoints' sake, and declared last so that it is dropped last:
     /// fields drop in declaration order, and every endpoint dropped after the participant
     /// makes RustDDS log an error.
@@ -241,6 +253,35 @@ impl Node {
             }
             self.watchdog(i);
         }
+    }
+
+    /// `max_lag`: reads the navigation statuses and decides whether the next step waits.
+    fn pace(&mut self) -> Pace {
+        let Some(p) = self.pacer.as_mut() else {
+            return Pace::Go;
+        };
+        for (i, io) in self.io.iter_mut().enumerate() {
+            if let Some(s) = io.nav_status.as_mut() {
+                while let Some(m) = s.try_recv() {
+                    p.report(i, m.header.stamp.as_secs_f64());
+                }
+            }
+        }
+        let pace = p.decide(self.sim.time(), Instant::now());
+        if let Pace::GaveUp(behind) = &pace {
+            for &(i, lag) in behind {
+                let name = self.io[i].name.clone();
+                self.warn(
+                    &format!("pacing {i}"),
+                    format!(
+                        "{name}: navigation status {lag:.2} s behind and silent for {} s of wall \
+                         time: not waited for until it moves",
+                        MAX_HOLD.as_secs_f64()
+                    ),
+                );
+            }
+        }
+        pace
     }
 
     /// `command_timeout`: stops robot `i` when its commands stopped coming.
@@ -516,6 +557,9 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
                 .relative
                 .map(|_| ros.publisher(&format!("/{n}/relative"), qos::reliable(10)))
                 .transpose()?,
+            nav_status: (cfg.max_lag > 0.0)
+                .then(|| ros.subscription(&format!("/{n}/nav/status"), qos::reliable(10)))
+                .transpose()?,
         });
         if let Some(l) = r.config.laser {
             mounts.push(transform_stamped(
@@ -569,6 +613,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     let robots_n = sim.robots().len();
     let mut node = Node {
         contacts: Contacts::new(sim.robots().len(), 1.0, 0.5),
+        pacer: (cfg.max_lag > 0.0).then(|| Pacer::new(robots_n, cfg.max_lag, MAX_HOLD)),
         collisions,
         arena,
         _ros: ros,
@@ -586,6 +631,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     node.publish();
     let mut wall_start = Instant::now();
     let mut sim_start = node.sim.time();
+    let (mut last_pacing_log, mut logged_held) = (Instant::now(), Duration::ZERO);
     loop {
         // Services first: they may pause, step, reset or move robots.
         while let Ok(Some((id, req))) = reset.receive_request() {
@@ -602,6 +648,9 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
             }
             if resp.success && req.robot.is_empty() {
                 (wall_start, sim_start) = (Instant::now(), node.sim.time());
+                if let Some(p) = node.pacer.as_mut() {
+                    p.reset();
+                }
             }
             let _ = reset.send_response(id, resp);
         }
@@ -650,6 +699,32 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         if node.paused {
             tokio::time::sleep(Duration::from_millis(2)).await;
             continue;
+        }
+        match node.pace() {
+            Pace::Go => {}
+            Pace::Wait => {
+                tokio::time::sleep(Duration::from_millis(1)).await;
+                continue;
+            }
+            Pace::Resumed | Pace::GaveUp(_) => {
+                (wall_start, sim_start) = (Instant::now(), node.sim.time());
+            }
+        }
+        if let Some(p) = node.pacer.as_ref() {
+            if last_pacing_log.elapsed() >= PACING_LOG_PERIOD {
+                let held = p.held - logged_held;
+                if !held.is_zero() {
+                    log::info!(
+                        "pacing: held {:.1} s of the last {:.0} s of wall time for lagging \
+                         robots ({} holds in all, worst {:.2} s behind)",
+                        held.as_secs_f64(),
+                        last_pacing_log.elapsed().as_secs_f64(),
+                        p.holds,
+                        p.worst_lag
+                    );
+                }
+                (last_pacing_log, logged_held) = (Instant::now(), p.held);
+            }
         }
         node.read_commands();
         node.step_once();
