@@ -6,10 +6,12 @@
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
+T0=$SECONDS
 launch_scripts/setup.sh
+echo "[test] set-up took $((SECONDS - T0)) s"
 echo "[test] cargo test (release profile, sharing the setup build)"
 cargo test --workspace --release --quiet
-echo "[test] system tests (pytest + rclpy over DDS)"
+echo "[test] system tests (pytest + rclpy over DDS), $((SECONDS - T0)) s in"
 # shellcheck disable=SC1091
 . launch_scripts/env.sh
-python -m pytest -q "$@"
+python -m pytest -q --durations=15 "$@"
