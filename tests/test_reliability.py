@@ -216,6 +216,109 @@ def test_slam_survives_bad_input_and_maps_again(ros):
     assert slam.poll() is None
 
 
+def feed_room(ros, odom_pub, scan_pub, t0, xs, dt=0.1):
+    """Odometry and a room scan at each x of `xs` (the robot driving along the room's x
+    axis), `dt` s of message time apart; returns the next time."""
+    for i, x in enumerate(xs):
+        t = t0 + dt * i
+        odom_pub.publish(odom_msg(t, x=x))
+        scan_pub.publish(room_scan(t, laser_x=0.1 + x))
+        ros.spin(0.03)
+    return t0 + dt * len(xs)
+
+
+def sync(ros, odom_pub, scan_pub, poses, t, dt=0.1):
+    """Frames at x = 0 until SLAM answers one with a pose: its readers have matched ours
+    (what is sent before the match is lost, or comes later as a burst of history)."""
+    for _ in range(100):
+        t = feed_room(ros, odom_pub, scan_pub, t, [0.0], dt)
+        ros.spin(0.1)
+        if poses and stamp(poses[-1].header) >= t - 2 * dt:
+            return feed_room(ros, odom_pub, scan_pub, t, [0.0] * 5, dt)
+    raise AssertionError("no slam/pose for 100 frames")
+
+
+def test_slam_state_survives_a_crash_and_a_damaged_file_is_set_aside(ros, tmp_path):
+    """SLAM with state_file and resume: killed (SIGKILL) after mapping and started again,
+    it resumes with its graph and goes on in the same session; a damaged state file is
+    set aside, never overwritten, and the node maps anew; save_state / load_state take
+    names inside map_dir only."""
+    from multibot_msgs.msg import PoseGraph
+    from multibot_msgs.srv import SaveMap
+    tmp_path = tmp_path / "maps"
+    tmp_path.mkdir()
+    state = tmp_path / "robot1.slam"
+    args = ("multibot_slam", "--ros-args", "-r", "__ns:=/robot1", "-p", f"state_file:={state}", "-p", "resume:=true",
+            "-p", "autosave_period:=0.5", "-p", f"map_dir:={tmp_path}", "-p", "map_interval:=0.5",
+            "-p", "graph_interval:=0.5")
+    slam = ros.start(*args)
+    ros.wait_node("slam", "/robot1")
+    assert "no saved state" in output(slam)
+    graphs, poses = [], []
+    ros.node.create_subscription(PoseGraph, "/robot1/slam/pose_graph", graphs.append, LATCHED)
+    ros.node.create_subscription(PoseWithCovarianceStamped, "/robot1/slam/pose", poses.append, RELIABLE)
+    # Depth 1: a reader that matches late (the restarted node) gets at most the newest
+    # sample, not a burst of history older than the scans it already has.
+    odom = ros.node.create_publisher(Odometry, "/robot1/odom", QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE))
+    scan = ros.node.create_publisher(LaserScan, "/robot1/scan", BEST_EFFORT)
+    ros.wait_for(lambda: odom.get_subscription_count() and scan.get_subscription_count(), what="SLAM's inputs")
+    out_and_back = [0.05 * k for k in range(31)] + [1.5 - 0.05 * k for k in range(1, 31)]
+    t = feed_room(ros, odom, scan, 100.0, out_and_back)
+    ros.wait_for(lambda: graphs and stamp(graphs[-1].header) >= t - 1.0 and len(graphs[-1].nodes) >= 8,
+                 what="the pose graph")
+    nodes = len(graphs[-1].nodes)
+    r = ros.call(SaveMap, "/robot1/slam/save_state", SaveMap.Request(path="snap.slam"))
+    assert r.success and (tmp_path / "snap.slam").exists(), r.message
+    for bad in ("/etc/multibot_probe_state", "../escape.slam", "x" * 300):
+        r = ros.call(SaveMap, "/robot1/slam/save_state", SaveMap.Request(path=bad))
+        assert not r.success and "refused" in r.message, (bad, r.message)
+    assert not (tmp_path.parent / "escape.slam").exists()
+    assert {f.name for f in tmp_path.iterdir()} == {"robot1.slam", "snap.slam"}, list(tmp_path.iterdir())
+
+    # A crash: SIGKILL, then the same command again. The graph is back, and the same session
+    # goes on (its odometry continues).
+    slam.kill()
+    slam.wait(10)
+    saved = state.stat().st_size
+    slam = ros.start(*args)
+    ros.wait_for(lambda: "resumed from" in output(slam), what="the resume")
+    resumed = int(output(slam).split("resumed from")[1].split("(")[1].split(" nodes")[0])
+    print(f"slam killed with {nodes} nodes; resumed with {resumed} ({saved} bytes of state)")
+    assert resumed >= nodes - 2, (resumed, nodes)
+    graphs.clear()
+    poses.clear()
+    t = sync(ros, odom, scan, poses, t)
+    t = feed_room(ros, odom, scan, t, [0.05 * k for k in range(25)])
+    # Nodes at 0.3, 0.6, 0.9 and 1.2 m: the graph grows from the resumed one.
+    ros.wait_for(lambda: graphs and len(graphs[-1].nodes) >= resumed + 2, what="the pose graph growing after the restart")
+    assert "the saved session goes on" in output(slam)
+    ros.wait_for(lambda: poses and stamp(poses[-1].header) >= t - 0.5, what="slam/pose after the restart")
+    p = poses[-1].pose.pose.position
+    assert math.hypot(p.x - 1.2, p.y) < 0.05, p   # the last frame: x = 1.2
+
+    # A damaged state file: set aside with the reason, and a new map.
+    slam.kill()
+    slam.wait(10)
+    data = state.read_bytes()
+    state.write_bytes(data[: len(data) // 2])
+    slam = ros.start(*args)
+    ros.wait_for(lambda: "cannot resume" in output(slam), what="the refusal")
+    assert "checksum" in output(slam) and "moved to" in output(slam), output(slam)[-2000:]
+    assert (tmp_path / "robot1.damaged").read_bytes() == data[: len(data) // 2]
+    graphs.clear()
+    poses.clear()
+    t = sync(ros, odom, scan, poses, t)
+    t = feed_room(ros, odom, scan, t, [0.05 * k for k in range(11)])
+    ros.wait_for(lambda: graphs and stamp(graphs[-1].header) >= t - 1.0, what="a new pose graph")
+    assert len(graphs[-1].nodes) < nodes, len(graphs[-1].nodes)
+    # The snapshot, loaded on request: the whole graph of before the crash.
+    r = ros.call(SaveMap, "/robot1/slam/load_state", SaveMap.Request(path="snap.slam"))
+    assert r.success and f"({nodes} nodes)" in r.message, r.message
+    r = ros.call(SaveMap, "/robot1/slam/load_state", SaveMap.Request(path="../robot1.slam"))
+    assert not r.success and "refused" in r.message
+    assert slam.poll() is None
+
+
 def test_controller_survives_bad_input_and_drives_again(ros):
     # The pose from its own topic (as from SLAM or a localizer), so that plan, goal, pose,
     # odometry and teleop are all fed separately.

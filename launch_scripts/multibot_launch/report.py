@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .files import save_figure, write_atomic
+
 ROBOT_COLOURS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:olive"]
 
 
@@ -60,10 +62,9 @@ def write_map(msg, stem):
     img[v >= 65] = 0
     img = img[::-1]   # PGM rows go top down
     stem = Path(stem)
-    with open(stem.with_suffix(".pgm"), "wb") as f:
-        f.write(f"P5\n# multibot_launch\n{img.shape[1]} {img.shape[0]}\n255\n".encode())
-        f.write(img.tobytes())
-    stem.with_suffix(".yaml").write_text(
+    write_atomic(stem.with_suffix(".pgm"),
+                 f"P5\n# multibot_launch\n{img.shape[1]} {img.shape[0]}\n255\n".encode() + img.tobytes())
+    write_atomic(stem.with_suffix(".yaml"),
         f"image: {stem.name}.pgm\nmode: trinary\nresolution: {r}\norigin: [{ox}, {oy}, 0.0]\n"
         f"negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")
 
@@ -369,7 +370,7 @@ def metrics(data, sc, run):
 
 
 def write_metrics(m, path):
-    Path(path).write_text(json.dumps(m, indent=2, allow_nan=False) + "\n")
+    write_atomic(path, json.dumps(m, indent=2, allow_nan=False) + "\n")
 
 
 # --- plots -----------------------------------------------------------------------------------
@@ -417,7 +418,7 @@ def plots(data, sc, out_dir):
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
-    fig.savefig(out_dir / "map.png", dpi=110)
+    save_figure(fig, out_dir / "map.png", dpi=110)
     plt.close(fig)
     written.append("map.png")
     series = error_series(data)
@@ -441,7 +442,7 @@ def plots(data, sc, out_dir):
             ax.grid(alpha=0.3)
         axes[-1, 0].set_xlabel("simulated time (s)")
         fig.tight_layout()
-        fig.savefig(out_dir / "errors.png", dpi=100)
+        save_figure(fig, out_dir / "errors.png", dpi=100)
         plt.close(fig)
         written.append("errors.png")
     if data.explored:
@@ -452,7 +453,7 @@ def plots(data, sc, out_dir):
         ax.set_ylabel("explored (%)")
         ax.grid(alpha=0.3)
         fig.tight_layout()
-        fig.savefig(out_dir / "explored.png", dpi=100)
+        save_figure(fig, out_dir / "explored.png", dpi=100)
         plt.close(fig)
         written.append("explored.png")
     return written
@@ -465,6 +466,9 @@ def summary(m, run_dir):
              f"  simulated {f(m['sim_time_s'], '{:.1f}')} s, {m['wall_time_s']:.1f} s wall in all; "
              f"rtf {f(m['rtf'], '{:.2f}')} ({m['rtf_requested']:g} requested); "
              f"peak memory of the nodes {m['peak_rss_mb_sum']:.0f} MB"]
+    respawned = [f"{n['node']} ({n['respawns']}: {', '.join(n['deaths'])})" for n in m["nodes"] if n.get("respawns")]
+    if respawned:
+        lines.append(f"  respawned: {'; '.join(respawned)}")
     if m["exploration"]:
         e = m["exploration"]
         lines.append(f"  explored {100 * e['explored_share']:.1f} % of the free space (" +

@@ -16,6 +16,7 @@ import time
 from datetime import datetime
 from pathlib import Path
 
+from .files import write_atomic
 from .scenario import ROOT, UsageError, known_scenarios, load
 from .supervisor import Supervisor, describe_exit, tail
 
@@ -99,7 +100,7 @@ class Run:
         self.sup = Supervisor(self.run_dir / "logs", env)
 
     def write_nodes(self):
-        (self.run_dir / "nodes.json").write_text(json.dumps([p.info() for p in self.sup.procs], indent=2) + "\n")
+        write_atomic(self.run_dir / "nodes.json", json.dumps([p.info() for p in self.sup.procs], indent=2) + "\n")
 
     # ------------------------------------------------------------------------------------
     def execute(self, interrupts):
@@ -153,8 +154,22 @@ class Run:
         return True
 
     def check_dead(self, starting):
+        o = self.sc.options
         for p in self.sup.dead():
             code = p.code
+            if not starting and o["respawn"] and len(p.deaths) < o["respawn_limit"]:
+                now = time.monotonic()
+                if p.respawn_at is None:
+                    t = f" at {self.data.sim_time:.1f} s simulated" if self.data.sim_time else ""
+                    p.respawn_at = now + o["respawn_delay"]
+                    say(f"WARNING: {p.spec.fqn} ({p.spec.binary}, pid {p.pid}) died{t}: {describe_exit(code)}; "
+                        f"respawning in {o['respawn_delay']:g} s ({len(p.deaths) + 1} of {o['respawn_limit']}); "
+                        f"last lines of {p.log_path}:\n{tail(p.log_path, 5)}")
+                elif now >= p.respawn_at:
+                    self.sup.respawn(p)
+                    self.write_nodes()
+                    say(f"respawned {p.spec.fqn} (pid {p.pid})")
+                continue
             t = f" at {self.data.sim_time:.1f} s simulated" if getattr(self, "data", None) and self.data.sim_time else ""
             say(f"ERROR: {p.spec.fqn} ({p.spec.binary}, pid {p.pid}) died{t}: {describe_exit(code)}; "
                 f"last lines of {p.log_path}:\n{tail(p.log_path)}")

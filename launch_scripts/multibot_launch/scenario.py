@@ -23,6 +23,8 @@ from pathlib import Path
 
 import yaml
 
+from .files import write_atomic
+
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIOS = ROOT / "launch_scripts" / "scenarios"
 BIN = ROOT / "target" / os.environ.get("MULTIBOT_PROFILE", "release")
@@ -60,6 +62,12 @@ COMMON_OPTIONS = {
     "stop_timeout": 10.0,
     # Wall seconds without /clock advancing before the run is declared stuck.
     "stall_timeout": 30.0,
+    # Respawn a node that dies (launch_ros / Nav2 `use_respawn`): after `respawn_delay` wall
+    # seconds, at most `respawn_limit` times per node; the run goes on meanwhile. Off: one
+    # death ends the run (exit 1). Nodes with saved state resume from it (SLAM: state_file).
+    "respawn": False,
+    "respawn_delay": 1.0,
+    "respawn_limit": 3,
 }
 ROBOT_KEYS = {"name", "x", "y", "yaw", "drive", "high_level"}
 
@@ -183,6 +191,8 @@ def check_options(opts, defaults, where):
             isinstance(v, type(d)) if d is not None else True
         if not ok:
             raise UsageError(f"{where}: launch option '{k}' must be {type(d).__name__}, got {v!r}")
+    if opts.get("respawn_delay", 1.0) < 0 or opts.get("respawn_limit", 3) < 0:
+        raise UsageError(f"{where}: respawn_delay and respawn_limit must be >= 0")
     if opts.get("duration", 0) < 0 or not opts.get("rtf", 1) > 0:
         raise UsageError(f"{where}: duration must be >= 0 and rtf > 0")
     rec = opts.get("record", {})
@@ -342,13 +352,14 @@ class Scenario:
     def write_files(self):
         """params.yaml (the merged ROS sections the nodes read) and scenario.yaml (options)."""
         self.run_dir.mkdir(parents=True, exist_ok=True)
+        (self.run_dir / "maps").mkdir(exist_ok=True)   # saved maps, and SLAM state files as they autosave
         doc = {}
         for pattern, params in self.sections:
             doc.setdefault(pattern, {"ros__parameters": {}})["ros__parameters"].update(copy.deepcopy(params))
         header = (f"# Node parameters of this run (scenario '{self.name}' merged with --params), as passed\n"
                   f"# to every node with --params-file; launcher-derived values are -p (see nodes.json).\n")
-        self.params_file.write_text(header + (yaml.safe_dump(doc, sort_keys=False) if doc else "{}\n"))
-        (self.run_dir / "scenario.yaml").write_text(yaml.safe_dump(
+        write_atomic(self.params_file, header + (yaml.safe_dump(doc, sort_keys=False) if doc else "{}\n"))
+        write_atomic(self.run_dir / "scenario.yaml", yaml.safe_dump(
             {"scenario": self.name, "launch": self.options}, sort_keys=False))
 
 

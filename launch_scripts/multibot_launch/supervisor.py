@@ -55,6 +55,8 @@ class Proc:
         self.started = time.monotonic()
         self.peak_rss_kb = 0
         self.stopped_by = None        # None (still running or died), "sigint", "sigkill"
+        self.deaths = []              # how each earlier incarnation ended (respawned since)
+        self.respawn_at = None        # wall time of the respawn due, while dead
 
     @property
     def pid(self):
@@ -68,7 +70,8 @@ class Proc:
         return {"label": self.spec.label, "node": self.spec.fqn, "binary": self.spec.binary, "pid": self.pid,
                 "command": self.spec.command, "log": str(self.log_path), "exit_code": self.popen.returncode,
                 "exit": describe_exit(self.popen.returncode), "stopped_by": self.stopped_by,
-                "peak_rss_mb": round(self.peak_rss_kb / 1024, 1)}
+                "peak_rss_mb": round(self.peak_rss_kb / 1024, 1), "respawns": len(self.deaths),
+                "deaths": list(self.deaths)}
 
 
 class Supervisor:
@@ -98,6 +101,20 @@ class Supervisor:
                                  env=self.env, start_new_session=True, preexec_fn=_child_setup)
         proc = Proc(spec, p, log)
         self.procs.append(proc)
+        return proc
+
+    def respawn(self, proc):
+        """Starts `proc`'s command again, its output appended to the same log."""
+        proc.deaths.append(describe_exit(proc.popen.returncode))
+        with open(proc.log_path, "ab") as f:
+            f.write((f"\n[launch] respawn {len(proc.deaths)} after {proc.deaths[-1]}\n$ "
+                     + " ".join(proc.spec.command) + "\n").encode())
+            f.flush()
+            proc.popen = subprocess.Popen(proc.spec.command, stdout=f, stderr=subprocess.STDOUT,
+                                          stdin=subprocess.DEVNULL, env=self.env, start_new_session=True,
+                                          preexec_fn=_child_setup)
+        proc.started = time.monotonic()
+        proc.respawn_at = None
         return proc
 
     def dead(self):

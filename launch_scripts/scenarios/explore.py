@@ -25,8 +25,13 @@ def build(sc):
     for r in sc.robots:
         sc.node("multibot_localizer", "localizer", ns=r.name, params={"initial_yaw": r.yaw}, wait=["rtls/pose"])
         # The SLAM map frame is the world's: the map starts at the robot's spawn pose.
+        # Its state (graph and scans) autosaves to maps/ROBOT.slam: a respawned SLAM resumes
+        # from it with its map (launch option respawn).
+        maps = (sc.run_dir / "maps").resolve()
         sc.node("multibot_slam", "slam", ns=r.name, params={"initial_x": r.x, "initial_y": r.y, "initial_yaw": r.yaw,
-                                                             "map_dir": str((sc.run_dir / "maps").resolve())},
+                                                             "map_dir": str(maps),
+                                                             "state_file": str(maps / f"{r.name}.slam"),
+                                                             "resume": True},
                 wait=["map", "slam/pose"])
         # The navigation layer: the team map as its static layer, the teammates' nav/status
         # for the right of way.

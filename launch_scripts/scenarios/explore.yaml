@@ -8,6 +8,7 @@ launch:
     - {name: robot1, x: 1.5, y: 8.0, yaw: 0.0, drive: dynamic, high_level: true}
     - {name: robot2, x: 3.0, y: 8.0, yaw: 0.0, drive: dynamic}
     - {name: robot3, x: 4.5, y: 8.0, yaw: 0.0, drive: dynamic}
+  respawn: true            # a node that dies is started again (SLAM resumes from maps/ROBOT.slam)
   record:
     exclude: ["*/scan", "*/particles"]   # the heavy topics (1080-beam scans, particle clouds)
     subsample: {"/clock": 10}            # 10 Hz of simulated time is plenty to replay

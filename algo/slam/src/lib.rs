@@ -36,6 +36,7 @@ pub use merge::{
 pub mod occupancy;
 pub use occupancy::{MapConfig, OccupancyGrid, Trinary};
 pub mod loop_closure;
+mod persist;
 pub mod slam;
 pub use loop_closure::{verify_closure, LoopClosureConfig, Rejection, Verdict};
 pub use slam::{ClosureReport, OdometryReport, PoseEstimate, ScanReport, Slam, SlamConfig};

@@ -97,13 +97,33 @@ pub struct RunResult {
     pub distance: f64,
     /// The SLAM at the end.
     pub final_slam: Slam,
+    /// Nodes the SLAM had when it was killed ([`run_restarted`]); None otherwise.
+    pub nodes_at_restart: Option<usize>,
 }
 
 /// Runs a scenario; `clock` returns wall seconds (passed in: the library reads no time).
-pub fn run(
+pub fn run(scenario: &Scenario, config: SlamConfig, clock: &dyn Fn() -> f64) -> Result<RunResult> {
+    run_inner(scenario, config, clock, None)
+}
+
+/// Runs a scenario whose SLAM is killed at simulated time `kill_at` (s) and restarted
+/// `downtime` s later from the state it had (`Slam::to_state` / `Slam::from_state`), the
+/// robot driving on meanwhile: what a crashed and respawned SLAM node goes through.
+pub fn run_restarted(
+    scenario: &Scenario,
+    config: SlamConfig,
+    clock: &dyn Fn() -> f64,
+    kill_at: f64,
+    downtime: f64,
+) -> Result<RunResult> {
+    run_inner(scenario, config, clock, Some((kill_at, downtime)))
+}
+
+fn run_inner(
     scenario: &Scenario,
     mut config: SlamConfig,
     clock: &dyn Fn() -> f64,
+    restart: Option<(f64, f64)>,
 ) -> Result<RunResult> {
     let world = World::embedded(&scenario.world).map_err(|e| SlamError::BadScan(e.to_string()))?;
     let grid = world.grid.clone();
@@ -130,6 +150,7 @@ pub fn run(
     let mut step = 0usize;
     let mut distance = 0.0;
     let mut last = sim.robots()[0].pose;
+    let (mut nodes_at_restart, mut saved) = (None, None::<Vec<u8>>);
     while target < path.len() && step < 200_000 {
         let p = sim.robots()[0].pose;
         // Pure pursuit towards the first path point 0.5 m ahead.
@@ -162,6 +183,19 @@ pub fn run(
         distance += (r.pose.translation.vector - last.translation.vector).norm();
         last = r.pose;
         let t = sim.time();
+        if let Some((kill_at, downtime)) = restart {
+            if t >= kill_at && nodes_at_restart.is_none() {
+                nodes_at_restart = Some(slam.graph().len());
+                saved = Some(slam.to_state());
+            }
+            if let Some(state) = saved.as_ref() {
+                if t < kill_at + downtime {
+                    continue; // the node is down: nothing reaches it
+                }
+                slam = Slam::from_state(config, state, "restart")?;
+                saved = None;
+            }
+        }
         slam.add_odometry(t, r.odometry.pose())?;
         if step.is_multiple_of(scenario.scan_every) {
             sim.scan(0, &mut ranges);
@@ -196,6 +230,7 @@ pub fn run(
         slam_seconds: secs,
         distance,
         final_slam: slam,
+        nodes_at_restart,
     })
 }
 

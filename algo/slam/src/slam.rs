@@ -158,6 +158,10 @@ pub struct OdometryReport {
     pub jump: Option<(f64, f64)>,
     /// Older than the newest reading (out of order): ignored.
     pub late: bool,
+    /// The first odometry after a resume from a state file (`Slam::from_state`): `true`
+    /// when it continued the saved session's time (its motion since was applied), `false`
+    /// for a new session (the robot was placed at the first node).
+    pub resumed: Option<bool>,
 }
 
 /// An accepted loop closure.
@@ -190,22 +194,35 @@ pub struct ScanReport {
     pub rejected: Vec<(NodeId, Rejection)>,
 }
 
+/// Where a SLAM loaded from a state file stands (`persist.rs`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Resume {
+    /// Loaded; the next reading decides how the session continues.
+    Pending,
+    /// A new session: the next odometry places the robot at the first node.
+    Rebase,
+    /// The same session: the next odometry step is real motion, not a jump.
+    Continue,
+}
+
 /// Graph SLAM for one robot.
 #[derive(Debug, Clone)]
 pub struct Slam {
-    config: SlamConfig,
-    graph: PoseGraph,
-    scans: Vec<KeyScan>,
+    pub(crate) config: SlamConfig,
+    pub(crate) graph: PoseGraph,
+    pub(crate) scans: Vec<KeyScan>,
     /// Odometry (`odom_from_base`, jumps removed) at each node.
-    node_odometry: Vec<Option<Pose2>>,
+    pub(crate) node_odometry: Vec<Option<Pose2>>,
     /// Recent (time, odometry with jumps removed).
-    odometry: VecDeque<(f64, Pose2)>,
+    pub(crate) odometry: VecDeque<(f64, Pose2)>,
     /// `corrected = correction * raw`: accumulates removed jumps.
-    correction: Pose2,
-    last_raw: Option<Pose2>,
-    last_time: f64,
-    beams: Option<usize>,
-    jump_pending: bool,
+    pub(crate) correction: Pose2,
+    pub(crate) last_raw: Option<Pose2>,
+    pub(crate) last_time: f64,
+    pub(crate) beams: Option<usize>,
+    pub(crate) jump_pending: bool,
+    /// Set by `from_state` until the first readings after it.
+    pub(crate) resume: Option<Resume>,
 }
 
 impl Slam {
@@ -223,6 +240,7 @@ impl Slam {
             last_time: f64::NEG_INFINITY,
             beams: None,
             jump_pending: false,
+            resume: None,
         })
     }
 
@@ -243,6 +261,18 @@ impl Slam {
             return Err(SlamError::NotFinite {
                 what: "time".into(),
             });
+        }
+        if self.resume == Some(Resume::Pending) {
+            // The first reading after a resume: the saved map is kept either way.
+            if t < self.last_time - RESET_STEP_BACK {
+                self.resume = Some(Resume::Rebase);
+                self.odometry.clear();
+                self.last_time = t;
+            } else {
+                self.resume = Some(Resume::Continue);
+                self.last_time = self.last_time.max(t);
+            }
+            return Ok(false);
         }
         // Over DDS, scans and odometry travel on separate topics and arrive slightly out
         // of order: only a step back of more than RESET_STEP_BACK is a reset (a simulator
@@ -267,13 +297,31 @@ impl Slam {
             reset: self.check_time(t)?,
             jump: None,
             late: false,
+            resumed: None,
         };
         // A late reading (older than the newest kept): the history already covers it.
         if self.odometry.back().is_some_and(|(last, _)| t <= *last) {
             report.late = true;
             return Ok(report);
         }
-        if let Some(last) = self.last_raw {
+        let resume = self.resume.take();
+        if resume == Some(Resume::Rebase) {
+            // A new session over a saved map: the robot starts where the map's first node
+            // is (slam_toolbox's "start at dock"). The corrected odometry is set so that
+            // the next node's estimate is that pose; a weak odometry prior lets scan
+            // matching and loop closure place it.
+            report.resumed = Some(false);
+            if let Some(last) = self.graph.len().checked_sub(1) {
+                if let Some(at_last) = self.node_odometry[last] {
+                    let dock = at_last * self.graph.poses()[last].inverse() * self.graph.poses()[0];
+                    self.correction = dock * odom_from_base.inverse();
+                }
+            }
+            self.jump_pending = true;
+        } else if resume == Some(Resume::Continue) {
+            // The same odometry frame: the motion while the node was down is real.
+            report.resumed = Some(true);
+        } else if let Some(last) = self.last_raw {
             let step = last.inverse() * odom_from_base;
             let (d, a) = (step.translation.vector.norm(), step.rotation.angle().abs());
             if d > self.config.max_odometry_jump || a > self.config.max_odometry_turn {
@@ -341,6 +389,11 @@ impl Slam {
             reset: self.check_time(t)?,
             ..ScanReport::default()
         };
+        if self.resume == Some(Resume::Rebase) {
+            // A new session's first scan before its first odometry: the robot's pose in
+            // the saved map is not known yet.
+            return Ok(report);
+        }
         self.beams = Some(ranges.len());
         let odom = self.odometry_at(t);
         let Some(last) = self.graph.len().checked_sub(1) else {
@@ -546,6 +599,11 @@ impl Slam {
             Some(raw) => p.map_from_base * raw.inverse(),
             None => p.map_from_base,
         }))
+    }
+
+    /// Time of the newest reading (s); None before the first.
+    pub fn time(&self) -> Option<f64> {
+        self.last_time.is_finite().then_some(self.last_time)
     }
 
     /// The pose graph (nodes = key scans, edges, estimates).

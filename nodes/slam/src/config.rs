@@ -40,6 +40,17 @@ pub struct Config {
     /// absolute path, no `..`, at most 200 bytes; `multibot_files::name_inside`). Empty:
     /// the directory of `map_file` if that is set, else the working directory.
     pub map_dir: String,
+    /// State file (the pose graph with every key scan, `multibot_slam::Slam::save_state`):
+    /// written atomically every `autosave_period`, at shutdown and by `slam/save_state`;
+    /// empty: no state kept.
+    pub state_file: String,
+    /// Autosave period of `state_file` (s of message time); 0: only at shutdown and on
+    /// request. 5.
+    pub autosave_period: f64,
+    /// At start-up, go on from `state_file` when it exists, so that a restarted node keeps
+    /// its map (a damaged file is set aside as `<state_file>.damaged` and the node starts a
+    /// new map). false.
+    pub resume: bool,
     /// Scans that may wait for the odometry of their stamp (`multibot_slam::OdometryGate`);
     /// beyond this many the oldest is used with the newest odometry. 0: no waiting.
     pub odom_wait_scans: u32,
@@ -66,6 +77,9 @@ impl Default for Config {
             map_file: String::new(),
             map_dir: String::new(),
             odom_wait_scans: 3,
+            state_file: String::new(),
+            autosave_period: 5.0,
+            resume: false,
         }
     }
 }
@@ -111,6 +125,16 @@ impl Config {
 impl NodeConfig for Config {
     fn validate(&self) -> Result<(), Invalid> {
         require(!self.map_frame.is_empty(), "map_frame", "must not be empty")?;
+        require(
+            self.autosave_period >= 0.0 && self.autosave_period.is_finite(),
+            "autosave_period",
+            "must be >= 0 s (0: only at shutdown and on request)",
+        )?;
+        require(
+            !self.resume || !self.state_file.is_empty(),
+            "resume",
+            "needs state_file",
+        )?;
         require(
             self.odom_wait_scans <= 100,
             "odom_wait_scans",

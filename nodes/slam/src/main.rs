@@ -6,7 +6,11 @@
 //! (multibot_msgs/PoseGraph: every node with its marginal, the edges; for planners) and, with
 //! `tf_authority`, `map -> <odom frame>`. Service `slam/save_map` (multibot_msgs/SaveMap)
 //! writes PGM + YAML (each atomically), under a name relative to `map_dir` (absolute paths
-//! and `..` are refused); `map_file` is also written at shutdown. Stamps are checked per
+//! and `..` are refused); `map_file` is also written at shutdown. With `state_file`, the whole
+//! state (pose graph and key scans) is saved atomically every `autosave_period`, at shutdown
+//! and by `slam/save_state`; `slam/load_state` replaces the graph with a saved one, and
+//! `resume` goes on from `state_file` at start-up (a killed and restarted node keeps its
+//! map; see `multibot_slam` persist for how the session continues). Stamps are checked per
 //! input (`multibot_ros::stamps`): one message stamped 0 or an hour ahead is dropped with a
 //! warning; the graph restarts only when the clock itself went back. A scan that arrives before the
 //! odometry of its stamp waits for it (`odom_wait_scans`, `multibot_slam::OdometryGate`).
@@ -54,6 +58,12 @@ struct Node {
     /// Stamp checks per input: one bad stamp is dropped, a reset needs the clock too.
     odom_stamps: StampGate,
     scan_stamps: StampGate,
+    /// Both inputs together: odometry that arrives more than 1 s behind the scans (or the
+    /// reverse: a burst of history after a restart's late match) is dropped unless the
+    /// clock went back, instead of restarting the graph.
+    input_stamps: StampGate,
+    /// Message time of the last autosave of `state_file`.
+    last_autosave: f64,
 }
 
 impl Drop for Node {
@@ -72,6 +82,17 @@ impl Drop for Node {
             match self.save(&self.cfg.map_file.clone()) {
                 Ok(p) => log::info!("map saved to {}", p.display()),
                 Err(e) => log::error!("saving the map at shutdown: {e:#}"),
+            }
+        }
+        if !self.cfg.state_file.is_empty() && !self.slam.graph().is_empty() {
+            let path = PathBuf::from(&self.cfg.state_file);
+            match self.slam.save_state(&path) {
+                Ok(()) => log::info!(
+                    "state saved to {} ({} nodes)",
+                    path.display(),
+                    self.slam.graph().len()
+                ),
+                Err(e) => log::error!("saving the state at shutdown: {e}"),
             }
         }
     }
@@ -99,9 +120,13 @@ impl Node {
         ) {
             return;
         }
+        let now = self.clock.reading();
         if !self
             .odom_stamps
-            .admit(t, self.clock.reading(), "odometry", &mut self.warnings)
+            .admit(t, now, "odometry", &mut self.warnings)
+            || !self
+                .input_stamps
+                .admit(t, now, "odometry (against the scans)", &mut self.warnings)
         {
             return;
         }
@@ -110,6 +135,16 @@ impl Node {
             Ok(r) => {
                 if r.reset {
                     self.on_reset();
+                }
+                match r.resumed {
+                    Some(true) => log::info!(
+                        "the saved session goes on: odometry continues its time, motion since applied"
+                    ),
+                    Some(false) => log::warn!(
+                        "odometry from an earlier time than the saved state's (a new session): \
+                         the saved map is kept and the robot placed at its first node"
+                    ),
+                    None => {}
                 }
                 if let Some((d, a)) = r.jump {
                     self.warnings.warn(
@@ -130,9 +165,11 @@ impl Node {
     /// A scan message: added once odometry reaches its stamp (see `OdometryGate`).
     fn on_scan(&mut self, m: LaserScan) {
         let t = m.header.stamp.as_secs_f64();
-        if !self
-            .scan_stamps
-            .admit(t, self.clock.reading(), "scan", &mut self.warnings)
+        let now = self.clock.reading();
+        if !self.scan_stamps.admit(t, now, "scan", &mut self.warnings)
+            || !self
+                .input_stamps
+                .admit(t, now, "scan (against the odometry)", &mut self.warnings)
         {
             return;
         }
@@ -187,6 +224,7 @@ impl Node {
         if r.node.is_some() {
             self.node_stamps.push(t);
             self.dirty = true;
+            self.autosave(t);
         }
         if let Some(c) = &r.closure {
             log::info!("loop closure: {c:?}");
@@ -339,6 +377,141 @@ impl Node {
         let _ = self.pose_graph_pub.publish(msg);
     }
 
+    /// Writes `state_file` when `autosave_period` has passed since the last time (message
+    /// time; time going back saves at once).
+    fn autosave(&mut self, t: f64) {
+        let period = self.cfg.autosave_period;
+        if self.cfg.state_file.is_empty()
+            || period <= 0.0
+            || (t - self.last_autosave < period && t >= self.last_autosave)
+        {
+            return;
+        }
+        self.last_autosave = t;
+        let path = PathBuf::from(&self.cfg.state_file);
+        match tokio::task::block_in_place(|| self.slam.save_state(&path)) {
+            Ok(()) => log::debug!("state autosaved ({} nodes)", self.slam.graph().len()),
+            Err(e) => self
+                .warnings
+                .warn("autosave", format!("autosave failed: {e}")),
+        }
+    }
+
+    /// The state file a `save_state` / `load_state` request names: empty = `state_file`,
+    /// else a name inside `map_dir`.
+    fn state_path(&self, name: &str) -> Result<PathBuf, String> {
+        if name.is_empty() {
+            if self.cfg.state_file.is_empty() {
+                return Err("no path given and no state_file parameter set".into());
+            }
+            return Ok(self.cfg.state_file.clone().into());
+        }
+        multibot_files::name_inside(&self.cfg.save_dir(), name).map_err(|why| {
+            log::warn!("state request for '{name:.80}' refused: {why}");
+            format!("refused: {why}")
+        })
+    }
+
+    fn on_save_state(&mut self, name: String) -> SaveMapResponse {
+        let result = self.state_path(&name).and_then(|path| {
+            if self.slam.graph().is_empty() {
+                return Err("nothing mapped yet".into());
+            }
+            tokio::task::block_in_place(|| self.slam.save_state(&path))
+                .map(|()| path)
+                .map_err(|e| e.to_string())
+        });
+        match result {
+            Ok(path) => SaveMapResponse {
+                success: true,
+                message: format!("state saved ({} nodes)", self.slam.graph().len()),
+                yaml_path: path.display().to_string(),
+            },
+            Err(message) => SaveMapResponse {
+                success: false,
+                message,
+                yaml_path: String::new(),
+            },
+        }
+    }
+
+    /// A `load_state` request: the graph is replaced only by a file that loads entirely.
+    fn on_load_state(&mut self, name: String) -> SaveMapResponse {
+        let result = self.state_path(&name).and_then(|path| {
+            tokio::task::block_in_place(|| Slam::load_state(self.cfg.slam(), &path))
+                .map(|s| (s, path))
+                .map_err(|e| e.to_string())
+        });
+        match result {
+            Ok((slam, path)) => {
+                self.adopt(slam);
+                log::info!(
+                    "state loaded from {} ({} nodes)",
+                    path.display(),
+                    self.slam.graph().len()
+                );
+                SaveMapResponse {
+                    success: true,
+                    message: format!("state loaded ({} nodes)", self.slam.graph().len()),
+                    yaml_path: path.display().to_string(),
+                }
+            }
+            Err(message) => SaveMapResponse {
+                success: false,
+                message,
+                yaml_path: String::new(),
+            },
+        }
+    }
+
+    /// Goes on from a loaded SLAM: its map is published at once (the team map keeps this
+    /// robot's part), stamped with the saved session's last time.
+    fn adopt(&mut self, slam: Slam) {
+        self.slam = slam;
+        self.node_stamps = vec![0.0; self.slam.graph().len()];
+        self.gate = OdometryGate::new(self.cfg.odom_wait_scans as usize);
+        if let Some(t) = self.slam.time() {
+            self.stamp = Time::from_secs_f64(t);
+            self.last_autosave = t;
+        }
+        self.last_map = f64::NEG_INFINITY;
+        self.last_graph = f64::NEG_INFINITY;
+        self.dirty = true;
+        self.publish_map();
+    }
+
+    /// `resume` at start-up: the saved state if there is one; a damaged file is set aside
+    /// (never overwritten) and a new map started.
+    fn resume(&mut self) {
+        let path = PathBuf::from(&self.cfg.state_file);
+        if !path.exists() {
+            log::info!("no saved state at {}: a new map", path.display());
+            return;
+        }
+        match Slam::load_state(self.cfg.slam(), &path) {
+            Ok(slam) => {
+                self.adopt(slam);
+                log::info!(
+                    "resumed from {} ({} nodes, saved at {:.1} s)",
+                    path.display(),
+                    self.slam.graph().len(),
+                    self.slam.time().unwrap_or(0.0)
+                );
+            }
+            Err(e) => {
+                let aside = path.with_extension("damaged");
+                let moved = std::fs::rename(&path, &aside);
+                log::error!(
+                    "cannot resume: {e}; {}; starting a new map",
+                    match moved {
+                        Ok(()) => format!("the file was moved to {}", aside.display()),
+                        Err(m) => format!("moving it aside failed too ({m})"),
+                    }
+                );
+            }
+        }
+    }
+
     fn save(&self, path: &str) -> anyhow::Result<PathBuf> {
         let g = self.slam.map(&self.cfg.map())?;
         Ok(g.save_map_server(std::path::Path::new(path))?)
@@ -394,6 +567,8 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     let mut scans = ros.subscription::<LaserScan>("scan", qos::best_effort(5))?;
     let mut odom = ros.subscription::<Odometry>("odom", qos::reliable(50))?;
     let save = ros.service::<SaveMap>("slam/save_map")?;
+    let save_state = ros.service::<SaveMap>("slam/save_state")?;
+    let load_state = ros.service::<SaveMap>("slam/load_state")?;
     let robot = ros.namespace().trim_matches('/').to_string();
     let mut node = Node {
         slam: Slam::new(cfg.slam())?,
@@ -417,8 +592,13 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         clock: ros.clock(),
         odom_stamps: StampGate::default(),
         scan_stamps: StampGate::default(),
+        input_stamps: StampGate::default(),
+        last_autosave: f64::NEG_INFINITY,
         cfg,
     };
+    if node.cfg.resume {
+        node.resume();
+    }
     log::info!(
         "graph SLAM: a node every {} m / {} rad; map at {} m; tf authority: {}",
         node.cfg.node_distance,
@@ -435,6 +615,14 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
                 while let Ok(Some((id, req))) = save.receive_request() {
                     let resp = node.on_save(req.path);
                     let _ = save.send_response(id, resp);
+                }
+                while let Ok(Some((id, req))) = save_state.receive_request() {
+                    let resp = node.on_save_state(req.path);
+                    let _ = save_state.send_response(id, resp);
+                }
+                while let Ok(Some((id, req))) = load_state.receive_request() {
+                    let resp = node.on_load_state(req.path);
+                    let _ = load_state.send_response(id, resp);
                 }
             }
         }
