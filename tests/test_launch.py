@@ -3,7 +3,8 @@ domain: short runs of every scenario end by themselves with exit status 0 and a 
 run folder (a log per node, metrics.json with finite values in sane ranges, maps in
 map_server format, PNG plots that are valid images, a rosbag2 bag that rosbags' Reader opens
 with /clock and pose messages in plausible numbers); a node killed with SIGKILL makes the
-launcher stop the rest and exit 1 naming it; SIGINT stops every node cleanly (exit 130, no
+launcher stop the rest and exit 1 naming it, unless respawn is on (the main scenario): then it
+is started again and a SLAM node resumes its map; SIGINT stops every node cleanly (exit 130, no
 process left); bad scenario names, options, params files and refused node parameters give
 a clear error and exit status 2."""
 import json
@@ -223,6 +224,44 @@ def test_a_killed_node_stops_the_rest_and_fails_the_run(tmp_path):
     assert nodes["/robot2/localizer"]["stopped_by"] == "died" and nodes["/robot2/localizer"]["exit_code"] == -9
     assert all(n["stopped_by"] == "sigint" and n["exit_code"] == 0 for k, n in nodes.items() if k != "/robot2/localizer")
     assert strict_json(run_dir / "metrics.json")["status"] == "failed"
+
+
+def test_a_killed_slam_is_respawned_and_resumes_its_map(tmp_path):
+    """The main scenario respawns a node that dies (launch option respawn): robot1's SLAM,
+    killed with SIGKILL while its robot explores, comes back from its autosaved state (at
+    most one autosave period old) and goes on in the same session; its map and the team's
+    keep what they had, and the run completes."""
+    import re
+    run_dir = tmp_path / "run"
+    la = Launcher("explore", "--duration", "30", "--no-record", run_dir=run_dir)
+    la.wait_for("explored", 150)   # the first progress line: about 10 s simulated
+    victim = next(n for n in la.nodes() if n["node"] == "/robot1/slam")
+    os.kill(victim["pid"], signal.SIGKILL)
+    code = la.wait(180)
+    print(la.output)
+    assert code == 0, la.output
+    assert "explore: completed" in la.output and "respawned /robot1/slam" in la.output
+    assert "respawned: /robot1/slam (1: killed by SIGKILL)" in la.output
+    t_kill = float(re.search(r"/robot1/slam \(multibot_slam, pid \d+\) died at ([\d.]+) s simulated",
+                             la.output).group(1))
+    log = (run_dir / "logs" / "robot1.slam.log").read_text()
+    resumed = re.search(r"resumed from \S+ \((\d+) nodes, saved at ([\d.]+) s\)", log)
+    assert resumed, log[-3000:]
+    nodes, saved_at = int(resumed.group(1)), float(resumed.group(2))
+    assert nodes >= 5 and saved_at >= t_kill - 2.0 - 0.5, (nodes, saved_at, t_kill)   # autosave_period 2 s
+    assert "the saved session goes on" in log
+    m = strict_json(run_dir / "metrics.json")
+    by_node = {n["node"]: n for n in m["nodes"]}
+    assert by_node["/robot1/slam"]["respawns"] == 1, by_node["/robot1/slam"]
+    assert all(n["respawns"] == 0 and n["exit_code"] == 0 for k, n in by_node.items() if k != "/robot1/slam")
+    hist = m["exploration"]["history"]
+    before = [h for h in hist if h["t"] <= t_kill]
+    assert before, hist
+    own, team = before[-1]["per_robot"]["robot1"], before[-1]["share"]
+    final = m["exploration"]
+    print(f"[respawn] killed at {t_kill:.1f} s; resumed {nodes} nodes saved at {saved_at:.1f} s; robot1 share "
+          f"{own:.3f} -> {final['per_robot']['robot1']:.3f}, team {team:.3f} -> {final['explored_share']:.3f}")
+    assert final["per_robot"]["robot1"] >= own - 0.005 and final["explored_share"] >= team - 0.005
 
 
 def test_sigint_stops_every_node_cleanly(tmp_path):

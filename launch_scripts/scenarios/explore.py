@@ -31,7 +31,7 @@ def build(sc):
         sc.node("multibot_slam", "slam", ns=r.name, params={"initial_x": r.x, "initial_y": r.y, "initial_yaw": r.yaw,
                                                              "map_dir": str(maps),
                                                              "state_file": str(maps / f"{r.name}.slam"),
-                                                             "resume": True},
+                                                             "resume": True, "autosave_period": 2.0},
                 wait=["map", "slam/pose"])
         # The navigation layer: the team map as its static layer, the teammates' nav/status
         # for the right of way.
