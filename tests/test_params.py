@@ -116,3 +116,53 @@ def test_use_sim_time_follows_clock_and_can_be_switched(ros):
     res = set_one(ros, "use_sim_time", ParameterValue(type=ParameterType.PARAMETER_BOOL, bool_value=False))
     assert res.successful, res.reason
     ros.wait_for(lambda: got and got[-1] > 1e9, what="wall-clock readings after use_sim_time:=false")
+
+
+# Every node, each of its parameters set (to the value it has): the ones the node applies at
+# run time are accepted, every other one is refused as read-only with the reason, and the
+# node runs on with its values unchanged.
+NODES = {
+    "sim": (("multibot_sim", "--ros-args", "-r", "__ns:=/p", "-r", "__node:=sim"), "/p/sim", False),
+    "localizer": (("multibot_localizer", "--ros-args", "-r", "__ns:=/p"), "/p/localizer", True),
+    "slam": (("multibot_slam", "--ros-args", "-r", "__ns:=/p"), "/p/slam", False),
+    "controller": (("multibot_controller", "--ros-args", "-r", "__ns:=/p"), "/p/controller", False),
+    "explorer": (("multibot_explorer", "--ros-args", "-r", "__ns:=/p"), "/p/explorer", False),
+    "coop_pf": (("multibot_coop_pf", "--ros-args", "-r", "__ns:=/p", "-p", "low_level:=[robot2]",
+                 "-p", "high_level:=[robot1]"), "/p/coop_pf", True),
+    "learner": (("multibot_learner", "--ros-args", "-r", "__ns:=/p", "-p", "role:=defender",
+                 "-p", "policy_file:={policy}"), "/p/learner", False),
+    "map_merge": (("multibot_map_merge", "--ros-args", "-r", "__ns:=/p", "-p", "robots:=[robot1, robot2]"),
+                  "/p/map_merge", False),
+}
+
+
+@pytest.mark.parametrize("which", list(NODES))
+def test_every_parameter_is_applied_at_run_time_or_refused_as_read_only(ros, which, tmp_path):
+    cmd, fqn, run_time = NODES[which]
+    if which == "learner":
+        from test_learner import train
+        train(tmp_path / "policy.mbgw", trials=100)
+        cmd = tuple(c.format(policy=tmp_path / "policy.mbgw") for c in cmd)
+    p = ros.start(*cmd)
+    ns, _, name = fqn.rpartition("/")
+    ros.wait_node(name, ns)
+    # Each service once, from a fresh client, no retry: the server answers only once it has
+    # matched the client's response reader (vendor/README.md).
+    names = ros.call(ListParameters, f"{fqn}/list_parameters", ListParameters.Request(), tries=1).result.names
+    assert "use_sim_time" in names and len(names) > 2, names
+    values = ros.call(GetParameters, f"{fqn}/get_parameters", GetParameters.Request(names=names), tries=1).values
+    assert len(values) == len(names)
+    req = SetParameters.Request(parameters=[Parameter(name=n, value=v) for n, v in zip(names, values)])
+    results = ros.call(SetParameters, f"{fqn}/set_parameters", req, tries=1).results
+    refused = {n: r.reason for n, r in zip(names, results) if not r.successful}
+    accepted = {n for n, r in zip(names, results) if r.successful}
+    print(f"{which}: {len(names)} parameters, {len(accepted)} applied at run time, {len(refused)} read-only")
+    assert "use_sim_time" in accepted
+    if run_time:
+        assert not refused, refused
+    else:
+        assert accepted == {"use_sim_time"}, accepted
+        assert all("read-only" in why and n in why and "restart" in why for n, why in refused.items()), refused
+    again = ros.call(GetParameters, f"{fqn}/get_parameters", GetParameters.Request(names=names), tries=1).values
+    assert [str(v) for v in again] == [str(v) for v in values]
+    assert p.poll() is None, output(p)[-2000:]

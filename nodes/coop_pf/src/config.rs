@@ -1,7 +1,7 @@
 //! Parameters of the cooperative PF node (every field is a ROS parameter).
 
 use multibot_coop_pf::{Algorithm, FilterConfig, TeamConfig};
-use multibot_ros::{require, require_namespace_names, ArrayKind, Invalid, NodeConfig};
+use multibot_ros::{require, require_namespace_names, ArrayKind, Invalid, NodeConfig, RunTime};
 use serde::{Deserialize, Serialize};
 
 /// Cooperative PF node configuration; filter defaults are those of `multibot-coop-pf`.
@@ -90,6 +90,10 @@ impl Config {
 }
 
 impl NodeConfig for Config {
+    /// Every parameter change is applied (the node reconfigures itself).
+    fn run_time() -> RunTime {
+        RunTime::All
+    }
     fn validate(&self) -> Result<(), Invalid> {
         require(
             ["pdpso", "pso", "pf"].contains(&self.algorithm.as_str()),

@@ -1,7 +1,7 @@
 //! Parameters of the localizer node (every field is a ROS parameter).
 
 use multibot_localizer::LocalizerConfig;
-use multibot_ros::{require, ArrayKind, Invalid, NodeConfig};
+use multibot_ros::{require, ArrayKind, Invalid, NodeConfig, RunTime};
 use serde::{Deserialize, Serialize};
 
 /// Localizer node configuration. Estimator defaults are those of [`LocalizerConfig`].
@@ -103,6 +103,10 @@ impl Config {
 }
 
 impl NodeConfig for Config {
+    /// Every parameter change is applied (the node reconfigures itself).
+    fn run_time() -> RunTime {
+        RunTime::All
+    }
     fn validate(&self) -> Result<(), Invalid> {
         require(
             ["rtls", "kf", "none"].contains(&self.tf_authority.as_str()),

@@ -25,7 +25,7 @@ use multibot_msgs::builtin_interfaces::Time;
 use multibot_msgs::registry;
 use multibot_msgs::{RosMessage, RosService};
 use multibot_ros::tf::transform_stamped;
-use multibot_ros::{qos, require, Invalid, NodeConfig, RosNode};
+use multibot_ros::{qos, require, Invalid, NodeConfig, RosNode, RunTime};
 use nalgebra::{Isometry2, Vector2};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
@@ -61,6 +61,10 @@ impl Default for Config {
 }
 
 impl NodeConfig for Config {
+    /// Every parameter change is applied (the node reconfigures itself).
+    fn run_time() -> RunTime {
+        RunTime::All
+    }
     fn validate(&self) -> Result<(), Invalid> {
         require(self.sample_period >= 0.0, "sample_period", "must be >= 0 s")?;
         require(self.sample_seq_len >= 0, "sample_seq_len", "must be >= 0")?;

@@ -182,10 +182,19 @@ mod tests {
 
     #[tokio::test]
     async fn wall_interval_ticks() {
+        // Fixed-rate ticks at start + k * period: a tick never comes before its time (one
+        // that woke late does not push the next ones back, so two returned readings may be
+        // closer than a period on a loaded machine; only the schedule is checked).
         let clock = Clock::wall();
+        let start = clock.now().as_nanos();
         let mut iv = clock.interval(Duration::from_millis(5));
-        let a = iv.tick().await.as_nanos();
-        let b = iv.tick().await.as_nanos();
-        assert!(b - a >= 4_000_000, "{}", b - a);
+        let ticks = [
+            iv.tick().await.as_nanos(),
+            iv.tick().await.as_nanos(),
+            iv.tick().await.as_nanos(),
+        ];
+        for (k, t) in ticks.iter().enumerate() {
+            assert!(t - start >= k as i64 * 5_000_000, "tick {k} at {} ns", t - start);
+        }
     }
 }

@@ -30,6 +30,8 @@ pub mod throttle;
 pub use clock::Clock;
 pub use error::GlueError;
 pub use node::{run, RosNode, Subscriber};
-pub use params::{require, require_namespace_names, ArrayKind, Invalid, NoConfig, NodeConfig};
+pub use params::{
+    require, require_namespace_names, ArrayKind, Invalid, NoConfig, NodeConfig, RunTime,
+};
 pub use stamps::{frame_ok, StampGate, Verdict};
 pub use throttle::Warnings;

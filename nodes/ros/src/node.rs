@@ -120,7 +120,14 @@ impl<C: NodeConfig> RosNode<C> {
             options = options.declare_parameter(k, v.clone());
         }
         let check_state = Arc::clone(&current);
+        // ros2-client runs the set action for every declared value at creation: log only
+        // the changes made afterwards, and refuse read-only ones only then.
+        let started = Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let started_in_check = Arc::clone(&started);
         options = options.parameter_validator(Box::new(move |pname, value| {
+            if started_in_check.load(std::sync::atomic::Ordering::SeqCst) {
+                params::check_run_time::<C>(pname)?;
+            }
             let mut candidate = check_state
                 .lock()
                 .unwrap_or_else(|p| p.into_inner())
@@ -131,9 +138,6 @@ impl<C: NodeConfig> RosNode<C> {
                 .map_err(|e| e.to_string())
         }));
         let set_state = Arc::clone(&current);
-        // ros2-client runs the set action for every declared value at creation: log only
-        // the changes made afterwards.
-        let started = Arc::new(std::sync::atomic::AtomicBool::new(false));
         let started_in_action = Arc::clone(&started);
         options = options.parameter_set_action(Box::new(move |pname, value| {
             let mut all = set_state.lock().unwrap_or_else(|p| p.into_inner());

@@ -86,6 +86,41 @@ pub trait NodeConfig:
     fn array_kinds() -> Vec<(&'static str, ArrayKind)> {
         Vec::new()
     }
+    /// The parameters the node applies while it runs (it watches
+    /// `RosNode::config_updates`); every other one is read-only after start-up, and
+    /// `ros2 param set` on it is refused with the reason. Default: none.
+    fn run_time() -> RunTime {
+        RunTime::Only(&[])
+    }
+}
+
+/// Which parameters a node applies at run time ([`NodeConfig::run_time`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunTime {
+    /// Every parameter.
+    All,
+    /// These (a name also covers its dotted sub-parameters); the rest are read-only.
+    Only(&'static [&'static str]),
+}
+
+/// Whether parameter `name` of a node with config `C` may change while it runs; the reason
+/// when not. `use_sim_time` always may (the clock follows it).
+pub fn check_run_time<C: NodeConfig>(name: &str) -> Result<(), String> {
+    let ok = name == USE_SIM_TIME
+        || match C::run_time() {
+            RunTime::All => true,
+            RunTime::Only(list) => list.iter().any(|p| {
+                name == *p || (name.starts_with(p) && name.as_bytes().get(p.len()) == Some(&b'.'))
+            }),
+        };
+    if ok {
+        Ok(())
+    } else {
+        Err(format!(
+            "parameter '{name}' is read-only: the node reads it at start-up; restart it with \
+             the new value (--ros-args -p {name}:=...)"
+        ))
+    }
 }
 
 /// A node without parameters of its own (it still has `use_sim_time`).
