@@ -194,7 +194,11 @@ mod tests {
             iv.tick().await.as_nanos(),
         ];
         for (k, t) in ticks.iter().enumerate() {
-            assert!(t - start >= k as i64 * 5_000_000, "tick {k} at {} ns", t - start);
+            assert!(
+                t - start >= k as i64 * 5_000_000,
+                "tick {k} at {} ns",
+                t - start
+            );
         }
     }
 }

@@ -554,6 +554,34 @@ mod tests {
         }
     }
 
+    #[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
+    struct Live {}
+    impl NodeConfig for Live {
+        fn validate(&self) -> Result<(), Invalid> {
+            Ok(())
+        }
+        fn run_time() -> RunTime {
+            RunTime::Only(&["laser", "rate_hz"])
+        }
+    }
+
+    #[test]
+    fn read_only_parameters_are_refused_with_the_reason() {
+        // Default: nothing but use_sim_time at run time.
+        assert!(check_run_time::<Cfg>(USE_SIM_TIME).is_ok());
+        let why = check_run_time::<Cfg>("rate_hz").unwrap_err();
+        assert!(
+            why.contains("'rate_hz' is read-only") && why.contains("restart"),
+            "{why}"
+        );
+        // Named ones (and their dotted sub-parameters) may change; look-alikes may not.
+        assert!(check_run_time::<Live>("rate_hz").is_ok());
+        assert!(check_run_time::<Live>("laser.beams").is_ok());
+        assert!(check_run_time::<Live>("laser").is_ok());
+        assert!(check_run_time::<Live>("lasers.beams").is_err());
+        assert!(check_run_time::<Live>("frame").is_err());
+    }
+
     #[test]
     fn flatten_and_back() {
         let flat = flatten(&Cfg::default());
