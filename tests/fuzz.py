@@ -11,9 +11,10 @@ import random
 import time
 
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist, TwistStamped
-from multibot_msgs.msg import (GameState, LandmarkBearing, LandmarkBearings, RelativeObservation,
+from geometry_msgs.msg import PoseWithCovariance
+from multibot_msgs.msg import (GameState, LandmarkBearing, LandmarkBearings, PoseGraph, RelativeObservation,
                                RelativeObservations)
-from nav_msgs.msg import Odometry, Path
+from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Float64MultiArray, String
@@ -152,6 +153,42 @@ def game_state(k):
     return m
 
 
+def occupancy_grid(k):
+    """Maps whose header disagrees with their data (short, long, empty), absurd sizes,
+    resolutions and origins (NaN, 1 km away, 1e300), values outside -1..100."""
+    m = OccupancyGrid()
+    header(m.header, k, frame=["map", "", "robot1/odom", "map"][k % 4])
+    w, h = [(10, 10), (0, 0), (3, 5), (100000, 100000), (20, 20), (1, 1)][k % 6]
+    m.info.width, m.info.height = w, h
+    m.info.resolution = [0.05, 0.0, -0.1, NAN, 1e-9, 1e6][k % 6]
+    m.info.origin.position.x, m.info.origin.position.y = [(0.0, 0.0), (NAN, 0.0), (1000.0, -1000.0),
+                                                          (1e300, 1e300), (INF, 0.0), (-3.0, 2.0)][k % 6]
+    m.info.origin.orientation.w = [1.0, 0.0, NAN][k % 3]
+    n = [w * h, w * h - 7, w * h + 3, 0, 400, 1][k % 6] if w * h < 10**6 else [0, 400, 1000][k % 3]
+    m.data = [[-1, 0, 100, 50, 127, -128, -2][(i + k) % 7] for i in range(max(n, 0))]
+    return m
+
+
+def pose_graph(k):
+    """Pose graphs with mismatched array lengths, edges to nodes that do not exist, NaN
+    poses and covariances, out-of-range edge kinds, huge node counts."""
+    m = PoseGraph()
+    header(m.header, k, frame=["map", "", "robot1/odom"][k % 3])
+    n = [0, 1, 5, 500][k % 4]
+    for i in range(n):
+        p = PoseWithCovariance()
+        _pose(p.pose, k + i) if i % 2 == 0 else setattr(p.pose.orientation, "w", 1.0)
+        p.covariance = [nasty(k + i + j) if (i + j) % 5 == 0 else 0.01 * (j in (0, 7, 35)) for j in range(36)]
+        m.nodes.append(p)
+    m.node_stamps = [nasty(k + i) for i in range([n, n - 1, n + 4, 0][k % 4] if n else 3)]
+    e = [0, 2, 7, 3000][k % 4]
+    m.edge_from = [(i * 7 + k) % max(n + 3, 1) for i in range(e)]
+    m.edge_to = [(i * 11 + k) % max(n + 5, 1) for i in range([e, e - 1, e + 2, e][k % 4] if e else 0)]
+    m.edge_kind = [[0, 1, 7, 255][(i + k) % 4] for i in range(e)]
+    m.edge_weight = [nasty(k + i) for i in range(e)]
+    return m
+
+
 def string(k):
     return String(data=["", "x" * 10000, "\u00e9\u2603", "robot1"][k % 4])
 
@@ -161,6 +198,7 @@ GENERATORS = {
     Odometry: odometry, TwistStamped: twist_stamped, Twist: twist, Float64MultiArray: float_array,
     LaserScan: laser_scan, LandmarkBearings: landmarks, RelativeObservations: relative,
     PoseStamped: pose_stamped, PoseWithCovarianceStamped: pose_with_covariance, Path: path, GameState: game_state,
+    OccupancyGrid: occupancy_grid, PoseGraph: pose_graph,
 }
 
 

@@ -94,3 +94,27 @@ def test_interrupted_training_keeps_what_was_learned(tmp_path):
     r = subprocess.run([str(BIN / "learning_train"), "--out", str(path), "--trials", "50", "--every", "50", "--resume"],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 0 and f"from trial {saved}" in r.stdout and f"trial {saved + 50:>6}" in r.stdout, r.stdout
+
+
+def test_live_learning_never_overwrites_the_trained_policy_and_resumes_after_a_restart(ros, tmp_path):
+    """Without checkpoint_file, a learning defender saves beside its policy
+    (policy.live.mbgw), never over it; started again, it resumes from that checkpoint."""
+    policy = tmp_path / "policy.mbgw"
+    train(policy, trials=100)
+    trained = policy.read_bytes()
+    ros.start("multibot_sim", "--ros-args", "-p", "world:=arena", "-p", "robots:=[robot1]", "-p", "game:=true",
+              "-p", "real_time_factor:=3.0")
+    args = ("multibot_learner", "--ros-args", "-r", "__node:=defender", "-p", "role:=defender",
+            "-p", f"policy_file:={policy}", "-p", "learn:=true", "-p", "checkpoint_every:=2")
+    dfn = ros.start(*args)
+    ros.start("multibot_learner", "--ros-args", "-r", "__node:=attacker", "-p", "role:=attacker",
+              "-p", f"policy_file:={policy}")
+    live = tmp_path / "policy.live.mbgw"
+    ros.wait_for(lambda: live.exists(), timeout=60, what="the live checkpoint")
+    ros.stop(dfn)
+    assert policy.read_bytes() == trained, "the trained policy was overwritten"
+    assert f"checkpoint {live}" in output(dfn) or str(live) in output(dfn)
+    again = ros.start(*args)
+    ros.wait_for(lambda: "resuming live learning from its checkpoint" in output(again), timeout=20,
+                 what="the resume")
+    assert again.poll() is None and policy.read_bytes() == trained

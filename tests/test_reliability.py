@@ -319,6 +319,67 @@ def test_slam_state_survives_a_crash_and_a_damaged_file_is_set_aside(ros, tmp_pa
     assert slam.poll() is None
 
 
+def test_explorer_survives_bad_input_and_plans_again(ros):
+    """The explorer's map, pose, pose graph and a teammate's goal flooded; then a valid room
+    with a frontier gives a plan."""
+    from multibot_msgs.msg import ExplorationStatus, PoseGraph
+    from test_explorer import grid_msg, pose_msg, room
+    explorer = ros.start("multibot_explorer", "--ros-args", "-r", "__ns:=/robot1", "-p", "utility:=nearest",
+                         "-p", "replan_period:=1.0", "-p", "team:=[robot2]")
+    ros.wait_node("explorer", "/robot1")
+    statuses, plans = [], []
+    ros.node.create_subscription(ExplorationStatus, "/robot1/exploration/status", statuses.append, RELIABLE)
+    ros.node.create_subscription(Path, "/robot1/plan", plans.append, LATCHED)
+    pubs, log = flood(ros, explorer, [("/robot1/map", OccupancyGrid, LATCHED),
+                                      ("/robot1/slam/pose", PoseWithCovarianceStamped, RELIABLE),
+                                      ("/robot1/slam/pose_graph", PoseGraph, LATCHED),
+                                      ("/robot2/goal", PoseStamped, RELIABLE)],
+                      [("/robot1/map", Odometry), ("/robot1/slam/pose", LaserScan)])
+    w = warnings_of(log)
+    assert any("map" in x and "ignored" in x for x in w) and any("pose ignored" in x for x in w), w[:20]
+    plans.clear()
+    t = 3000.0
+    for _ in range(10):
+        pubs["/robot1/map"].publish(grid_msg(room(40, 20, unknown_from=30)))
+        ros.spin(0.3)
+        t += 2.0
+        pubs["/robot1/slam/pose"].publish(pose_msg(0.8, 1.0, t))
+        ros.spin(0.3)
+        if plans and plans[-1].poses and statuses and statuses[-1].state == ExplorationStatus.STATE_EXPLORING:
+            break
+    ros.wait_for(lambda: plans and plans[-1].poses, what="a plan after the flood")
+    end = plans[-1].poses[-1].pose.position
+    print(f"explorer after the flood: {statuses[-1].message!r}, plan to ({end.x:.2f}, {end.y:.2f})")
+    assert 0.0 < end.x < 4.0 and 0.0 < end.y < 2.0, (end.x, end.y)
+    assert explorer.poll() is None
+
+
+def test_map_merge_survives_bad_input_and_merges_again(ros):
+    """map_merge's robot maps flooded (sizes that disagree with the data, absurd origins and
+    resolutions, 1e10-cell headers); then two valid maps give a team map that holds both."""
+    from test_explorer import grid_msg, room
+    merge = ros.start("multibot_map_merge", "--ros-args", "-p", "robots:=[robot1, robot2]")
+    ros.wait_node("map_merge")
+    team = []
+    ros.node.create_subscription(OccupancyGrid, "/map", team.append, LATCHED)
+    pubs, log = flood(ros, merge, [("/robot1/map", OccupancyGrid, LATCHED), ("/robot2/map", OccupancyGrid, LATCHED)],
+                      [("/robot1/map", Odometry)])
+    assert warnings_of(log), log[-2000:]
+    a = grid_msg(room(20, 10))
+    b = grid_msg(room(20, 10))
+    b.info.origin.position.x = 1.9   # overlapping by one cell column
+    for m in (a, b):
+        m.header.stamp.sec = 4000
+    team.clear()
+    pubs["/robot1/map"].publish(a)
+    pubs["/robot2/map"].publish(b)
+    ros.wait_for(lambda: team and team[-1].info.width * team[-1].info.resolution > 3.5, what="the merged map")
+    g = team[-1]
+    print(f"map_merge after the flood: {g.info.width} x {g.info.height} at {g.info.resolution} m")
+    assert abs(g.info.width * g.info.resolution - 3.9) < 0.15 and abs(g.info.height * g.info.resolution - 1.0) < 0.15
+    assert merge.poll() is None and max(int(v) for v in g.data) == 100
+
+
 def test_controller_survives_bad_input_and_drives_again(ros):
     # The pose from its own topic (as from SLAM or a localizer), so that plan, goal, pose,
     # odometry and teleop are all fed separately.

@@ -31,7 +31,10 @@ pub struct Config {
     pub policy_file: String,
     /// Keep learning from the live trials (GraWoLF updates) instead of playing frozen.
     pub learn: bool,
-    /// Where learning saves its checkpoint; empty: `policy_file`.
+    /// Where learning saves its checkpoint; empty: `<policy_file stem>.live.<ext>` beside it
+    /// (the trained input is never overwritten). With `learn`, an existing checkpoint is
+    /// resumed from, so a restarted learner keeps what it learned live (a damaged one is
+    /// moved aside as `.damaged` and `policy_file` used).
     pub checkpoint_file: String,
     /// Checkpoint period while learning (trials).
     pub checkpoint_every: i64,
@@ -186,6 +189,23 @@ fn state(p: &Point, v: &multibot_msgs::geometry_msgs::Vector3) -> RobotState {
     }
 }
 
+/// `checkpoint_file`, or by default `<policy stem>.live.<ext>` beside `policy_file`.
+fn checkpoint_path(cfg: &Config) -> PathBuf {
+    if !cfg.checkpoint_file.is_empty() {
+        return PathBuf::from(&cfg.checkpoint_file);
+    }
+    let policy = PathBuf::from(&cfg.policy_file);
+    let stem = policy
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "policy".into());
+    let name = match policy.extension() {
+        Some(ext) => format!("{stem}.live.{}", ext.to_string_lossy()),
+        None => format!("{stem}.live"),
+    };
+    policy.with_file_name(name)
+}
+
 async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     // (The loop below only ends with an error; SIGINT/SIGTERM drop it: see `Drop for Learner`.)
     let cfg = ros.config();
@@ -194,7 +214,32 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     } else {
         Role::Defender
     };
-    let path = PathBuf::from(&cfg.policy_file);
+    let checkpoint = checkpoint_path(&cfg);
+    let mut path = PathBuf::from(&cfg.policy_file);
+    if cfg.learn && checkpoint.exists() {
+        match Session::load(&checkpoint) {
+            Ok(_) => {
+                log::info!(
+                    "resuming live learning from its checkpoint {}",
+                    checkpoint.display()
+                );
+                path = checkpoint.clone();
+            }
+            Err(e) => {
+                let aside = checkpoint.with_extension("damaged");
+                let moved = std::fs::rename(&checkpoint, &aside);
+                log::error!(
+                    "checkpoint {} cannot be read ({e:#}); {}; starting from {}",
+                    checkpoint.display(),
+                    match moved {
+                        Ok(()) => format!("moved to {}", aside.display()),
+                        Err(m) => format!("moving it aside failed too ({m})"),
+                    },
+                    path.display()
+                );
+            }
+        }
+    }
     let session = Session::load(&path)
         .with_context(|| format!("parameter 'policy_file': {}", path.display()))?;
     let brain = session.agent(role).brain().clone();
@@ -238,11 +283,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         session,
         agent,
         learn: cfg.learn,
-        checkpoint: PathBuf::from(if cfg.checkpoint_file.is_empty() {
-            &cfg.policy_file
-        } else {
-            &cfg.checkpoint_file
-        }),
+        checkpoint,
         checkpoint_every: cfg.checkpoint_every as u64,
         trials: 0,
         reward_sum: 0.0,
@@ -374,5 +415,26 @@ mod tests {
         assert!(unusable(&m).is_some());
         m.attacker_reward = 1.0;
         assert_eq!(unusable(&m), None);
+    }
+
+    #[test]
+    fn the_checkpoint_never_defaults_to_the_trained_input() {
+        let cfg = |policy: &str, checkpoint: &str| Config {
+            policy_file: policy.into(),
+            checkpoint_file: checkpoint.into(),
+            ..Config::default()
+        };
+        assert_eq!(
+            checkpoint_path(&cfg("/runs/policy.mbgw", "")),
+            PathBuf::from("/runs/policy.live.mbgw")
+        );
+        assert_eq!(
+            checkpoint_path(&cfg("trained", "")),
+            PathBuf::from("trained.live")
+        );
+        assert_eq!(
+            checkpoint_path(&cfg("/runs/policy.mbgw", "/tmp/mine.mbgw")),
+            PathBuf::from("/tmp/mine.mbgw")
+        );
     }
 }

@@ -2,8 +2,10 @@
 //! (`/<robot>/<map_topic>`, nav_msgs/OccupancyGrid, latched) and publishes their fusion
 //! (`multibot_slam::merge_maps`: log-odds sum over the union of the bounds) on `merged_topic`
 //! (latched), at most every `min_interval` seconds of wall time after a new input. All maps
-//! must be in `map_frame` and share a resolution (each SLAM starts at its robot's known pose,
-//! so their frames coincide). Explorers plan on the merged map (remap their `map`), so every
+//! must be in `map_frame` (each SLAM starts at its robot's known pose, so their frames
+//! coincide); resolutions outside 1 mm..10 m are refused, and when the robots' maps disagree
+//! on the resolution the majority's is merged (ties keep the last merged one) and the others
+//! are left out with a warning until they agree, so one odd map never locks the team map. Explorers plan on the merged map (remap their `map`), so every
 //! robot benefits from what the others mapped.
 
 use std::collections::BTreeMap;
@@ -86,12 +88,24 @@ impl NodeConfig for Config {
     }
 }
 
+/// Map resolutions accepted (m per cell): anything outside is a corrupted header.
+const RESOLUTIONS: std::ops::RangeInclusive<f64> = 0.001..=10.0;
+
 /// The usable maps, by robot.
 struct Inputs {
     maps: BTreeMap<String, OccupancyGrid>,
     warnings: Warnings,
     frame: String,
     max_cells: u64,
+    /// Arrival order of each robot's stored map (larger = newer).
+    arrived: BTreeMap<String, u64>,
+    arrivals: u64,
+    /// The resolution of the last merge.
+    last_resolution: Option<f32>,
+}
+
+fn same_resolution(a: f32, b: f32) -> bool {
+    (a - b).abs() <= 1e-6 * a.abs().max(b.abs())
 }
 
 impl Inputs {
@@ -104,16 +118,14 @@ impl Inputs {
             ))
         } else if origin.rotation.angle().abs() > 1e-6 {
             Some(("origin", "a rotated origin".to_string()))
-        } else if let Some((other, o)) = self
-            .maps
-            .iter()
-            .find(|(r, o)| **r != robot && (o.info.resolution - m.info.resolution).abs() > 1e-6)
-        {
+        } else if !RESOLUTIONS.contains(&(m.info.resolution as f64)) {
             Some((
                 "resolution",
                 format!(
-                    "resolution {} differs from {other}'s {}",
-                    m.info.resolution, o.info.resolution
+                    "resolution {} m outside {} to {} m",
+                    m.info.resolution,
+                    RESOLUTIONS.start(),
+                    RESOLUTIONS.end()
                 ),
             ))
         } else if let Some(e) = layer(&m).validate().err() {
@@ -122,7 +134,9 @@ impl Inputs {
             let layers: Vec<MapLayer> = self
                 .maps
                 .iter()
-                .filter(|(r, _)| **r != robot)
+                .filter(|(r, o)| {
+                    **r != robot && same_resolution(o.info.resolution, m.info.resolution)
+                })
                 .map(|(_, o)| layer(o))
                 .chain(std::iter::once(layer(&m)))
                 .collect();
@@ -146,12 +160,63 @@ impl Inputs {
             );
             return false;
         }
+        self.arrivals += 1;
+        self.arrived.insert(robot.clone(), self.arrivals);
         self.maps.insert(robot, m);
         true
     }
 
+    /// The resolution merged: the majority's; a tie keeps the last merged one if it is
+    /// among them, else takes the newest map's.
+    fn reference_resolution(&self) -> Option<f32> {
+        let mut groups: Vec<(f32, usize, u64)> = Vec::new(); // (resolution, maps, newest)
+        for (r, m) in &self.maps {
+            let at = self.arrived.get(r).copied().unwrap_or(0);
+            match groups
+                .iter_mut()
+                .find(|g| same_resolution(g.0, m.info.resolution))
+            {
+                Some(g) => {
+                    g.1 += 1;
+                    g.2 = g.2.max(at);
+                }
+                None => groups.push((m.info.resolution, 1, at)),
+            }
+        }
+        let most = groups.iter().map(|g| g.1).max()?;
+        let tied: Vec<&(f32, usize, u64)> = groups.iter().filter(|g| g.1 == most).collect();
+        if let Some(last) = self.last_resolution {
+            if let Some(g) = tied.iter().find(|g| same_resolution(g.0, last)) {
+                return Some(g.0);
+            }
+        }
+        tied.iter().max_by_key(|g| g.2).map(|g| g.0)
+    }
+
     fn merged(&mut self) -> Option<OccupancyGrid> {
-        let layers: Vec<MapLayer> = self.maps.values().map(layer).collect();
+        let reference = self.reference_resolution()?;
+        self.last_resolution = Some(reference);
+        let left_out: Vec<(String, f32)> = self
+            .maps
+            .iter()
+            .filter(|(_, m)| !same_resolution(m.info.resolution, reference))
+            .map(|(r, m)| (r.clone(), m.info.resolution))
+            .collect();
+        for (r, res) in left_out {
+            self.warnings.warn(
+                &format!("{r} left out"),
+                format!(
+                    "{r}'s map (resolution {res} m) left out of the team map: the others' is \
+                     {reference} m"
+                ),
+            );
+        }
+        let layers: Vec<MapLayer> = self
+            .maps
+            .values()
+            .filter(|m| same_resolution(m.info.resolution, reference))
+            .map(layer)
+            .collect();
         let merged = match merge_maps_within(&layers, self.max_cells as usize) {
             Ok(m) => m,
             Err(e) => {
@@ -203,6 +268,9 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         warnings: Warnings::default(),
         frame: cfg.map_frame.clone(),
         max_cells: cfg.max_cells,
+        arrived: BTreeMap::new(),
+        arrivals: 0,
+        last_resolution: None,
     };
     log::info!(
         "merging the maps of {:?} into {}",
@@ -230,4 +298,59 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
 
 fn main() -> ExitCode {
     multibot_ros::run("map_merge", |node: RosNode<Config>| run(node))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn map(res: f32, x: f64) -> OccupancyGrid {
+        OccupancyGrid {
+            header: Header::new(Default::default(), "map"),
+            info: MapMetaData {
+                map_load_time: Default::default(),
+                resolution: res,
+                width: 4,
+                height: 3,
+                origin: Pose::planar(x, 0.0, 0.0),
+            },
+            data: vec![0; 12],
+        }
+    }
+
+    fn inputs() -> Inputs {
+        Inputs {
+            maps: BTreeMap::new(),
+            warnings: Warnings::default(),
+            frame: "map".into(),
+            max_cells: 1 << 20,
+            arrived: BTreeMap::new(),
+            arrivals: 0,
+            last_resolution: None,
+        }
+    }
+
+    #[test]
+    fn an_odd_resolution_never_locks_the_team_map() {
+        let mut i = inputs();
+        assert!(i.accept("r1".into(), map(0.05, 0.0)));
+        assert!(i.accept("r2".into(), map(0.05, 1.0)));
+        assert_eq!(i.merged().unwrap().info.resolution, 0.05);
+        // Absurd resolutions are refused outright.
+        for bad in [0.0, -0.1, 1e6, f32::NAN] {
+            assert!(!i.accept("r1".into(), map(bad, 0.0)), "{bad}");
+        }
+        // One robot switches: a tie, the last merged resolution stays, r1 is left out.
+        assert!(i.accept("r1".into(), map(0.1, 0.0)));
+        let m = i.merged().unwrap();
+        assert_eq!((m.info.resolution, m.info.width), (0.05, 4));
+        // The other switches too: the team map follows (before, each blocked the other).
+        assert!(i.accept("r2".into(), map(0.1, 1.0)));
+        let m = i.merged().unwrap();
+        assert_eq!(m.info.resolution, 0.1);
+        assert_eq!(m.info.width, 14, "both maps: 0.0 to 1.4 m at 0.1 m");
+        // Three robots: the majority wins regardless of order.
+        assert!(i.accept("r3".into(), map(0.05, 0.0)));
+        assert_eq!(i.merged().unwrap().info.resolution, 0.1);
+    }
 }
