@@ -36,11 +36,17 @@ def test_main_scenario_runs(tmp_path):
         a = max((s for t, s in hist if t <= t0), default=0.0)
         b = max((s for t, s in hist if t <= t0 + 20), default=0.0)
         assert b > a + 0.005 or a >= 0.9, f"no progress from {t0} to {t0 + 20} s: {a:.3f} -> {b:.3f}; {hist}"
-    assert share >= MIN_SHARE, (share, hist)
-    nav = m["navigation"]
+    # What to read when a bound fails: the simulator's pacing, SLAM restarts, per-robot shares.
     sim_log = (run / "logs" / "sim.log").read_text()
     pacing = [ln for ln in sim_log.splitlines() if "pacing" in ln]
-    assert nav["contacts"] == 0, (nav["contact_events"], nav["robots"], pacing)
+    restarts = [ln for f in sorted((run / "logs").glob("*.slam.log")) for ln in f.read_text().splitlines()
+                if "restarted" in ln or "went back" in ln]
+    per_robot = [(round(h["t"]), {r: round(v, 3) for r, v in h["per_robot"].items()})
+                 for h in m["exploration"]["history"]][-6:]
+    assert share >= MIN_SHARE, (share, hist, per_robot, restarts)
+    assert not restarts, restarts   # no SLAM restarted its graph: nothing of the map was lost
+    nav = m["navigation"]
+    assert nav["contacts"] == 0, (nav["contact_events"], nav["robots"], pacing, restarts)
     # Stalls measured 7-14 s (bench.sh team); the summary flags more than 30 s.
     assert nav["longest_stall_s"] <= 30.0, nav["robots"]
     assert all(p["distance_m"] > 5.0 for p in nav["robots"].values()), nav["robots"]
