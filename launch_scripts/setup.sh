@@ -96,4 +96,13 @@ if [ "$BUILD_CARGO" = 1 ]; then
   log "building the Rust workspace (release)"
   cargo build --release --workspace --bins --quiet
 fi
+# --- 5. kernel socket buffer limits (the DDS profile and the nodes ask for 4 MB) -----------
+WANT=4194304
+RMEM=$(cat /proc/sys/net/core/rmem_max 2>/dev/null || echo "$WANT")
+WMEM=$(cat /proc/sys/net/core/wmem_max 2>/dev/null || echo "$WANT")
+if [ "$RMEM" -lt "$WANT" ] || [ "$WMEM" -lt "$WANT" ]; then
+  log "note: net.core.rmem_max $RMEM, wmem_max $WMEM (< $WANT the DDS configuration asks for):" \
+      "messages over about 200 KB (maps) may arrive late or not at all under load; raise them with:" \
+      "sudo sysctl -w net.core.rmem_max=$WANT net.core.wmem_max=$WANT"
+fi
 log "ready: . launch_scripts/env.sh to use rclpy and the nodes from a shell"

@@ -92,6 +92,23 @@ impl DdsSettings {
         })
     }
 
+    /// One line when the kernel caps the socket buffers below what these settings ask for
+    /// (`net.core.rmem_max` / `wmem_max`, read from /proc), with the command that raises
+    /// them and what happens without; None when they suffice or cannot be read.
+    pub fn buffer_limits_note(&self) -> Option<String> {
+        let read = |name: &str| -> Option<usize> {
+            std::fs::read_to_string(format!("/proc/sys/net/core/{name}"))
+                .ok()?
+                .trim()
+                .parse()
+                .ok()
+        };
+        buffer_note(
+            (self.receive_buffer, read("rmem_max")?),
+            (self.send_buffer, read("wmem_max")?),
+        )
+    }
+
     /// Creates the ros2-client context on a participant built with these settings.
     pub fn create_context(&self) -> Result<Context, GlueError> {
         let mut b = DomainParticipantBuilder::new(self.domain_id)
@@ -107,6 +124,20 @@ impl DdsSettings {
     }
 }
 
+/// [`DdsSettings::buffer_limits_note`] for (wanted, kernel limit) of receive and send.
+fn buffer_note(recv: (usize, usize), send: (usize, usize)) -> Option<String> {
+    if recv.1 >= recv.0 && send.1 >= send.0 {
+        return None;
+    }
+    let want = recv.0.max(send.0);
+    Some(format!(
+        "socket buffers capped by the kernel (net.core.rmem_max {}, wmem_max {}; {} wanted): \
+         messages over about 200 KB (maps) may arrive late or not at all under load; raise the \
+         limits with: sudo sysctl -w net.core.rmem_max={want} net.core.wmem_max={want}",
+        recv.1, send.1, want
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -118,6 +149,15 @@ mod tests {
             .map(|(k, v)| (k.to_string(), v.to_string()))
             .collect();
         DdsSettings::from_vars(|k| m.get(k).cloned())
+    }
+
+    #[test]
+    fn kernel_buffer_limits_below_the_wanted_size_are_said_once_with_the_fix() {
+        assert_eq!(buffer_note((4194304, 4194304), (4194304, 8388608)), None);
+        let note = buffer_note((4194304, 212992), (4194304, 212992)).unwrap();
+        assert!(note.contains("rmem_max 212992"), "{note}");
+        assert!(note.contains("sudo sysctl -w net.core.rmem_max=4194304 net.core.wmem_max=4194304"));
+        assert!(buffer_note((4194304, 4194304), (4194304, 212992)).is_some());
     }
 
     #[test]

@@ -154,7 +154,11 @@ impl<C: NodeConfig> RosNode<C> {
             }
         }));
 
-        let context = DdsSettings::from_env()?.create_context()?;
+        let dds = DdsSettings::from_env()?;
+        if let Some(note) = dds.buffer_limits_note() {
+            log::warn!("{note}");
+        }
+        let context = dds.create_context()?;
         let node_name = NodeName::new(&namespace, &name).map_err(|e| GlueError::Name {
             name: fqn.clone(),
             reason: format!("{e:?}"),
