@@ -179,9 +179,18 @@ impl<C: NodeConfig> RosNode<C> {
         // Node info on ros_discovery_info can be lost when participants start together
         // (vendor/README.md): say it again at 1, 2, 4, 8 s, then every 10 s.
         let discovery = context.clone();
+        // Each process offset by its own 0-999 ms: nodes started together would otherwise
+        // rebroadcast in the same instant, and rmw's one-sample reader drops all but one of
+        // a burst.
+        let jitter = {
+            use std::hash::{Hash, Hasher};
+            let mut h = std::collections::hash_map::DefaultHasher::new();
+            (fqn.as_str(), std::process::id()).hash(&mut h);
+            Duration::from_millis(h.finish() % 1000)
+        };
         tasks.push(tokio::spawn(async move {
             for wait in [1, 1, 2, 4].into_iter().chain(std::iter::repeat(10)) {
-                tokio::time::sleep(Duration::from_secs(wait)).await;
+                tokio::time::sleep(Duration::from_secs(wait) + jitter).await;
                 discovery.rebroadcast_node_infos();
             }
         }));
