@@ -292,7 +292,8 @@ def test_slam_state_survives_a_crash_and_a_damaged_file_is_set_aside(ros, tmp_pa
     # Nodes at 0.3, 0.6, 0.9 and 1.2 m: the graph grows from the resumed one.
     ros.wait_for(lambda: graphs and len(graphs[-1].nodes) >= resumed + 2, what="the pose graph growing after the restart")
     assert "the saved session goes on" in output(slam)
-    ros.wait_for(lambda: poses and stamp(poses[-1].header) >= t - 0.5, what="slam/pose after the restart")
+    # The pose of the last frame (stamped t - 0.1), not of one before it.
+    ros.wait_for(lambda: poses and stamp(poses[-1].header) >= t - 0.1 - 1e-6, what="slam/pose of the last frame")
     p = poses[-1].pose.pose.position
     assert math.hypot(p.x - 1.2, p.y) < 0.05, p   # the last frame: x = 1.2
 

@@ -129,9 +129,11 @@ class Observer:
             return False
         return set(topics) <= have
 
-    def unmatched(self):
-        """The subscribed topics whose publishers (as the graph lists them) are not all
-        matched to this node's subscription yet: data they send now would be lost to it."""
+    def unmatched(self, required=()):
+        """The subscribed topics whose publishers (as the graph lists them, and at least one
+        for each topic of `required`: a participant that just joined may not list them
+        yet) are not all matched to this node's subscription yet: data they send now would
+        be lost to it."""
         out = []
         for name, t in self.topics.items():
             try:
@@ -139,7 +141,7 @@ class Observer:
                 matched = t.sub.get_publisher_count()
             except Exception:  # noqa: BLE001 (the graph changes under us)
                 continue
-            if matched < listed:
+            if matched < max(listed, 1 if name in required else 0):
                 out.append(name)
         return sorted(out)
 

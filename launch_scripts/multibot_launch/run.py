@@ -224,10 +224,15 @@ class Run:
         publisher sends before the match is lost to the report (a robot's odometry matched
         10 s late once gave its dead-reckoning figure 8 samples of a 12 s run)."""
         end = time.monotonic() + MATCH_TIMEOUT
-        missing = self.obs.unmatched()
+        # The simulator's ground truth and odometry of every robot: the pose figures need them
+        # from the first step (a fresh participant may not list their publishers yet).
+        required = set()
+        if self.data.evaluate_poses and any(p.spec.binary == "multibot_sim" for p in self.sup.procs):
+            required = {f"/{r}/{t}" for r in self.data.robots for t in ("odom", "ground_truth")}
+        missing = self.obs.unmatched(required)
         while missing and time.monotonic() < end and not interrupts.count:
             self.obs.spin(0.1)
-            missing = self.obs.unmatched()
+            missing = self.obs.unmatched(required)
         self.unmatched_at_start = missing
         if missing:
             say(f"WARNING: not matched after {MATCH_TIMEOUT:g} s: {', '.join(missing)} "

@@ -141,11 +141,7 @@ impl<C: NodeConfig> RosNode<C> {
         let started_in_action = Arc::clone(&started);
         options = options.parameter_set_action(Box::new(move |pname, value| {
             let mut all = set_state.lock().unwrap_or_else(|p| p.into_inner());
-            // (At creation every declared value is set again: the same value is no change,
-            // and `config_updates` must not report one.)
-            if all.insert(pname.to_string(), value.clone()).as_ref() == Some(value) {
-                return Ok(());
-            }
+            all.insert(pname.to_string(), value.clone());
             match params::unflatten::<C>(&all) {
                 Ok(c) => {
                     if started_in_action.load(std::sync::atomic::Ordering::SeqCst) {
