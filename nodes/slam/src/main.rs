@@ -421,18 +421,12 @@ impl Node {
                 .map(|()| path)
                 .map_err(|e| e.to_string())
         });
-        match result {
-            Ok(path) => SaveMapResponse {
-                success: true,
-                message: format!("state saved ({} nodes)", self.slam.graph().len()),
-                yaml_path: path.display().to_string(),
-            },
-            Err(message) => SaveMapResponse {
-                success: false,
-                message,
-                yaml_path: String::new(),
-            },
-        }
+        state_response(result.map(|path| {
+            (
+                path,
+                format!("state saved ({} nodes)", self.slam.graph().len()),
+            )
+        }))
     }
 
     /// A `load_state` request: the graph is replaced only by a file that loads entirely.
@@ -442,26 +436,12 @@ impl Node {
                 .map(|s| (s, path))
                 .map_err(|e| e.to_string())
         });
-        match result {
-            Ok((slam, path)) => {
-                self.adopt(slam);
-                log::info!(
-                    "state loaded from {} ({} nodes)",
-                    path.display(),
-                    self.slam.graph().len()
-                );
-                SaveMapResponse {
-                    success: true,
-                    message: format!("state loaded ({} nodes)", self.slam.graph().len()),
-                    yaml_path: path.display().to_string(),
-                }
-            }
-            Err(message) => SaveMapResponse {
-                success: false,
-                message,
-                yaml_path: String::new(),
-            },
-        }
+        state_response(result.map(|(slam, path)| {
+            self.adopt(slam);
+            let message = format!("state loaded ({} nodes)", self.slam.graph().len());
+            log::info!("{message} from {}", path.display());
+            (path, message)
+        }))
     }
 
     /// Goes on from a loaded SLAM: its map is published at once (the team map keeps this
@@ -559,6 +539,22 @@ impl Node {
                 yaml_path: String::new(),
             },
         }
+    }
+}
+
+/// The `save_state` / `load_state` answer: the file and what was done, or why not.
+fn state_response(result: Result<(PathBuf, String), String>) -> SaveMapResponse {
+    match result {
+        Ok((path, message)) => SaveMapResponse {
+            success: true,
+            message,
+            yaml_path: path.display().to_string(),
+        },
+        Err(message) => SaveMapResponse {
+            success: false,
+            message,
+            yaml_path: String::new(),
+        },
     }
 }
 
