@@ -7,5 +7,5 @@ pub mod raycast;
 pub use grid::{Cell, Grid, GridError};
 pub use raycast::{
     cast_dda, cast_dda_cell, cast_dda_dir, cast_dda_dir_cell, fan_directions, vector_available,
-    RayBatch, RayCastError, RayCaster, RayCasterConfig,
+    Kernel, RayBatch, RayCastError, RayCaster, RayCasterConfig,
 };

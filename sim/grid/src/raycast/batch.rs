@@ -1,7 +1,8 @@
-//! Batch casting: many rays in one call, answered by the AVX-512 kernel ([`super::simd`])
-//! where the CPU has it and by the per-ray fast caster elsewhere. Both give every ray's
+//! Batch casting: many rays in one call, answered by the caster's [`Kernel`] (the fastest
+//! the CPU runs, unless set otherwise). Every kernel gives every ray's
 //! [`RayCaster::cast_dir_cell`] result, bit for bit.
 
+use super::kernel::{Kernel, Sink, Source};
 use super::{RayCastError, RayCaster};
 
 /// Rays to cast in one batch, stored as four columns (start x, start y in metres, unit
@@ -145,6 +146,7 @@ impl<'a> Columns<'a> {
         (self.x[i], self.y[i], dx, dy)
     }
 
+    #[inline]
     fn dir(&self, i: usize) -> (f64, f64) {
         match self.dirs {
             Dirs::Vectors(dx, dy) => (dx[i], dy[i]),
@@ -157,16 +159,53 @@ impl<'a> Columns<'a> {
 }
 
 impl RayCaster {
-    /// Whether batch casts run on the AVX-512 kernel: the CPU has it and it is not switched
-    /// off with [`RayCaster::set_vector_kernel`].
-    pub fn vector_kernel(&self) -> bool {
-        self.vector && vector_available() && !self.vplanes.is_empty()
+    /// The kernel batch and fan casts run on.
+    pub fn kernel(&self) -> Kernel {
+        self.kernel
     }
 
-    /// Switches the AVX-512 kernel of batch and fan casts on (the default, where the CPU has
-    /// it) or off (per-ray casting). Results are identical either way.
+    /// Runs batch and fan casts on `kernel` (results are identical on every kernel); an error
+    /// if this CPU does not run it ([`Kernel::supported`]).
+    pub fn set_kernel(&mut self, kernel: Kernel) -> Result<(), RayCastError> {
+        if !kernel.supported() {
+            return Err(RayCastError::Config {
+                parameter: "kernel",
+                reason: format!("this CPU does not run the {kernel} kernel"),
+            });
+        }
+        self.kernel = kernel;
+        Ok(())
+    }
+
+    /// Whether batch casts run on a lane kernel (any [`Kernel`] but [`Kernel::PerRay`]).
+    pub fn vector_kernel(&self) -> bool {
+        self.kernel.uses_table()
+    }
+
+    /// Switches batch and fan casts to the fastest kernel of this CPU (`on`, the default) or
+    /// to per-ray casting. Results are identical either way.
     pub fn set_vector_kernel(&mut self, on: bool) {
-        self.vector = on;
+        self.kernel = if on { Kernel::best() } else { Kernel::PerRay };
+    }
+
+    /// Runs the caster's lane kernel on `src` into `sink`; false (nothing cast) for
+    /// [`Kernel::PerRay`].
+    fn run_kernel<S: Source, K: Sink>(&self, src: &S, sink: &mut K) -> bool {
+        debug_assert!(self.kernel.supported() && !self.vplanes.is_empty());
+        match self.kernel {
+            Kernel::PerRay => return false,
+            Kernel::Lanes => super::lanes::run(self, src, sink),
+            // SAFETY: `set_kernel` admits supported kernels only (and `build` starts on the
+            // best supported one); `vplanes` is the kernel table; the sinks take every id
+            // below `src.len()`.
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => unsafe { super::avx2::run(self, src, sink) },
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 => unsafe { super::simd::run(self, src, sink) },
+            #[cfg(not(target_arch = "x86_64"))]
+            Kernel::Avx2 | Kernel::Avx512 => unreachable!("not supported on this CPU"),
+        }
+        true
     }
 
     /// Casts every ray of `rays` (up to `out.len()`), writing distances (m) into `out`:
@@ -190,8 +229,8 @@ impl RayCaster {
     /// Casts the rays from (`x[i]`, `y[i]`) at headings `theta[i]` (rad), up to `out.len()`,
     /// writing distances (m) into `out`: `out[i]` is [`RayCaster::cast_dir`] along
     /// [`trig::sin_cos`](super::trig::sin_cos)`(theta[i])`, bit for bit (so the same as
-    /// [`RayBatch::extend_headings`] then [`RayCaster::cast_batch`]). On the AVX-512 kernel
-    /// the directions are computed as rays enter it, eight a vector, and no batch is stored.
+    /// [`RayBatch::extend_headings`] then [`RayCaster::cast_batch`]). The directions are
+    /// computed as rays enter the kernel (eight a vector on AVX-512) and no batch is stored.
     /// Columns of different lengths are an error and cast nothing.
     pub fn cast_headings(
         &self,
@@ -220,12 +259,8 @@ impl RayCaster {
 
     fn cast_columns(&self, rays: &Columns, out: &mut [f64]) {
         let n = rays.len().min(out.len());
-        #[cfg(target_arch = "x86_64")]
-        if self.vector_kernel() {
-            let src = vector::ColumnSource { rays, n };
-            let mut sink = vector::F64Sink { out: &mut out[..n] };
-            // SAFETY: the CPU features were checked; ids stay below n = the sink's length.
-            unsafe { super::simd::run(self, &src, &mut sink) };
+        let src = sources::ColumnSource { rays, n };
+        if self.run_kernel(&src, &mut sources::OutSink { out: &mut out[..n] }) {
             return;
         }
         for (i, o) in out[..n].iter_mut().enumerate() {
@@ -241,24 +276,23 @@ impl RayCaster {
         cells: &mut [Option<(i64, i64)>],
     ) {
         let n = rays.len().min(out.len()).min(cells.len());
-        #[cfg(target_arch = "x86_64")]
-        if self.vector_kernel() {
-            let src = vector::ColumnSource { rays, n };
+        if self.kernel.uses_table() {
+            let src = sources::ColumnSource { rays, n };
             let mut cx = vec![0i64; n];
             let mut cy = vec![0i64; n];
             let mut hit = vec![0i32; n];
-            let mut sink = vector::CellSink {
+            let mut sink = sources::CellSink {
                 out: &mut out[..n],
                 cx: &mut cx,
                 cy: &mut cy,
                 hit: &mut hit,
             };
-            // SAFETY: the CPU features were checked; ids stay below n = the sinks' lengths.
-            unsafe { super::simd::run(self, &src, &mut sink) };
-            for (i, c) in cells[..n].iter_mut().enumerate() {
-                *c = (hit[i] != 0).then_some((cx[i], cy[i]));
+            if self.run_kernel(&src, &mut sink) {
+                for (i, c) in cells[..n].iter_mut().enumerate() {
+                    *c = (hit[i] != 0).then_some((cx[i], cy[i]));
+                }
+                return;
             }
-            return;
         }
         for i in 0..n {
             let (x, y, dx, dy) = rays.ray(i);
@@ -269,8 +303,8 @@ impl RayCaster {
     }
 
     /// Fan casts from one finite start along `dirs` into `out` (the kernel's entry for the
-    /// `cast_fan*` calls); casts `min(dirs.len(), out.len())`. Returns false when the vector
-    /// kernel is off (the caller then casts per ray).
+    /// `cast_fan*` calls); casts `min(dirs.len(), out.len())`. Returns false on
+    /// [`Kernel::PerRay`] (the caller then casts per ray).
     pub(crate) fn fan_vector<T: FanOut>(
         &self,
         x: f64,
@@ -278,73 +312,78 @@ impl RayCaster {
         dirs: &[[f64; 2]],
         out: &mut [T],
     ) -> bool {
-        #[cfg(target_arch = "x86_64")]
-        if self.vector_kernel() {
-            let n = dirs.len().min(out.len());
-            debug_assert!(
-                x.is_finite() && y.is_finite(),
-                "fans start at a finite point"
-            );
-            let src = vector::FanSource {
-                x,
-                y,
-                units: self.cell_units(x, y),
-                dirs: &dirs[..n],
-            };
-            // SAFETY: the CPU features were checked; ids stay below n = the output's length.
-            unsafe { T::kernel(self, &src, &mut out[..n]) };
-            return true;
+        if !self.kernel.uses_table() {
+            return false;
         }
-        let _ = (x, y, dirs, out);
-        false
+        let n = dirs.len().min(out.len());
+        debug_assert!(
+            x.is_finite() && y.is_finite(),
+            "fans start at a finite point"
+        );
+        let src = sources::FanSource {
+            x,
+            y,
+            units: self.cell_units(x, y),
+            dirs: &dirs[..n],
+        };
+        self.run_kernel(&src, &mut sources::OutSink { out: &mut out[..n] })
     }
 }
 
 /// Distances a fan cast writes: f32 (laser scans) or f64.
-pub(crate) trait FanOut: Sized {
-    /// Runs the vector kernel on `src` into `out` (one distance per beam).
+pub(crate) trait FanOut: Copy {
+    /// The distance as this type.
+    fn of(d: f64) -> Self;
+    /// Writes the finished AVX-512 lanes of `f` into `out`.
     ///
     /// # Safety
-    /// The CPU must run the kernel; `out.len() >= src.len()`.
+    /// Needs AVX-512F; the ids of `f.k` are below `out.len()`.
     #[cfg(target_arch = "x86_64")]
-    unsafe fn kernel(rc: &RayCaster, src: &vector::FanSource, out: &mut [Self]);
+    unsafe fn scatter(out: &mut [Self], f: &super::simd::Finished);
 }
 
 impl FanOut for f32 {
+    #[inline]
+    fn of(d: f64) -> f32 {
+        d as f32
+    }
     #[cfg(target_arch = "x86_64")]
-    unsafe fn kernel(rc: &RayCaster, src: &vector::FanSource, out: &mut [f32]) {
-        // SAFETY (caller): as this function's contract.
-        unsafe { super::simd::run(rc, src, &mut vector::F32Sink { out }) }
+    #[inline]
+    unsafe fn scatter(out: &mut [f32], f: &super::simd::Finished) {
+        use std::arch::x86_64::*;
+        // SAFETY (caller): the ids of k are below out.len().
+        unsafe {
+            _mm512_mask_i64scatter_ps::<4>(out.as_mut_ptr(), f.k, f.ids, _mm512_cvtpd_ps(f.dist))
+        }
     }
 }
 
 impl FanOut for f64 {
+    #[inline]
+    fn of(d: f64) -> f64 {
+        d
+    }
     #[cfg(target_arch = "x86_64")]
-    unsafe fn kernel(rc: &RayCaster, src: &vector::FanSource, out: &mut [f64]) {
-        // SAFETY (caller): as this function's contract.
-        unsafe { super::simd::run(rc, src, &mut vector::F64Sink { out }) }
+    #[inline]
+    unsafe fn scatter(out: &mut [f64], f: &super::simd::Finished) {
+        use std::arch::x86_64::*;
+        // SAFETY (caller): the ids of k are below out.len().
+        unsafe { _mm512_mask_i64scatter_pd::<8>(out.as_mut_ptr(), f.k, f.ids, f.dist) }
     }
 }
 
-/// Whether this machine runs the AVX-512 kernel at all.
+/// Whether this machine runs the AVX-512 kernel.
 pub fn vector_available() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        super::simd::available()
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+    Kernel::Avx512.supported()
 }
 
-#[cfg(target_arch = "x86_64")]
-mod vector {
-    //! Sources and sinks of the AVX-512 kernel.
+mod sources {
+    //! Sources and sinks of the lane kernels.
 
-    use super::super::simd::{Finished, Sink, Source};
-    use super::{Columns, Dirs};
-    use std::arch::x86_64::*;
+    use super::super::kernel::{Sink, Source};
+    use super::{Columns, FanOut};
+    #[cfg(target_arch = "x86_64")]
+    use {super::super::simd::Finished, super::Dirs, std::arch::x86_64::*};
 
     pub(super) struct ColumnSource<'a, 'b> {
         pub rays: &'b Columns<'a>,
@@ -352,22 +391,27 @@ mod vector {
     }
 
     impl Source for ColumnSource<'_, '_> {
+        #[inline]
         fn len(&self) -> usize {
             self.n
         }
+        #[inline]
         fn start(&self, i: usize) -> (f64, f64) {
             (self.rays.x[i], self.rays.y[i])
         }
+        #[inline]
         fn dir(&self, i: usize) -> (f64, f64) {
             self.rays.dir(i)
         }
+        #[inline]
         fn fixed_units(&self) -> Option<(f64, f64)> {
             None
         }
+        #[cfg(target_arch = "x86_64")]
         #[inline]
         unsafe fn load(&self, next: usize, _ids: __m512i, k: __mmask8) -> [__m512d; 4] {
-            // SAFETY (caller): AVX-512F/DQ; popcount(k) rays remain after `next`, and
-            // expanded loads read exactly popcount(k) elements.
+            // SAFETY (caller): popcount(k) rays remain after `next`, and expanded loads read
+            // exactly popcount(k) elements.
             unsafe {
                 let x = _mm512_maskz_expandloadu_pd(k, self.rays.x.as_ptr().add(next));
                 let y = _mm512_maskz_expandloadu_pd(k, self.rays.y.as_ptr().add(next));
@@ -398,21 +442,26 @@ mod vector {
     }
 
     impl Source for FanSource<'_> {
+        #[inline]
         fn len(&self) -> usize {
             self.dirs.len()
         }
+        #[inline]
         fn start(&self, _i: usize) -> (f64, f64) {
             (self.x, self.y)
         }
+        #[inline]
         fn dir(&self, i: usize) -> (f64, f64) {
             (self.dirs[i][0], self.dirs[i][1])
         }
+        #[inline]
         fn fixed_units(&self) -> Option<(f64, f64)> {
             Some(self.units)
         }
+        #[cfg(target_arch = "x86_64")]
         #[inline]
         unsafe fn load(&self, _next: usize, ids: __m512i, k: __mmask8) -> [__m512d; 4] {
-            // SAFETY (caller): AVX-512F; the ids of k are below dirs.len().
+            // SAFETY (caller): the ids of k are below dirs.len().
             unsafe {
                 let p: *const f64 = self.dirs.as_ptr().cast();
                 let i2 = _mm512_add_epi64(ids, ids);
@@ -432,42 +481,22 @@ mod vector {
         }
     }
 
-    pub(super) struct F64Sink<'a> {
-        pub out: &'a mut [f64],
+    /// Distances only, as f64 or f32.
+    pub(crate) struct OutSink<'a, T> {
+        pub out: &'a mut [T],
     }
 
-    impl Sink for F64Sink<'_> {
+    impl<T: FanOut> Sink for OutSink<'_, T> {
         const CELLS: bool = false;
+        #[inline]
+        fn put_one(&mut self, id: usize, dist: f64, _cell: Option<(i64, i64)>) {
+            self.out[id] = T::of(dist);
+        }
+        #[cfg(target_arch = "x86_64")]
         #[inline]
         unsafe fn put(&mut self, f: &Finished) {
             // SAFETY (caller): AVX-512F; ids of k are below out.len().
-            unsafe { _mm512_mask_i64scatter_pd::<8>(self.out.as_mut_ptr(), f.k, f.ids, f.dist) }
-        }
-        fn put_one(&mut self, id: usize, dist: f64, _cell: Option<(i64, i64)>) {
-            self.out[id] = dist;
-        }
-    }
-
-    pub(super) struct F32Sink<'a> {
-        pub out: &'a mut [f32],
-    }
-
-    impl Sink for F32Sink<'_> {
-        const CELLS: bool = false;
-        #[inline]
-        unsafe fn put(&mut self, f: &Finished) {
-            // SAFETY (caller): AVX-512F; ids of k are below out.len().
-            unsafe {
-                _mm512_mask_i64scatter_ps::<4>(
-                    self.out.as_mut_ptr(),
-                    f.k,
-                    f.ids,
-                    _mm512_cvtpd_ps(f.dist),
-                )
-            }
-        }
-        fn put_one(&mut self, id: usize, dist: f64, _cell: Option<(i64, i64)>) {
-            self.out[id] = dist as f32;
+            unsafe { T::scatter(self.out, f) }
         }
     }
 
@@ -482,8 +511,17 @@ mod vector {
     impl Sink for CellSink<'_> {
         const CELLS: bool = true;
         #[inline]
+        fn put_one(&mut self, id: usize, dist: f64, cell: Option<(i64, i64)>) {
+            self.out[id] = dist;
+            let (x, y) = cell.unwrap_or((0, 0));
+            self.cx[id] = x;
+            self.cy[id] = y;
+            self.hit[id] = cell.is_some() as i32;
+        }
+        #[cfg(target_arch = "x86_64")]
+        #[inline]
         unsafe fn put(&mut self, f: &Finished) {
-            // SAFETY (caller): AVX-512F/DQ; ids of k are below the slices' lengths.
+            // SAFETY (caller): ids of k are below the slices' lengths.
             unsafe {
                 let flag = _mm256_maskz_mov_epi32(f.hit, _mm256_set1_epi32(1));
                 _mm512_mask_i64scatter_pd::<8>(self.out.as_mut_ptr(), f.k, f.ids, f.dist);
@@ -501,13 +539,6 @@ mod vector {
                 );
                 _mm512_mask_i64scatter_epi32::<4>(self.hit.as_mut_ptr(), f.k, f.ids, flag);
             }
-        }
-        fn put_one(&mut self, id: usize, dist: f64, cell: Option<(i64, i64)>) {
-            self.out[id] = dist;
-            let (x, y) = cell.unwrap_or((0, 0));
-            self.cx[id] = x;
-            self.cy[id] = y;
-            self.hit[id] = cell.is_some() as i32;
         }
     }
 }

@@ -2,8 +2,8 @@
 //! binaries: random single rays (by angle and by direction vector) and laser fans.
 
 use super::{
-    cast_dda, cast_dda_cell, cast_dda_dir, cast_dda_dir_cell, fan_directions, RayBatch, RayCaster,
-    RayCasterConfig,
+    cast_dda, cast_dda_cell, cast_dda_dir, cast_dda_dir_cell, fan_directions, Kernel, RayBatch,
+    RayCaster, RayCasterConfig,
 };
 use crate::Grid;
 use rand::{Rng, SeedableRng};
@@ -75,7 +75,7 @@ pub struct BenchFigures {
     /// `fast_dir_rays_per_s / dda_dir_rays_per_s`: per-ray fast caster against the DDA.
     pub dir_ratio: f64,
     /// [`RayCaster::cast_batch`] rays per second (the same direction vectors, one batch, one
-    /// thread; the AVX-512 kernel where [`RayCaster::vector_kernel`] says so).
+    /// thread; on the best kernel, [`BenchFigures::kernel`]).
     pub batch_rays_per_s: f64,
     /// `batch_rays_per_s / dda_dir_rays_per_s`: the figure.
     pub batch_ratio: f64,
@@ -89,8 +89,8 @@ pub struct BenchFigures {
     pub libm_sin_cos_ns: f64,
     /// Nanoseconds per heading of [`trig::directions`](super::trig::directions) over them.
     pub directions_ns: f64,
-    /// Whether the batch ran on the AVX-512 kernel.
-    pub vector_kernel: bool,
+    /// The kernel the batch ran on (the best this CPU runs).
+    pub kernel: Kernel,
     /// Reference rays per second by angle ([`cast_dda`], includes `sin_cos`).
     pub dda_rays_per_s: f64,
     /// [`RayCaster::cast`] rays per second (by angle, includes `sin_cos`).
@@ -109,6 +109,37 @@ pub struct BenchFigures {
     pub build_s: f64,
     /// Acceleration structure size (bytes).
     pub memory_bytes: usize,
+    /// The per-ray caster's tables (bytes).
+    pub per_ray_table_bytes: usize,
+    /// The lane kernels' table (bytes).
+    pub kernel_table_bytes: usize,
+    /// Every kernel this CPU runs (in `Kernel::ALL`'s order), on the same batch in the same rounds.
+    pub kernels: Vec<KernelFigures>,
+    /// Threads of the all-core figure ([`BenchFigures::all_cores_rays_per_s`]).
+    pub threads: usize,
+    /// The batch on the best kernel, split in `threads` equal parts cast on as many threads
+    /// (rays/s, wall time).
+    pub all_cores_rays_per_s: f64,
+    /// `all_cores_rays_per_s / dda_dir_rays_per_s` (the DDA on one core).
+    pub all_cores_ratio: f64,
+}
+
+/// One kernel's batch figures in [`bench_grid`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct KernelFigures {
+    /// The kernel.
+    pub kernel: Kernel,
+    /// [`RayCaster::cast_batch`] rays per second on it (one thread).
+    pub rays_per_s: f64,
+    /// `rays_per_s / dda_dir_rays_per_s`.
+    pub ratio: f64,
+    /// Rays whose distance bits or cell differ from the DDA's on the same vector.
+    pub mismatches: usize,
+}
+
+/// Threads to use for all-core figures: what the machine offers (at least 1).
+pub fn all_cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 /// Time (s) of one run of `f`, which fills `out` afresh.
@@ -164,7 +195,43 @@ pub fn bench_grid_with(
         batch_rays.push(q.x, q.y, q.dx, q.dy);
     }
     let mut batch = vec![0.0; queries.len()];
+    let kernels = Kernel::available();
+    let casters: Vec<RayCaster> = kernels
+        .iter()
+        .map(|&k| {
+            let mut c = caster.clone();
+            c.set_kernel(k).expect("available");
+            c
+        })
+        .collect();
+    let mut t_kernels = vec![f64::INFINITY; kernels.len()];
+    let threads = all_cores();
+    let parts: Vec<RayBatch> = queries
+        .chunks(queries.len().div_ceil(threads).max(1))
+        .map(|qs| {
+            let mut b = RayBatch::with_capacity(qs.len());
+            for q in qs {
+                b.push(q.x, q.y, q.dx, q.dy);
+            }
+            b
+        })
+        .collect();
+    let mut part_out: Vec<Vec<f64>> = parts.iter().map(|b| vec![0.0; b.len()]).collect();
+    let mut t_all = f64::INFINITY;
     for _ in 0..ROUNDS {
+        for (c, t) in casters.iter().zip(t_kernels.iter_mut()) {
+            *t = t.min(timed(&mut Vec::new(), |_| {
+                c.cast_batch(black_box(&batch_rays), &mut batch)
+            }));
+        }
+        t_all = t_all.min(timed(&mut Vec::new(), |_| {
+            std::thread::scope(|sc| {
+                for (b, o) in parts.iter().zip(part_out.iter_mut()) {
+                    let c = &caster;
+                    sc.spawn(move || c.cast_batch(black_box(b), o));
+                }
+            })
+        }));
         t_batch = t_batch.min(timed(&mut Vec::new(), |_| {
             caster.cast_batch(black_box(&batch_rays), &mut batch)
         }));
@@ -244,8 +311,43 @@ pub fn bench_grid_with(
             inexact += 1;
         }
     }
+    let kernel_figures = casters
+        .iter()
+        .zip(&t_kernels)
+        .map(|(c, &t)| {
+            let mut d = vec![0.0; queries.len()];
+            let mut cells = vec![None; queries.len()];
+            c.cast_batch_cells(&batch_rays, &mut d, &mut cells);
+            let mut only = vec![0.0; queries.len()];
+            c.cast_batch(&batch_rays, &mut only);
+            let mismatches = queries
+                .iter()
+                .enumerate()
+                .filter(|&(i, q)| {
+                    let (want, cell) = cast_dda_dir_cell(grid, q.x, q.y, q.dx, q.dy, max_range);
+                    want.to_bits() != d[i].to_bits()
+                        || want.to_bits() != only[i].to_bits()
+                        || cell != cells[i]
+                })
+                .count();
+            KernelFigures {
+                kernel: c.kernel(),
+                rays_per_s: queries.len() as f64 / t,
+                ratio: t_dda_dir / t,
+                mismatches,
+            }
+        })
+        .collect();
+    let all_ok = part_out
+        .iter()
+        .flatten()
+        .zip(&batch)
+        .all(|(a, b)| a.to_bits() == b.to_bits());
     let rays = queries.len();
     let per_s = |t: f64| rays as f64 / t;
+    if !all_ok {
+        mismatches += 1;
+    }
     BenchFigures {
         rays,
         dda_dir_rays_per_s: per_s(t_dda_dir),
@@ -257,7 +359,7 @@ pub fn bench_grid_with(
         batch_ang_ratio: t_dda / t_batch_ang,
         libm_sin_cos_ns: t_libm * 1e9 / rays.max(1) as f64,
         directions_ns: t_trig * 1e9 / rays.max(1) as f64,
-        vector_kernel: caster.vector_kernel(),
+        kernel: caster.kernel(),
         dda_rays_per_s: per_s(t_dda),
         fast_rays_per_s: per_s(t_fast),
         ratio: t_dda / t_fast,
@@ -266,6 +368,12 @@ pub fn bench_grid_with(
         mean_range: dda.iter().sum::<f64>() / rays.max(1) as f64,
         build_s,
         memory_bytes: caster.memory_bytes(),
+        per_ray_table_bytes: caster.per_ray_table_bytes(),
+        kernel_table_bytes: caster.kernel_table_bytes(),
+        kernels: kernel_figures,
+        threads,
+        all_cores_rays_per_s: per_s(t_all),
+        all_cores_ratio: t_dda_dir / t_all,
     }
 }
 

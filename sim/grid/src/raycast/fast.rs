@@ -39,6 +39,7 @@
 
 use super::dda::{clean_range, floor_i64, is_unit, metres};
 use super::edt::squared_edt;
+use super::kernel::Kernel;
 use super::sector::{orientation, sector_tables};
 use crate::Grid;
 use std::hint::select_unpredictable;
@@ -71,7 +72,7 @@ pub enum RayCastError {
 
 /// Tuning of the per-ray fast caster's acceleration tables. Neither parameter changes any
 /// result (every setting is exact); they trade build time and memory against speed. The
-/// AVX-512 batch kernel keeps its own table (16 sectors, 4-bit codes, one byte per cell and
+/// lane kernels of batch and fan casts keep their own table (16 sectors, 4-bit codes, one byte per cell and
 /// orientation) and takes every jump of a cell or more, whatever the configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RayCasterConfig {
@@ -137,48 +138,35 @@ pub struct RayCaster {
     pub(super) origin: (f64, f64),
     pub(super) resolution: f64,
     pub(super) max_range: f64,
-    /// Batch and fan casts may use the AVX-512 kernel (see [`RayCaster::set_vector_kernel`]).
-    pub(super) vector: bool,
-    /// The kernel's own table (16, 8 or 1 sectors, 4-bit codes; `super::simd::pack_table`); empty
-    /// where the CPU has no kernel.
+    /// The kernel batch and fan casts run on (see [`RayCaster::set_kernel`]).
+    pub(super) kernel: Kernel,
+    /// The lane kernels' table (16, 8 or 1 sectors, 4-bit codes; `super::table::pack_table`).
     pub(super) vplanes: Vec<u8>,
     /// Direction slices per octant of `vplanes` (0: isotropic only).
     pub(super) vsub: usize,
 }
 
-/// The vector kernel's directional sector bounds (before the isotropic bound) and their
-/// slices per octant (`super::simd::vector_sub`); `None` where the CPU has no kernel.
-fn vector_table(mask: &[bool], pw: usize, ph: usize) -> Option<(Vec<u8>, usize)> {
-    #[cfg(target_arch = "x86_64")]
-    if super::simd::available() {
-        let sub = super::simd::vector_sub(pw * ph);
-        let jumps = if sub == 0 {
-            vec![0; pw * ph]
-        } else {
-            sector_tables(mask, pw, ph, sub, 254)
-        };
-        return Some((jumps, sub));
-    }
-    let _ = (mask, pw, ph);
-    None
+/// The lane kernels' directional sector bounds (before the isotropic bound) and their
+/// slices per octant (`super::table::vector_sub`).
+fn vector_table(mask: &[bool], pw: usize, ph: usize) -> (Vec<u8>, usize) {
+    let sub = super::table::vector_sub(pw * ph);
+    let jumps = if sub == 0 {
+        vec![0; pw * ph]
+    } else {
+        sector_tables(mask, pw, ph, sub, 254)
+    };
+    (jumps, sub)
 }
 
-/// The kernel's table (see `RayCaster::vplanes`): each sector's bound raised to the
-/// isotropic one, packed to 4-bit codes.
+/// The kernel table (see `RayCaster::vplanes`): each sector's bound raised to the isotropic
+/// one, packed to 4-bit codes.
 fn pack_vector_table(mut jumps: Vec<u8>, iso: &[u8], mask: &[bool], np: usize) -> Vec<u8> {
     for plane in jumps.chunks_mut(np) {
         for (p, &j) in plane.iter_mut().zip(iso) {
             *p = j.max(*p);
         }
     }
-    #[cfg(target_arch = "x86_64")]
-    return super::simd::pack_table(&jumps, mask, np);
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        // `vector_table` gives no bounds without the kernel.
-        let _ = mask;
-        Vec::new()
-    }
+    super::table::pack_table(&jumps, mask, np)
 }
 
 /// Sector bounds for half as many slices per octant from those of `fine` (planes of `np`):
@@ -236,15 +224,15 @@ impl RayCaster {
             .collect();
         let np = pw * ph;
         let n_sub = config.sectors_per_octant;
-        // The vector kernel's sector bounds, when it runs; the per-ray tables reuse them
+        // The lane kernels' sector bounds; the per-ray tables reuse them
         // when their slices are the same or twice as coarse (the default), instead of a
         // second pass over the grid.
-        let vjumps = vector_table(&mask, pw, ph);
-        let mut planes = match &vjumps {
+        let (vjumps, vsub) = vector_table(&mask, pw, ph);
+        let mut planes = match vsub {
             // No sectors: one plane of isotropic bounds only.
             _ if n_sub == 0 => vec![0; np],
-            Some((v, vs)) if *vs == n_sub => v.clone(),
-            Some((v, vs)) if *vs == 2 * n_sub => coarser(v, np),
+            vs if vs == n_sub => vjumps.clone(),
+            vs if vs == 2 * n_sub => coarser(&vjumps, np),
             _ => sector_tables(&mask, pw, ph, n_sub, 254),
         };
         for plane in planes.chunks_mut(np) {
@@ -253,10 +241,7 @@ impl RayCaster {
             }
         }
         planes.extend_from_slice(&[0; PLANE_PAD]);
-        let (vplanes, vsub) = match vjumps {
-            Some((v, vs)) => (pack_vector_table(v, &iso, &mask, np), vs),
-            None => (Vec::new(), 0),
-        };
+        let vplanes = pack_vector_table(vjumps, &iso, &mask, np);
         RayCaster {
             planes,
             np,
@@ -268,7 +253,7 @@ impl RayCaster {
             origin: grid.origin(),
             resolution: grid.resolution(),
             max_range: clean_range(max_range),
-            vector: true,
+            kernel: Kernel::best(),
             vplanes,
             vsub,
         }
@@ -279,10 +264,19 @@ impl RayCaster {
         self.max_range
     }
 
-    /// Bytes used by the acceleration structures (the per-ray tables and, where the CPU runs
-    /// it, the vector kernel's).
+    /// Bytes used by the acceleration structures (the per-ray tables and the lane kernels').
     pub fn memory_bytes(&self) -> usize {
         self.planes.len() + self.vplanes.len()
+    }
+
+    /// Bytes of the per-ray caster's tables.
+    pub fn per_ray_table_bytes(&self) -> usize {
+        self.planes.len()
+    }
+
+    /// Bytes of the lane kernels' table.
+    pub fn kernel_table_bytes(&self) -> usize {
+        self.vplanes.len()
     }
 
     /// Padded index of grid cell (ix, iy), which must lie in the grid or its border ring.

@@ -3,16 +3,21 @@
 //! cell and the same distance on the same direction vector. Conventions (cell units,
 //! half-open cells, corners, direction vectors) are in the `dda` module's docs.
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
 mod batch;
 pub mod bench;
 mod dda;
 mod edt;
 mod fan;
 mod fast;
+mod kernel;
+mod lanes;
 pub mod maps;
 mod sector;
 #[cfg(target_arch = "x86_64")]
 mod simd;
+mod table;
 pub mod trig;
 
 #[cfg(test)]
@@ -28,3 +33,4 @@ pub use batch::{vector_available, RayBatch};
 pub use dda::{cast_dda, cast_dda_cell, cast_dda_dir, cast_dda_dir_cell, UNIT_TOLERANCE};
 pub use fan::{fan_directions, FAN_BLOCK};
 pub use fast::{RayCastError, RayCaster, RayCasterConfig};
+pub use kernel::Kernel;

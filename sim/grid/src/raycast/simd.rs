@@ -51,6 +51,8 @@
 //! with the per-ray caster's table 78 % of lane moves were useful, 4.7 rays per refill).
 
 use super::dda::UNIT_TOLERANCE;
+use super::kernel::{Sink, Source};
+use super::table::{lut, t_max, BIAS};
 use super::RayCaster;
 use std::arch::x86_64::*;
 
@@ -70,25 +72,6 @@ pub(crate) fn available() -> bool {
         && is_x86_feature_detected!("popcnt")
 }
 
-/// New rays for the kernel.
-pub(crate) trait Source {
-    /// Number of rays.
-    fn len(&self) -> usize;
-    /// Start in metres for the scalar fallback of ray `i`.
-    fn start(&self, i: usize) -> (f64, f64);
-    /// Direction of ray `i` for the scalar fallback.
-    fn dir(&self, i: usize) -> (f64, f64);
-    /// The start in cell units when every ray has the same, finite one (a fan); `load`'s
-    /// starts are then not used.
-    fn fixed_units(&self) -> Option<(f64, f64)>;
-    /// Rays `next, next + 1, ..` into the set lanes of `k`, in lane order, as start x, start y
-    /// (metres), dx, dy; `popcount(k)` rays remain. Other lanes are unspecified.
-    ///
-    /// # Safety
-    /// Needs AVX-512F/DQ/VL; `next + popcount(k) <= self.len()`.
-    unsafe fn load(&self, next: usize, ids: __m512i, k: __mmask8) -> [__m512d; 4];
-}
-
 /// Finished lanes handed to a [`Sink`]: the lanes of `k`, for rays `ids`, at distance `dist`
 /// (m); for `hit` lanes the blocking cell `(cx, cy)` (integer-valued), else no cell.
 pub(crate) struct Finished {
@@ -98,19 +81,6 @@ pub(crate) struct Finished {
     pub cx: __m512d,
     pub cy: __m512d,
     pub hit: __mmask8,
-}
-
-/// Where results go.
-pub(crate) trait Sink {
-    /// Whether [`Sink::put`] uses the cells (the kernel keeps them only then).
-    const CELLS: bool;
-    /// Results of finished lanes (see [`Finished`]).
-    ///
-    /// # Safety
-    /// Needs AVX-512F/DQ; every id of `f.k` is below the sink's length.
-    unsafe fn put(&mut self, f: &Finished);
-    /// One result from the scalar path.
-    fn put_one(&mut self, id: usize, dist: f64, cell: Option<(i64, i64)>);
 }
 
 /// Grid and caster constants, broadcast.
@@ -171,13 +141,6 @@ struct Lanes {
     tx: __m512d,
     ty: __m512d,
 }
-
-/// How far (cells) the exit-line estimate is moved back along the ray. The float estimate
-/// `start + t d` is within ~1e-10 cells of the exact ray for any grid that fits in memory
-/// (|start|, t < 2^24 cells), and the crossing parameters the answer is defined by are within
-/// the same of the exact crossings, so the moved estimate is never past the answer and never
-/// more than one cell short of it (BIAS + 1e-10 < 1): one forward correction is exact.
-pub(crate) const BIAS: f64 = 1e-7;
 
 const FLOOR: i32 = _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC;
 
@@ -486,75 +449,6 @@ unsafe fn refill<S: Source, K: Sink, const SUB: usize>(
         });
     }
     l.active |= g & !blocked;
-}
-
-/// Largest kernel table (bytes) for a given sector count: the table must stay in the L2
-/// cache (2 MB a core on the development VM; 2 MB tables were measured 40 % slower).
-pub(crate) const TABLE_BUDGET: usize = 1_300_000;
-
-/// Direction slices per octant of the kernel's table for `np` padded cells: 2 (16 sectors,
-/// 8 bytes a cell) when that fits [`TABLE_BUDGET`], else 1 (8 sectors, 4 bytes a cell), else
-/// 0 (the isotropic bound only, 1 byte a cell).
-pub(crate) fn vector_sub(np: usize) -> usize {
-    if 8 * np <= TABLE_BUDGET {
-        2
-    } else if 4 * np <= TABLE_BUDGET {
-        1
-    } else {
-        0
-    }
-}
-
-/// Safe jumps (cells) the kernel's 4-bit codes 1..=15 stand for (code 0: blocking). A cell's
-/// bound is rounded down to a level, which is still a safe jump.
-pub(crate) const VECTOR_LEVELS: [u8; 15] = [0, 1, 2, 3, 4, 5, 6, 8, 10, 13, 17, 22, 30, 45, 70];
-
-/// The decode table: code -> `1 + level` (0 for code 0), 16 entries.
-fn lut() -> [i32; 16] {
-    let mut t = [0i32; 16];
-    for (c, &l) in VECTOR_LEVELS.iter().enumerate() {
-        t[c + 1] = 1 + l as i32;
-    }
-    t
-}
-
-/// The kernel's table from `s` planes of safe jumps (cells, 0 for blocking cells per `mask`)
-/// of the padded grid, `s` = 8 x slices per octant or 1: sector `p`'s 4-bit code in byte
-/// plane `p / 2`, low nibble for even `p`, high for odd (`ceil(s / 2)` planes of `np` bytes),
-/// then 3 pad bytes.
-pub(crate) fn pack_table(jumps: &[u8], mask: &[bool], np: usize) -> Vec<u8> {
-    let code = |j: u8| -> u8 { 1 + VECTOR_LEVELS.iter().rposition(|&l| l <= j).unwrap_or(0) as u8 };
-    let s = jumps.len() / np;
-    let mut out = vec![0u8; s.div_ceil(2) * np + 3];
-    for (p, plane) in jumps.chunks(np).enumerate() {
-        let shift = 4 * (p % 2);
-        for (i, b) in out[(p / 2) * np..(p / 2 + 1) * np].iter_mut().enumerate() {
-            if !mask[i] {
-                *b |= code(plane[i]) << shift;
-            }
-        }
-    }
-    out
-}
-
-/// The largest `t >= 0` with `t * res <= max_range` (f64 products), for `res > 0` and
-/// `max_range >= 0` (`+inf` if every finite `t` qualifies).
-pub(crate) fn t_max(res: f64, max_range: f64) -> f64 {
-    let ok = |t: f64| t * res <= max_range;
-    if ok(f64::MAX) {
-        return f64::INFINITY;
-    }
-    // Non-negative floats are ordered like their bit patterns: bisect those.
-    let (mut lo, mut hi) = (0u64, f64::MAX.to_bits()); // ok(lo), !ok(hi)
-    while hi - lo > 1 {
-        let mid = lo + (hi - lo) / 2;
-        if ok(f64::from_bits(mid)) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    f64::from_bits(lo)
 }
 
 /// Casts every ray of `src` into `sink`.

@@ -1,9 +1,10 @@
-//! Tests of batch casting and of the AVX-512 kernel: every result bit-identical to the
-//! reference DDA, with the kernel on and off, whatever the mix of rays in a batch.
+//! Tests of batch casting and of the lane kernels: every result bit-identical to the
+//! reference DDA, on every kernel this CPU runs, whatever the mix of rays in a batch.
 
 use super::tests::{heading, start};
 use super::{
-    cast_dda_dir_cell, fan_directions, maps, vector_available, RayBatch, RayCaster, RayCasterConfig,
+    cast_dda_dir_cell, fan_directions, maps, vector_available, Kernel, RayBatch, RayCaster,
+    RayCasterConfig,
 };
 use crate::{Cell, Grid};
 use rand::{Rng, SeedableRng};
@@ -12,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 /// A ray as (x, y, dx, dy).
 pub(super) type Ray = (f64, f64, f64, f64);
 
-/// Casts `rays` as one batch (kernel on and off, distances only and with cells) and checks
+/// Casts `rays` as one batch (on every kernel, distances only and with cells) and checks
 /// every result against [`cast_dda_dir_cell`]: same cell, same distance bits.
 pub(super) fn assert_batch(g: &Grid, rc: &RayCaster, rays: &[Ray]) {
     let mut batch = RayBatch::with_capacity(rays.len());
@@ -20,8 +21,8 @@ pub(super) fn assert_batch(g: &Grid, rc: &RayCaster, rays: &[Ray]) {
         batch.push(x, y, dx, dy);
     }
     let mut rc = rc.clone();
-    for on in [true, false] {
-        rc.set_vector_kernel(on);
+    for on in Kernel::available() {
+        rc.set_kernel(on).unwrap();
         let mut d = vec![f64::NAN; rays.len()];
         let mut dc = vec![f64::NAN; rays.len()];
         let mut cells = vec![Some((7, 7)); rays.len()];
@@ -57,11 +58,41 @@ fn random_rays(g: &Grid, n: usize, rng: &mut ChaCha8Rng) -> Vec<Ray> {
 fn kernel_is_reported() {
     let g = Grid::free(4, 4, 0.1, (0.0, 0.0)).unwrap();
     let mut rc = RayCaster::new(&g, 1.0);
-    assert_eq!(rc.vector_kernel(), vector_available());
+    let avail = Kernel::available();
+    assert_eq!(rc.kernel(), Kernel::best());
+    assert!(avail.contains(&Kernel::best()));
+    assert_eq!(
+        Kernel::best() == Kernel::Avx2,
+        Kernel::Avx2.supported() && !vector_available()
+    );
+    assert!(avail.contains(&Kernel::PerRay) && avail.contains(&Kernel::Lanes));
+    assert_eq!(vector_available(), avail.contains(&Kernel::Avx512));
+    assert_eq!(rc.vector_kernel(), Kernel::best() != Kernel::PerRay);
     rc.set_vector_kernel(false);
+    assert_eq!(rc.kernel(), Kernel::PerRay);
     assert!(!rc.vector_kernel());
+    for k in Kernel::ALL {
+        assert_eq!(Kernel::from_name(k.name()), Ok(k));
+        match rc.set_kernel(k) {
+            Ok(()) => assert!(k.supported() && rc.kernel() == k),
+            Err(e) => {
+                assert!(!k.supported());
+                assert!(e.to_string().contains("does not run"), "{e}");
+                assert_ne!(rc.kernel(), k);
+            }
+        }
+    }
+    assert!(Kernel::from_name("sse9").is_err());
+    #[cfg(target_arch = "x86_64")]
+    assert_eq!(
+        Kernel::Avx2.supported(),
+        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+    );
     // What this machine runs, for the test log.
-    eprintln!("AVX-512 kernel available: {}", vector_available());
+    eprintln!(
+        "kernels this CPU runs: {:?}",
+        avail.iter().map(|k| k.name()).collect::<Vec<_>>()
+    );
 }
 
 #[test]
@@ -183,25 +214,34 @@ fn batch_lengths_and_short_outputs() {
 }
 
 #[test]
-fn fans_are_the_same_with_the_kernel_off() {
+fn fans_are_the_same_on_every_kernel() {
     let g = maps::office(20.0, 0.05, 1);
     let mut rc = RayCaster::new(&g, 10.0);
     let inc = 1.5 * std::f64::consts::PI / 1080.0;
     let mut dirs = vec![[0.0; 2]; 1080];
     for q in super::bench::random_free_queries(&g, 30, 57) {
         fan_directions(q.theta, inc, &mut dirs);
-        let mut got = [vec![0f32; 1080], vec![0f32; 1080]];
-        let mut got64 = [vec![0f64; 1080], vec![0f64; 1080]];
-        let mut by_dirs = [vec![0f32; 1080], vec![0f32; 1080]];
-        for (k, on) in [true, false].into_iter().enumerate() {
-            rc.set_vector_kernel(on);
+        let kernels = Kernel::available();
+        let n = kernels.len();
+        let mut got = vec![vec![0f32; 1080]; n];
+        let mut got64 = vec![vec![0f64; 1080]; n];
+        let mut by_dirs = vec![vec![0f32; 1080]; n];
+        for (k, &kernel) in kernels.iter().enumerate() {
+            rc.set_kernel(kernel).unwrap();
             rc.cast_fan(q.x, q.y, q.theta, inc, &mut got[k]);
             rc.cast_fan_f64(q.x, q.y, q.theta, inc, &mut got64[k]);
             rc.cast_fan_dirs(q.x, q.y, &dirs, &mut by_dirs[k]);
+            // Each beam is the per-ray caster's (and so the reference's) on its vector.
+            for (i, &[dx, dy]) in dirs.iter().enumerate() {
+                let want = rc.cast_dir(q.x, q.y, dx, dy);
+                assert_eq!(got64[k][i].to_bits(), want.to_bits(), "{kernel} beam {i}");
+            }
         }
-        assert_eq!(got[0], got[1]);
-        assert_eq!(got64[0], got64[1]);
-        assert_eq!(by_dirs[0], by_dirs[1]);
+        for k in 1..n {
+            assert_eq!(got[0], got[k], "{}", kernels[k]);
+            assert_eq!(got64[0], got64[k], "{}", kernels[k]);
+            assert_eq!(by_dirs[0], by_dirs[k], "{}", kernels[k]);
+        }
         assert_eq!(by_dirs[0], got[0]);
         // Fewer directions than outputs: only those beams are cast.
         let mut short = vec![-1f32; 1080];
@@ -211,10 +251,9 @@ fn fans_are_the_same_with_the_kernel_off() {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
 #[test]
 fn range_threshold_is_the_product_test() {
-    use super::simd::t_max;
+    use super::table::t_max;
     let mut rng = ChaCha8Rng::seed_from_u64(58);
     for _ in 0..2000 {
         let res = [0.05, 0.1, 1.0 / 16.0, rng.random_range(1e-3..2.0)][rng.random_range(0..4)];
@@ -231,10 +270,9 @@ fn range_threshold_is_the_product_test() {
     assert_eq!(t_max(0.05, f64::MAX), f64::INFINITY);
 }
 
-#[cfg(target_arch = "x86_64")]
 #[test]
 fn kernel_table_codes_round_bounds_down() {
-    use super::simd::{pack_table, VECTOR_LEVELS};
+    use super::table::{pack_table, VECTOR_LEVELS};
     // Levels increase; every code stands for a level no larger than the bound it encodes,
     // and the largest such level; blocking cells are 0; slice 0 low nibble, slice 1 high.
     assert!(VECTOR_LEVELS.windows(2).all(|w| w[0] < w[1]));
@@ -274,10 +312,9 @@ fn kernel_table_codes_round_bounds_down() {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
 #[test]
 fn large_grids_get_smaller_kernel_tables_and_stay_exact() {
-    use super::simd::{vector_sub, TABLE_BUDGET};
+    use super::table::{vector_sub, TABLE_BUDGET};
     assert_eq!(vector_sub(1000), 2);
     assert_eq!(vector_sub(TABLE_BUDGET / 8 + 1), 1);
     assert_eq!(vector_sub(TABLE_BUDGET / 4 + 1), 0);
@@ -289,9 +326,9 @@ fn large_grids_get_smaller_kernel_tables_and_stay_exact() {
         let rc = RayCaster::new(&g, 10.0);
         let rays = random_rays(&g, 3000, &mut rng);
         assert_batch(&g, &rc, &rays);
-        if vector_available() {
-            let per_ray = 8 * (w + 2) * (h + 2) + 3;
-            let kernel = rc.memory_bytes() - per_ray;
+        {
+            let kernel = rc.kernel_table_bytes();
+            assert_eq!(rc.memory_bytes(), kernel + rc.per_ray_table_bytes());
             assert!(
                 kernel <= TABLE_BUDGET.max((w + 2) * (h + 2)) + 3,
                 "{kernel} bytes"

@@ -416,8 +416,8 @@ mod tests {
             assert_eq!(bits(batch.get(i + 1)), bits(one.get(i)), "ray {i}");
         }
         let mut rc = rc;
-        for on in [true, false] {
-            rc.set_vector_kernel(on);
+        for on in super::super::Kernel::available() {
+            rc.set_kernel(on).unwrap();
             let (mut d, mut cells) = (vec![0.0; n + 1], vec![None; n + 1]);
             rc.cast_batch_cells(&batch, &mut d, &mut cells);
             // Cast from the headings directly (directions made inside the kernel).
