@@ -2,7 +2,8 @@
 """The simulator node publishing everything over DDS as fast as it can (real_time_factor 0):
 8 robots with full lasers in the office world. Measures simulated seconds per wall second
 from /clock as seen by an rclpy subscriber, and how many scans of robot1 it received per
-simulated second (10 expected). Target: >= 20x real time."""
+simulated second (10 expected), once with the simulator on one thread and once on all cores
+(its `threads` parameter). Target: >= 40x real time."""
 import argparse
 import os
 import subprocess
@@ -21,13 +22,22 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--robots", type=int, default=8)
     ap.add_argument("--seconds", type=float, default=10.0, help="wall-clock measuring time")
+    ap.add_argument("--threads", type=int, nargs="*", default=[1, 0],
+                    help="simulator threads parameters to measure, in turn (0 = all cores)")
     a = ap.parse_args()
-    domain = 120 + os.getpid() % 30
+    for threads in a.threads:
+        measure(a, threads)
+
+
+def measure(a, threads):
+    domain = 120 + (os.getpid() + threads) % 30
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     names = ", ".join(f"robot{i + 1}" for i in range(a.robots))
     sim = subprocess.Popen([str(ROOT / "target/release/multibot_sim"), "--ros-args", "-p", "world:=office",
-                            "-p", f"robots:=[{names}]", "-p", "real_time_factor:=0.0"],
+                            "-p", f"robots:=[{names}]", "-p", "real_time_factor:=0.0",
+                            "-p", f"threads:={threads}"],
                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    node = None
     try:
         rclpy.init(domain_id=domain)
         node = rclpy.create_node("sim_dds_bench")
@@ -48,11 +58,17 @@ def main():
         (w0, s0), (w1, s1) = clocks[0], clocks[-1]
         factor = (s1 - s0) / (w1 - w0)
         in_window = [s for s in scans if s0 <= s <= s1]
-        print(f"simulator node over DDS, office world, {a.robots} robots with lasers, real_time_factor 0:")
-        print(f"  {factor:8.1f} x real time (target >= 20x)")
+        label = "all cores" if threads == 0 else f"{threads} thread{'s' if threads > 1 else ''}"
+        print(f"simulator node over DDS, office world, {a.robots} robots with lasers, real_time_factor 0, "
+              f"threads:={threads} ({label}, of {os.cpu_count()}):")
+        print(f"  {factor:8.1f} x real time (target >= 40x)")
         print(f"  robot1 scans received by rclpy: {len(in_window) / max(s1 - s0, 1e-9):.2f} per simulated second "
               f"(10 published; best-effort subscriber, so fewer means rclpy fell behind)")
     finally:
+        if node is not None:
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
         sim.terminate()
         sim.wait(10)
 

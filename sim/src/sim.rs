@@ -180,6 +180,97 @@ pub struct Sim {
     rng: ChaCha8Rng,
     /// Fine step of the dynamic model (s); 1 ms.
     pub dynamics_step: f64,
+    /// Threads for per-robot sensor work ([`Sim::set_threads`]).
+    threads: usize,
+    /// Changes whenever a pose may have changed (steps, teleports, resets, new robots).
+    version: u64,
+    /// Noise-free laser ranges of [`Sim::prepare_scans`], per robot, for `version`.
+    prepared: Prepared,
+}
+
+/// Noise-free scans computed ahead, for one state of the simulation.
+#[derive(Default)]
+struct Prepared {
+    version: Option<u64>,
+    /// Per robot (empty for robots without a laser or already used).
+    ranges: Vec<Vec<f64>>,
+    /// Whether `ranges[i]` is ready for use.
+    ready: Vec<bool>,
+}
+
+/// Beams per work item when scans are cast on several threads.
+const SCAN_BLOCK: usize = 270;
+
+/// A block of one fan's beams and where their ranges go.
+type ScanItem<'a> = (&'a Fan, &'a [[f64; 2]], &'a mut [f64]);
+
+/// One robot's laser fan for a scan: start, beam directions, the other robots' discs.
+struct Fan {
+    origin: Point2<f64>,
+    dirs: Vec<[f64; 2]>,
+    /// Centre and radius of every other robot.
+    others: Vec<(Vector2<f64>, f64)>,
+    max_range: f64,
+}
+
+impl Fan {
+    /// Robot `i`'s fan, `None` without a laser.
+    fn of(robots: &[Robot], i: usize) -> Option<Fan> {
+        let r = &robots[i];
+        let l = r.config.laser?;
+        let origin = r.pose * Point2::new(l.mount_x, 0.0);
+        let yaw = r.pose.rotation.angle();
+        // Beam directions once per scan, by rotation (within ~1 ulp of sin_cos of each beam
+        // angle; see multibot_grid::fan_directions), shared by the grid cast and the
+        // robot-disc test below; a beam's direction depends only on its index.
+        let mut dirs = vec![[0.0; 2]; l.beams];
+        fan_directions(yaw + l.angle_min(), l.angle_increment(), &mut dirs);
+        let others = robots
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| *j != i)
+            .map(|(_, o)| (o.pose.translation.vector, o.config.radius))
+            .collect();
+        Some(Fan {
+            origin,
+            dirs,
+            others,
+            max_range: l.max_range,
+        })
+    }
+
+    /// Noise-free ranges (m) along `dirs` (some of the fan's beams) into `out`: the grid's
+    /// (as f32, as the scan carries it), then the nearest other robot's disc, capped at the
+    /// maximum range.
+    fn cast(&self, caster: &RayCaster, dirs: &[[f64; 2]], out: &mut [f64]) {
+        let mut grid = [0f32; SCAN_BLOCK];
+        for (d, o) in dirs.chunks(SCAN_BLOCK).zip(out.chunks_mut(SCAN_BLOCK)) {
+            let g = &mut grid[..d.len()];
+            caster.cast_fan_dirs(self.origin.x, self.origin.y, d, g);
+            for ((o, &range), &[dx, dy]) in o.iter_mut().zip(g.iter()).zip(d) {
+                let dir = Vector2::new(dx, dy);
+                let mut t_min = (range as f64).min(self.max_range);
+                for (c, rad) in &self.others {
+                    // Ray-disc entry: |o + t dir - c| = rad.
+                    let oc = self.origin.coords - c;
+                    let b = oc.dot(&dir);
+                    let disc = b * b - (oc.norm_squared() - rad * rad);
+                    if disc >= 0.0 {
+                        let t = -b - disc.sqrt();
+                        if t >= 0.0 && t < t_min {
+                            t_min = t;
+                        }
+                    }
+                }
+                *o = t_min;
+            }
+        }
+    }
+}
+
+/// All cores of the machine (at least 1).
+fn all_cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 impl Sim {
@@ -207,6 +298,9 @@ impl Sim {
             time: 0.0,
             rng: ChaCha8Rng::seed_from_u64(seed),
             dynamics_step: 0.001,
+            threads: all_cores(),
+            version: 0,
+            prepared: Prepared::default(),
         };
         for cfg in robots {
             sim.add_robot(cfg)?;
@@ -242,6 +336,7 @@ impl Sim {
         }
         let pose = iso(cfg.start);
         self.check_free(&cfg.name, &pose, cfg.radius, None)?;
+        self.version += 1;
         self.robots.push(Robot {
             odometry: Odometry::new(cfg.odometry),
             config: cfg,
@@ -419,51 +514,121 @@ impl Sim {
             }
         }
         self.time += dt;
+        self.version += 1;
         collisions
     }
 
-    /// A laser scan of robot `i` (ranges in m, +inf for no return), into `out`.
+    /// Threads used for per-robot sensor work (the laser fans of [`Sim::prepare_scans`]).
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// Sets the threads for per-robot sensor work; 0 = all cores (the default). Results do
+    /// not depend on it: every robot's scan is computed alone, and the noise is drawn in
+    /// robot order afterwards.
+    pub fn set_threads(&mut self, threads: usize) {
+        self.threads = if threads == 0 { all_cores() } else { threads };
+    }
+
+    /// Casts every laser robot's fan for the current state at once, on [`Sim::threads`]
+    /// threads (robots split in contiguous groups). The next [`Sim::scan`] of each robot, until
+    /// the state changes, uses it; scans are then exactly what they would have been without
+    /// this call (the random noise is still drawn inside `scan`, in call order).
+    pub fn prepare_scans(&mut self) {
+        let n = self.robots.len();
+        let p = &mut self.prepared;
+        p.ranges.resize_with(n, Vec::new);
+        p.ready.clear();
+        p.ready.resize(n, false);
+        p.version = Some(self.version);
+        // Per robot, serially: the fan's start, directions and the other robots' discs.
+        let fans: Vec<Option<Fan>> = (0..n).map(|i| Fan::of(&self.robots, i)).collect();
+        // Then the beams in blocks of SCAN_BLOCK, each block alone (a beam's range does not
+        // depend on the others), taken from a shared counter by `threads` threads.
+        let mut items: Vec<ScanItem> = Vec::new();
+        for (fan, out) in fans.iter().zip(p.ranges.iter_mut()) {
+            let Some(fan) = fan else { continue };
+            out.clear();
+            out.resize(fan.dirs.len(), 0.0);
+            for (d, o) in fan.dirs.chunks(SCAN_BLOCK).zip(out.chunks_mut(SCAN_BLOCK)) {
+                items.push((fan, d, o));
+            }
+        }
+        let caster = &self.caster;
+        let threads = self.threads.clamp(1, items.len().max(1));
+        if threads == 1 {
+            for (fan, d, o) in items {
+                fan.cast(caster, d, o);
+            }
+        } else {
+            use std::sync::atomic::{AtomicUsize, Ordering};
+            use std::sync::Mutex;
+            let next = AtomicUsize::new(0);
+            let items: Vec<Mutex<_>> = items.into_iter().map(Mutex::new).collect();
+            let work = || loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                let Some(item) = items.get(k) else { break };
+                let mut item = item.lock().unwrap_or_else(|e| e.into_inner());
+                let (fan, d, o) = &mut *item;
+                fan.cast(caster, d, o);
+            };
+            std::thread::scope(|sc| {
+                for _ in 1..threads {
+                    sc.spawn(work);
+                }
+                work();
+            });
+        }
+        for (i, f) in fans.iter().enumerate() {
+            p.ready[i] = f.is_some();
+        }
+    }
+
+    /// [`Sim::prepare_scans`], then every robot's [`Sim::scan`] into `out[i]` (empty for
+    /// robots without a laser).
+    pub fn scan_all(&mut self, out: &mut Vec<Vec<f32>>) {
+        self.prepare_scans();
+        out.resize_with(self.robots.len(), Vec::new);
+        for (i, o) in out.iter_mut().enumerate() {
+            self.scan(i, o);
+        }
+    }
+
+    /// Noise-free ranges (m) of robot `i`'s laser, walls and other robots, capped at the
+    /// maximum range, into `out` (empty without a laser).
+    fn clean_scan(caster: &RayCaster, robots: &[Robot], i: usize, out: &mut Vec<f64>) {
+        out.clear();
+        if let Some(fan) = Fan::of(robots, i) {
+            out.resize(fan.dirs.len(), 0.0);
+            fan.cast(caster, &fan.dirs, out);
+        }
+    }
+
+    /// A laser scan of robot `i` (ranges in m, +inf for no return), into `out`; the fan
+    /// of [`Sim::prepare_scans`] when one is ready for the current state.
     pub fn scan(&mut self, i: usize, out: &mut Vec<f32>) {
         out.clear();
-        let r = &self.robots[i];
-        let Some(l) = r.config.laser else { return };
-        let origin = r.pose * Point2::new(l.mount_x, 0.0);
-        let yaw = r.pose.rotation.angle();
-        out.resize(l.beams, 0.0);
-        // Beam directions once per scan, by rotation (within ~1 ulp of sin_cos of each beam
-        // angle; see multibot_grid::fan_directions), shared by the grid cast and the
-        // robot-disc test below.
-        let mut dirs = vec![[0.0; 2]; l.beams];
-        fan_directions(yaw + l.angle_min(), l.angle_increment(), &mut dirs);
-        self.caster.cast_fan_dirs(origin.x, origin.y, &dirs, out);
-        let others: Vec<(Vector2<f64>, f64)> = self
-            .robots
-            .iter()
-            .enumerate()
-            .filter(|(j, _)| *j != i)
-            .map(|(_, o)| (o.pose.translation.vector, o.config.radius))
-            .collect();
-        for (range, &[dx, dy]) in out.iter_mut().zip(&dirs) {
-            let dir = Vector2::new(dx, dy);
-            let mut d = (*range as f64).min(l.max_range);
-            for (c, rad) in &others {
-                // Ray-disc entry: |o + t dir - c| = rad.
-                let oc = origin.coords - c;
-                let b = oc.dot(&dir);
-                let disc = b * b - (oc.norm_squared() - rad * rad);
-                if disc >= 0.0 {
-                    let t = -b - disc.sqrt();
-                    if t >= 0.0 && t < d {
-                        d = t;
-                    }
-                }
-            }
-            *range = if d >= l.max_range {
+        let Some(l) = self.robots[i].config.laser else {
+            return;
+        };
+        let p = &mut self.prepared;
+        let mut clean = std::mem::take(p.ranges.get_mut(i).unwrap_or(&mut Vec::new()));
+        if !(p.version == Some(self.version) && p.ready.get(i) == Some(&true)) {
+            Self::clean_scan(&self.caster, &self.robots, i, &mut clean);
+        }
+        if let Some(r) = p.ready.get_mut(i) {
+            *r = false;
+        }
+        out.extend(clean.iter().map(|&d| {
+            if d >= l.max_range {
                 f32::INFINITY
             } else {
                 let n: f64 = StandardNormal.sample(&mut self.rng);
                 (d + l.noise_stddev * n).max(l.min_range) as f32
-            };
+            }
+        }));
+        if let Some(slot) = self.prepared.ranges.get_mut(i) {
+            *slot = clean;
         }
     }
 
@@ -520,6 +685,7 @@ impl Sim {
         let p = iso(pose);
         let name = self.robots[i].config.name.clone();
         self.check_free(&name, &p, self.robots[i].config.radius, Some(i))?;
+        self.version += 1;
         let r = &mut self.robots[i];
         r.pose = p;
         r.twist = Twist2::default();
@@ -544,6 +710,7 @@ impl Sim {
     /// Resets every robot and the clock.
     pub fn reset_world(&mut self) -> Result<(), SimError> {
         // Park everyone at their starts (in two passes, so swaps do not collide).
+        self.version += 1;
         for r in &mut self.robots {
             r.pose = iso(r.config.start);
         }
@@ -748,5 +915,114 @@ mod tests {
         };
         assert_eq!(run(8), run(8));
         assert_ne!(run(8).0, run(9).0);
+    }
+
+    /// Six robots driving in the office, scanned every 10 steps in one of three ways; the
+    /// bits of every range of every scan, and the final poses.
+    fn office_run(how: &str, threads: usize) -> (Vec<u32>, Vec<(f64, f64)>) {
+        let world = World::embedded("office").unwrap();
+        let robots: Vec<RobotConfig> = world
+            .spawn_poses
+            .iter()
+            .take(6)
+            .enumerate()
+            .map(|(i, p)| {
+                let mut r = RobotConfig::new(&format!("r{i}"), *p);
+                if i == 4 {
+                    // One robot without a laser among them.
+                    r.laser = None;
+                }
+                r
+            })
+            .collect();
+        let mut sim = Sim::new(world, robots, 21).unwrap();
+        sim.set_threads(threads);
+        for i in 0..6 {
+            sim.set_command(
+                i,
+                Twist2 {
+                    v: 0.4,
+                    w: 0.2 - 0.07 * i as f64,
+                },
+            )
+            .unwrap();
+        }
+        let mut bits = Vec::new();
+        let mut scans = Vec::new();
+        let mut one = Vec::new();
+        for k in 0..200 {
+            sim.step(0.01);
+            if k == 100 {
+                // A prepared set that goes stale: a teleport moves a robot after it.
+                sim.prepare_scans();
+                sim.teleport(
+                    2,
+                    (
+                        sim.robots()[2].config.start.0,
+                        sim.robots()[2].config.start.1,
+                        1.0,
+                    ),
+                )
+                .unwrap();
+            }
+            if k % 10 != 0 {
+                continue;
+            }
+            match how {
+                "all" => sim.scan_all(&mut scans),
+                "prepared" => {
+                    sim.prepare_scans();
+                    scans.clear();
+                    for i in 0..6 {
+                        sim.scan(i, &mut one);
+                        scans.push(one.clone());
+                        // A second scan of the same state draws new noise on the same fan.
+                        if i == 0 {
+                            sim.scan(i, &mut one);
+                            scans.push(one.clone());
+                        }
+                    }
+                }
+                _ => {
+                    scans.clear();
+                    for i in 0..6 {
+                        sim.scan(i, &mut one);
+                        scans.push(one.clone());
+                        if i == 0 {
+                            sim.scan(i, &mut one);
+                            scans.push(one.clone());
+                        }
+                    }
+                }
+            }
+            for s in &scans {
+                bits.extend(s.iter().map(|r| r.to_bits()));
+            }
+            bits.push(u32::MAX);
+        }
+        let poses = sim
+            .robots()
+            .iter()
+            .map(|r| (r.pose.translation.x, r.pose.translation.y))
+            .collect();
+        (bits, poses)
+    }
+
+    #[test]
+    fn scans_do_not_depend_on_threads_or_preparation() {
+        let plain = office_run("plain", 1);
+        assert!(plain.0.len() > 20 * 5 * 1080, "scans were taken");
+        for threads in [1, 2, 3, 7] {
+            assert_eq!(office_run("prepared", threads), plain, "{threads} threads");
+        }
+        // scan_all takes one scan a robot (no second scan of r0): compare with that.
+        let all = office_run("all", 2);
+        assert_eq!(all, office_run("all", 1));
+        assert_ne!(all.0, plain.0);
+        let mut sim = Sim::new(lab(), vec![RobotConfig::new("r", (2.0, 2.5, 0.0))], 1).unwrap();
+        sim.set_threads(0);
+        assert!(sim.threads() >= 1);
+        sim.set_threads(5);
+        assert_eq!(sim.threads(), 5);
     }
 }

@@ -37,6 +37,9 @@ pub struct Config {
     /// real-time factor becomes a ceiling: a machine too slow for it slows the simulation
     /// instead of letting the robots drive on commands computed from stale sensing.
     pub max_lag: f64,
+    /// Threads for per-robot sensor work (the laser fans, cast in parallel); 0 (the
+    /// default) = all cores. Results do not depend on it.
+    pub threads: i64,
     /// Robot names (namespaces).
     pub robots: Vec<String>,
     /// Start x of each robot (m); empty: the world's spawn poses.
@@ -113,6 +116,7 @@ impl Default for Config {
             step: 0.01,
             command_timeout: 0.0,
             max_lag: 0.0,
+            threads: 0,
             robots: vec!["robot1".into()],
             robot_x: vec![],
             robot_y: vec![],
@@ -168,6 +172,11 @@ impl NodeConfig for Config {
             self.max_lag == 0.0 || (0.05..=10.0).contains(&self.max_lag),
             "max_lag",
             "must be 0 (off) or in [0.05, 10] s (the navigation status comes at 20 Hz)",
+        )?;
+        require(
+            (0..=256).contains(&self.threads),
+            "threads",
+            "must be in 0..=256 (0: all cores)",
         )?;
         require(
             self.step > 0.0 && self.step <= 0.1,

@@ -475,6 +475,10 @@ impl Node {
         let lm_due = k.is_multiple_of(every(self.cfg.landmark_rate, step));
         let rel_due = k.is_multiple_of(every(self.cfg.relative_rate, step));
         let mut transforms = Vec::new();
+        if laser_due {
+            // Every robot's fan at once (in parallel); the scans below use them.
+            self.sim.prepare_scans();
+        }
         for i in 0..self.io.len() {
             let r = &self.sim.robots()[i];
             let name = r.config.name.clone();
@@ -525,7 +529,8 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     let cfg = ros.config();
     let world = load_world(&cfg)?;
     let robots = robot_configs(&cfg, &world)?;
-    let sim = Sim::new(world, robots, cfg.seed as u64).context("robots")?;
+    let mut sim = Sim::new(world, robots, cfg.seed as u64).context("robots")?;
+    sim.set_threads(cfg.threads as usize);
     let latched = ros.publisher::<OccupancyGrid>("/sim/world", qos::latched())?;
     latched
         .publish(convert::grid_message(sim.world(), &Time::default()))
@@ -578,13 +583,16 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     let clock = ros.publisher::<Clock>("/clock", qos::clock())?;
     let tf = ros.tf_broadcaster()?;
     log::info!(
-        "world '{}' ({} x {} cells at {} m), {} robots, real-time factor {}",
+        "world '{}' ({} x {} cells at {} m), {} robots, real-time factor {}, ray casting on \
+         the {} kernel, {} threads",
         sim.world().name,
         sim.world().grid.width(),
         sim.world().grid.height(),
         sim.world().grid.resolution(),
         sim.robots().len(),
-        cfg.real_time_factor
+        cfg.real_time_factor,
+        multibot_sim::grid::Kernel::best(),
+        sim.threads()
     );
     let arena = if cfg.game {
         let (ox, oy) = sim.world().grid.origin();
