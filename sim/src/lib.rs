@@ -10,6 +10,7 @@ pub mod game;
 pub mod odometry;
 pub mod sensors;
 
+mod workers;
 pub mod world;
 
 pub use world::{Landmark, World, WorldError};

@@ -12,7 +12,9 @@ use crate::dynamics::{self, WheelParams, WheelState};
 use crate::grid::{fan_directions, RayCaster};
 use crate::odometry::{Odometry, OdometryNoise};
 use crate::sensors::{Bearing, BearingSensor, RelativeObservation, RelativeSensor};
+use crate::workers::Workers;
 use crate::world::World;
+use std::sync::Arc;
 
 /// How a robot is driven.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -174,7 +176,7 @@ fn iso(p: (f64, f64, f64)) -> Isometry2<f64> {
 /// The simulation.
 pub struct Sim {
     world: World,
-    caster: RayCaster,
+    caster: Arc<RayCaster>,
     robots: Vec<Robot>,
     time: f64,
     rng: ChaCha8Rng,
@@ -186,6 +188,8 @@ pub struct Sim {
     version: u64,
     /// Noise-free laser ranges of [`Sim::prepare_scans`], per robot, for `version`.
     prepared: Prepared,
+    /// `threads - 1` parked helpers, started at the first parallel tick.
+    workers: Option<Workers>,
 }
 
 /// Noise-free scans computed ahead, for one state of the simulation.
@@ -201,16 +205,64 @@ struct Prepared {
 /// Beams per work item when scans are cast on several threads.
 const SCAN_BLOCK: usize = 270;
 
-/// A block of one fan's beams and where their ranges go.
-type ScanItem<'a> = (&'a Fan, &'a [[f64; 2]], &'a mut [f64]);
-
 /// One robot's laser fan for a scan: start, beam directions, the other robots' discs.
 struct Fan {
     origin: Point2<f64>,
     dirs: Vec<[f64; 2]>,
-    /// Centre and radius of every other robot.
-    others: Vec<(Vector2<f64>, f64)>,
+    /// Every other robot's disc and the beams that may meet it.
+    others: Vec<Other>,
     max_range: f64,
+}
+
+/// Another robot as a laser fan sees it.
+struct Other {
+    centre: Vector2<f64>,
+    radius: f64,
+    /// Beam index ranges (inclusive) that may meet the disc: a conservative window around
+    /// its bearing (every other beam misses it, so testing only these changes no range).
+    windows: [(i64, i64); 2],
+}
+
+impl Other {
+    /// The disc of centre `c` and radius `rad` seen from `origin` by beams at headings
+    /// `theta0 + i inc`, `i < beams`.
+    fn new(
+        origin: Point2<f64>,
+        c: Vector2<f64>,
+        rad: f64,
+        theta0: f64,
+        inc: f64,
+        beams: usize,
+    ) -> Other {
+        let all = [(0, beams as i64 - 1), (1, 0)];
+        let oc = c - origin.coords;
+        let dist = oc.norm();
+        let windows = if !(inc > 0.0 && dist > rad * (1.0 + 1e-9) + 1e-9) {
+            // One beam, or the fan starts inside (or on) the disc: test every beam.
+            all
+        } else {
+            // Beams within the disc's half-angle of its bearing, widened by two beams and
+            // 1e-6 rad: beam directions are within a few ulp of their headings, and a beam
+            // that far outside the tangent misses the disc by far more than the test's
+            // rounding (it is only skipped where the exact test would say no, too).
+            let half = (rad / dist).min(1.0).asin() + 1e-6 + 2.0 * inc;
+            let bearing = oc.y.atan2(oc.x);
+            let tau = std::f64::consts::TAU;
+            let a = (bearing - half - theta0).rem_euclid(tau);
+            let b = a + 2.0 * half;
+            let range = |lo: f64, hi: f64| ((lo / inc).floor() as i64, (hi / inc).ceil() as i64);
+            if 2.0 * half >= tau {
+                all
+            } else {
+                [range(a, b), range(a - tau, b - tau)]
+            }
+        };
+        Other {
+            centre: c,
+            radius: rad,
+            windows,
+        }
+    }
 }
 
 impl Fan {
@@ -223,13 +275,24 @@ impl Fan {
         // Beam directions once per scan, by rotation (within ~1 ulp of sin_cos of each beam
         // angle; see multibot_grid::fan_directions), shared by the grid cast and the
         // robot-disc test below; a beam's direction depends only on its index.
+        let theta0 = yaw + l.angle_min();
+        let inc = l.angle_increment();
         let mut dirs = vec![[0.0; 2]; l.beams];
-        fan_directions(yaw + l.angle_min(), l.angle_increment(), &mut dirs);
+        fan_directions(theta0, inc, &mut dirs);
         let others = robots
             .iter()
             .enumerate()
             .filter(|(j, _)| *j != i)
-            .map(|(_, o)| (o.pose.translation.vector, o.config.radius))
+            .map(|(_, o)| {
+                Other::new(
+                    origin,
+                    o.pose.translation.vector,
+                    o.config.radius,
+                    theta0,
+                    inc,
+                    l.beams,
+                )
+            })
             .collect();
         Some(Fan {
             origin,
@@ -239,30 +302,41 @@ impl Fan {
         })
     }
 
-    /// Noise-free ranges (m) along `dirs` (some of the fan's beams) into `out`: the grid's
-    /// (as f32, as the scan carries it), then the nearest other robot's disc, capped at the
-    /// maximum range.
-    fn cast(&self, caster: &RayCaster, dirs: &[[f64; 2]], out: &mut [f64]) {
+    /// Noise-free ranges (m) of beams `first..first + out.len()` of the fan (`dirs` are
+    /// theirs) into `out`: the grid's (as f32, as the scan carries it), then the nearest other
+    /// robot's disc, capped at the maximum range.
+    fn cast(&self, caster: &RayCaster, first: usize, dirs: &[[f64; 2]], out: &mut [f64]) {
         let mut grid = [0f32; SCAN_BLOCK];
-        for (d, o) in dirs.chunks(SCAN_BLOCK).zip(out.chunks_mut(SCAN_BLOCK)) {
+        for (k, (d, o)) in dirs
+            .chunks(SCAN_BLOCK)
+            .zip(out.chunks_mut(SCAN_BLOCK))
+            .enumerate()
+        {
             let g = &mut grid[..d.len()];
             caster.cast_fan_dirs(self.origin.x, self.origin.y, d, g);
-            for ((o, &range), &[dx, dy]) in o.iter_mut().zip(g.iter()).zip(d) {
-                let dir = Vector2::new(dx, dy);
-                let mut t_min = (range as f64).min(self.max_range);
-                for (c, rad) in &self.others {
-                    // Ray-disc entry: |o + t dir - c| = rad.
-                    let oc = self.origin.coords - c;
-                    let b = oc.dot(&dir);
-                    let disc = b * b - (oc.norm_squared() - rad * rad);
-                    if disc >= 0.0 {
-                        let t = -b - disc.sqrt();
-                        if t >= 0.0 && t < t_min {
-                            t_min = t;
+            for (o, &range) in o.iter_mut().zip(g.iter()) {
+                *o = (range as f64).min(self.max_range);
+            }
+            let start = (first + k * SCAN_BLOCK) as i64;
+            let end = start + d.len() as i64 - 1;
+            for other in &self.others {
+                let oc = self.origin.coords - other.centre;
+                let c = oc.norm_squared() - other.radius * other.radius;
+                for &(lo, hi) in &other.windows {
+                    for i in lo.max(start)..=hi.min(end) {
+                        let j = (i - start) as usize;
+                        // Ray-disc entry: |o + t dir - c| = rad.
+                        let [dx, dy] = d[j];
+                        let b = oc.dot(&Vector2::new(dx, dy));
+                        let disc = b * b - c;
+                        if disc >= 0.0 {
+                            let t = -b - disc.sqrt();
+                            if t >= 0.0 && t < o[j] {
+                                o[j] = t;
+                            }
                         }
                     }
                 }
-                *o = t_min;
             }
         }
     }
@@ -290,7 +364,7 @@ impl Sim {
                     .filter_map(|r| r.relative.map(|b| b.max_range)),
             )
             .fold(10.0f64, f64::max);
-        let caster = RayCaster::new(&world.grid, max_range);
+        let caster = Arc::new(RayCaster::new(&world.grid, max_range));
         let mut sim = Sim {
             world,
             caster,
@@ -301,6 +375,7 @@ impl Sim {
             threads: all_cores(),
             version: 0,
             prepared: Prepared::default(),
+            workers: None,
         };
         for cfg in robots {
             sim.add_robot(cfg)?;
@@ -545,39 +620,72 @@ impl Sim {
         let fans: Vec<Option<Fan>> = (0..n).map(|i| Fan::of(&self.robots, i)).collect();
         // Then the beams in blocks of SCAN_BLOCK, each block alone (a beam's range does not
         // depend on the others), taken from a shared counter by `threads` threads.
-        let mut items: Vec<ScanItem> = Vec::new();
-        for (fan, out) in fans.iter().zip(p.ranges.iter_mut()) {
+        let mut items: Vec<(usize, usize, usize)> = Vec::new(); // (robot, first beam, beams)
+        for (i, fan) in fans.iter().enumerate() {
             let Some(fan) = fan else { continue };
+            let out = &mut p.ranges[i];
             out.clear();
             out.resize(fan.dirs.len(), 0.0);
-            for (d, o) in fan.dirs.chunks(SCAN_BLOCK).zip(out.chunks_mut(SCAN_BLOCK)) {
-                items.push((fan, d, o));
+            for first in (0..fan.dirs.len()).step_by(SCAN_BLOCK) {
+                items.push((i, first, SCAN_BLOCK.min(fan.dirs.len() - first)));
             }
         }
-        let caster = &self.caster;
         let threads = self.threads.clamp(1, items.len().max(1));
         if threads == 1 {
-            for (fan, d, o) in items {
-                fan.cast(caster, d, o);
+            for &(i, first, len) in &items {
+                let fan = fans[i].as_ref().expect("laser robot");
+                let d = &fan.dirs[first..first + len];
+                fan.cast(&self.caster, first, d, &mut p.ranges[i][first..first + len]);
             }
         } else {
             use std::sync::atomic::{AtomicUsize, Ordering};
-            use std::sync::Mutex;
-            let next = AtomicUsize::new(0);
-            let items: Vec<Mutex<_>> = items.into_iter().map(Mutex::new).collect();
-            let work = || loop {
-                let k = next.fetch_add(1, Ordering::Relaxed);
-                let Some(item) = items.get(k) else { break };
-                let mut item = item.lock().unwrap_or_else(|e| e.into_inner());
-                let (fan, d, o) = &mut *item;
-                fan.cast(caster, d, o);
+            if self.workers.as_ref().map(|w| w.len()) != Some(threads - 1) {
+                self.workers = Some(Workers::new(threads - 1));
+            }
+            let fans = Arc::new(fans);
+            let items = Arc::new(items);
+            let next = Arc::new(AtomicUsize::new(0));
+            let (tx, rx) = std::sync::mpsc::channel::<(usize, Vec<f64>)>();
+            let job = {
+                let (fans, items, caster) = (fans.clone(), items.clone(), self.caster.clone());
+                Arc::new(move || loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&(i, first, len)) = items.get(k) else {
+                        break;
+                    };
+                    let fan = fans[i].as_ref().expect("laser robot");
+                    let mut out = vec![0.0; len];
+                    fan.cast(&caster, first, &fan.dirs[first..first + len], &mut out);
+                    if tx.send((k, out)).is_err() {
+                        break;
+                    }
+                })
             };
-            std::thread::scope(|sc| {
-                for _ in 1..threads {
-                    sc.spawn(work);
+            self.workers.as_ref().expect("started above").run(job);
+            // Every block's ranges, from whichever thread cast it (a worker that died
+            // leaves its blocks to be cast here).
+            let mut done = vec![false; items.len()];
+            let mut left = items.len();
+            while left > 0 {
+                let Ok((k, out)) = rx.recv_timeout(std::time::Duration::from_secs(10)) else {
+                    break;
+                };
+                let (i, first, len) = items[k];
+                p.ranges[i][first..first + len].copy_from_slice(&out);
+                done[k] = true;
+                left -= 1;
+            }
+            for (k, &(i, first, len)) in items.iter().enumerate() {
+                if !done[k] {
+                    let fan = fans[i].as_ref().expect("laser robot");
+                    let d = &fan.dirs[first..first + len];
+                    fan.cast(&self.caster, first, d, &mut p.ranges[i][first..first + len]);
                 }
-                work();
-            });
+            }
+            for (i, f) in fans.iter().enumerate() {
+                p.ready[i] = f.is_some();
+            }
+            return;
         }
         for (i, f) in fans.iter().enumerate() {
             p.ready[i] = f.is_some();
@@ -600,7 +708,7 @@ impl Sim {
         out.clear();
         if let Some(fan) = Fan::of(robots, i) {
             out.resize(fan.dirs.len(), 0.0);
-            fan.cast(caster, &fan.dirs, out);
+            fan.cast(caster, 0, &fan.dirs, out);
         }
     }
 
@@ -1024,5 +1132,81 @@ mod tests {
         assert!(sim.threads() >= 1);
         sim.set_threads(5);
         assert_eq!(sim.threads(), 5);
+    }
+
+    #[test]
+    fn disc_windows_skip_only_beams_that_miss() {
+        // The fan's per-robot beam windows against testing every beam of every disc, bit
+        // for bit: robots near and far, touching, overlapping the laser, behind it, at every
+        // yaw and across the fan's wrap-around, narrow and full fans.
+        use rand::Rng;
+        let world = World::embedded("lab").unwrap();
+        let caster = RayCaster::new(&world.grid, 10.0);
+        let mut rng = ChaCha8Rng::seed_from_u64(77);
+        for case in 0..400 {
+            let fov = [std::f64::consts::TAU, 4.71238898, 1.0, 0.05][case % 4];
+            let beams = [1080, 360, 7, 2][case % 4];
+            let laser = LaserConfig {
+                fov,
+                beams,
+                ..Default::default()
+            };
+            let pose = |rng: &mut ChaCha8Rng| {
+                (
+                    rng.random_range(0.5..4.5),
+                    rng.random_range(0.5..4.5),
+                    rng.random_range(-4.0..4.0),
+                )
+            };
+            let mut robots = Vec::new();
+            let p0 = pose(&mut rng);
+            let mut r0 = RobotConfig::new("r0", p0);
+            r0.laser = Some(laser);
+            robots.push(r0);
+            for k in 1..6 {
+                // Some robots right at the laser (closer than their radius), some touching.
+                let p = match k {
+                    1 => (p0.0 + 0.05, p0.1, 0.0),
+                    2 => (p0.0 + 0.1 + 0.2 * p0.2.cos(), p0.1 + 0.2 * p0.2.sin(), 0.0),
+                    _ => pose(&mut rng),
+                };
+                robots.push(RobotConfig::new(&format!("r{k}"), p));
+            }
+            // Build robots directly (overlaps are allowed here: only the scan maths counts).
+            let robots: Vec<Robot> = robots
+                .into_iter()
+                .map(|cfg| Robot {
+                    odometry: Odometry::new(cfg.odometry),
+                    pose: iso(cfg.start),
+                    config: cfg,
+                    twist: Twist2::default(),
+                    command: Twist2::default(),
+                    effort: [0.0; 2],
+                    wheels: WheelState::default(),
+                    collisions: 0,
+                })
+                .collect();
+            let fan = Fan::of(&robots, 0).unwrap();
+            let mut got = vec![0.0; beams];
+            fan.cast(&caster, 0, &fan.dirs, &mut got);
+            let mut grid = vec![0f32; beams];
+            caster.cast_fan_dirs(fan.origin.x, fan.origin.y, &fan.dirs, &mut grid);
+            for (b, &[dx, dy]) in fan.dirs.iter().enumerate() {
+                let dir = Vector2::new(dx, dy);
+                let mut d = (grid[b] as f64).min(laser.max_range);
+                for o in &robots[1..] {
+                    let oc = fan.origin.coords - o.pose.translation.vector;
+                    let bb = oc.dot(&dir);
+                    let disc = bb * bb - (oc.norm_squared() - o.config.radius * o.config.radius);
+                    if disc >= 0.0 {
+                        let t = -bb - disc.sqrt();
+                        if t >= 0.0 && t < d {
+                            d = t;
+                        }
+                    }
+                }
+                assert_eq!(got[b].to_bits(), d.to_bits(), "case {case} beam {b}");
+            }
+        }
     }
 }
