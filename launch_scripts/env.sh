@@ -1,6 +1,9 @@
 # Source me: the venv (rclpy, our interface packages) and loopback-only DDS defaults.
 # shellcheck shell=bash
 _mb_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+# A sourced /opt/ros would shadow the venv's wheels: take it out first.
+# shellcheck disable=SC1091
+. "$_mb_root/launch_scripts/ros_env_clean.sh"
 # shellcheck disable=SC1091
 . "$_mb_root/.venv/bin/activate"
 export MULTIBOT_ROOT="$_mb_root"

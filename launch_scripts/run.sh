@@ -13,5 +13,7 @@ cd "$ROOT"
 if [ "${1:-}" = "--no-setup" ]; then shift; else launch_scripts/setup.sh; fi
 # shellcheck disable=SC1091
 . launch_scripts/env.sh
-export ROS_DOMAIN_ID=${ROS_DOMAIN_ID_RUN:-$(( 100 + RANDOM % 100 ))}
+# A domain id clear of the kernel's ephemeral ports and of other runs and tests on this
+# machine (multibot_launch/domains.py), unless ROS_DOMAIN_ID_RUN names one.
+export ROS_DOMAIN_ID=${ROS_DOMAIN_ID_RUN:-$(cd "$ROOT/launch_scripts" && python -m multibot_launch.domains)}
 exec python launch_scripts/launch.py explore "$@"

@@ -9,6 +9,9 @@
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
+# A sourced /opt/ros would shadow the venv's wheels in the builds below.
+# shellcheck disable=SC1091
+. "$ROOT/launch_scripts/ros_env_clean.sh"
 VENV="$ROOT/.venv"
 STAMPS="$VENV/.stamps"
 BUILD_CARGO=1
@@ -19,6 +22,10 @@ for a in "$@"; do
   esac
 done
 log() { echo "[setup] $*"; }
+# Each step that ran reports how long it took.
+T_ALL=$SECONDS
+T_STEP=$SECONDS
+step_done() { log "$1 took $((SECONDS - T_STEP)) s"; T_STEP=$SECONDS; }
 hash_of() { cat "$@" | sha256sum | cut -d' ' -f1; }
 
 # --- 1. system packages ---------------------------------------------------------------
@@ -31,7 +38,10 @@ if [ -z "$PY" ]; then
   done
 fi
 need_apt=()
-command -v cc >/dev/null 2>&1 || need_apt+=(build-essential)
+# A C and a C++ compiler: the interface packages' typesupport is C and C++ (cmake), and
+# some Rust dependencies build C code.
+{ command -v cc >/dev/null 2>&1 && { command -v c++ >/dev/null 2>&1 || command -v g++ >/dev/null 2>&1; }; } \
+  || need_apt+=(build-essential)
 if [ -z "$PY" ] || ! "$PY" -c 'import sysconfig, os, sys; sys.exit(0 if os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h")) else 1)' 2>/dev/null \
    || ! "$PY" -c 'import venv, ensurepip' 2>/dev/null; then
   need_apt+=(python3.11 python3.11-dev python3.11-venv)
@@ -42,6 +52,7 @@ if [ ${#need_apt[@]} -gt 0 ]; then
   $SUDO apt-get update -q
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q "${need_apt[@]}"
   PY=/usr/bin/python3.11
+  step_done "system packages"
 fi
 command -v cargo >/dev/null 2>&1 || { echo "setup.sh: cargo not found: install the Rust toolchain (rustup) first" >&2; exit 1; }
 
@@ -68,6 +79,7 @@ if [ "$(cat "$STAMPS/pip" 2>/dev/null)" != "$(hash_of "$REQ")" ]; then
     -e "s#/opt/python/cp311-cp311/include/python3.11#${PYINC}#g"
   hash_of "$REQ" > "$STAMPS/pip"
   rm -f "$STAMPS"/iface-*
+  step_done "Python packages"
 fi
 
 # --- 3. interface packages into the venv prefix (no run-time environment needed) -------------
@@ -86,6 +98,7 @@ for pkg in tf2_msgs multibot_msgs; do
       && cmake --install "$bdir" >>"$bdir.log" 2>&1 \
       || { echo "setup.sh: building $pkg failed; log: $bdir.log" >&2; tail -30 "$bdir.log" >&2; exit 1; }
     echo "$h" > "$STAMPS/iface-$pkg"
+    step_done "interface package $pkg"
   fi
 done
 python -c 'import rclpy, multibot_msgs.msg, tf2_msgs.msg' \
@@ -93,8 +106,15 @@ python -c 'import rclpy, multibot_msgs.msg, tf2_msgs.msg' \
 
 # --- 4. Rust workspace ---------------------------------------------------------------------
 if [ "$BUILD_CARGO" = 1 ]; then
-  log "building the Rust workspace (release)"
-  cargo build --release --workspace --bins --quiet
+  if [ -d "$ROOT/target/release/.fingerprint" ]; then
+    log "building the Rust workspace (release)"
+    cargo build --release --workspace --bins --quiet
+  else
+    # The first build compiles every dependency: show its progress.
+    log "building the Rust workspace (release), first build: about 6-10 minutes on 2 cores"
+    cargo build --release --workspace --bins
+  fi
+  step_done "Rust build"
 fi
 # --- 5. kernel socket buffer limits (the DDS profile and the nodes ask for 4 MB) -----------
 WANT=4194304
@@ -105,4 +125,4 @@ if [ "$RMEM" -lt "$WANT" ] || [ "$WMEM" -lt "$WANT" ]; then
       "messages over about 200 KB (maps) may arrive late or not at all under load; raise them with:" \
       "sudo sysctl -w net.core.rmem_max=$WANT net.core.wmem_max=$WANT"
 fi
-log "ready: . launch_scripts/env.sh to use rclpy and the nodes from a shell"
+log "ready in $((SECONDS - T_ALL)) s: . launch_scripts/env.sh to use rclpy and the nodes from a shell"

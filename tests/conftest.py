@@ -13,31 +13,20 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "launch_scripts"))
+from multibot_launch import domains  # noqa: E402
 PROFILE = os.environ.get("MULTIBOT_PROFILE", "release")
 BIN = ROOT / "target" / PROFILE
 
-# Domains 1..232 (the valid ROS domain ids), starting at an offset from the process id, each
-# claimed with a lock file held for the rest of the run, so that two test runs on one
-# machine never share one (messages of another run would be seen as this run's).
-_domains = itertools.count((os.getpid() * 17) % 232)
-_claims = []
-LOCKS = Path(os.environ.get("MULTIBOT_DOMAIN_LOCKS", "/tmp/multibot-domains"))
+# Safe domain ids (0..101 and 215..232, clear of the kernel's ephemeral ports; see
+# multibot_launch/domains.py), each claimed with a lock file held for the rest of the run, so
+# that two test runs on one machine never share one (messages of another run would be seen
+# as this run's).
+_domains = itertools.count((os.getpid() * 17) % len(domains.SAFE))
 
 
 def next_domain():
-    import fcntl
-    LOCKS.mkdir(parents=True, exist_ok=True)
-    for _ in range(232):
-        d = 1 + next(_domains) % 232
-        f = open(LOCKS / f"{d}.lock", "w")
-        try:
-            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            f.close()
-            continue
-        _claims.append(f)
-        return d
-    raise RuntimeError("every ROS domain id 1..232 is claimed by a running test")
+    return domains.claim(next(_domains))
 
 
 def binary(name):

@@ -13,6 +13,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "launch_scripts"))
+from multibot_launch import domains  # noqa: E402
 RUST = str(ROOT / "target" / "release" / "multibot_dds_bench")
 PY = [sys.executable, str(ROOT / "launch_scripts" / "bench" / "dds_peer.py")]
 SIZES = {"100B": 100, "8KB": 8 * 1024, "160KB": 160 * 1024, "1MB": 1024 * 1024}
@@ -77,7 +79,7 @@ def main():
     env_extra = dict(kv.split("=", 1) for kv in a.env)
     seconds = 1.0 if a.quick else a.seconds
     results = []
-    domain = 150 + os.getpid() % 50
+    domain = domains.claim()
     print(f"{'size':>6} {'rate':>5} {'pair':>13} {'delivered':>11} {'p50 ms':>8} {'p90 ms':>8} {'p99 ms':>8} {'max ms':>8}")
     for size_name in a.sizes.split(","):
         for rate in [int(r) for r in a.rates.split(",")]:

@@ -13,8 +13,8 @@ maps each process to its UDP ports, hence its DDS participant id
     python launch_scripts/bench/discovery.py --rust 20 --rclpy 2 --runs 5
 
 Prints one line per run and a summary; `--json FILE` writes every run's figures. The default
-domains (150 and up) stay clear of the tests' 1..100; their ports lie in the kernel's ephemeral
-range, so now and then another socket takes a participant-id slot, which only shifts the ids.
+domains are claimed like the tests' (`multibot_launch.domains`: ids clear of the kernel's
+ephemeral ports, locked against other runs); `--domain N` uses N, N+1, ... instead.
 `--probe` runs another build of the probe (e.g. one from before a change) for comparisons.
 """
 import argparse
@@ -28,6 +28,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "launch_scripts"))
+from multibot_launch import domains  # noqa: E402
 RUST = str(ROOT / "target" / "release" / "multibot_discovery_probe")
 
 
@@ -155,7 +157,8 @@ def main():
     ap.add_argument("--rclpy", type=int, default=0, help="rclpy peers per run")
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--duration", type=float, default=20.0, help="seconds each probe runs")
-    ap.add_argument("--domain", type=int, default=150, help="first ROS domain (one per run)")
+    ap.add_argument("--domain", type=int, default=None,
+                    help="first ROS domain (one per run; default: claimed safe ones)")
     ap.add_argument("--stagger", type=float, default=0.0, help="seconds between Rust probe starts")
     ap.add_argument("--rclpy-first", type=float, default=0.0,
                     help="start the rclpy peers this many seconds before the Rust probes")
@@ -169,7 +172,8 @@ def main():
         Path(a.log_dir).mkdir(parents=True, exist_ok=True)
     runs = []
     for k in range(a.runs):
-        r = run_once(a.domain + k, a.rust, a.rclpy, a.duration, a.log_dir, a.stagger, a.rclpy_first, a.probe)
+        domain = domains.claim() if a.domain is None else a.domain + k
+        r = run_once(domain, a.rust, a.rclpy, a.duration, a.log_dir, a.stagger, a.rclpy_first, a.probe)
         runs.append(r)
         desc = ", ".join(f"{m['reader_kind']}{m['reader']}(pid {m['reader_pid']})<-{m['writer_kind']}{m['writer']}"
                          f"(pid {m['writer_pid']})" for m in r["missing_pairs"][:12])

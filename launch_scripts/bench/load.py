@@ -30,6 +30,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "launch_scripts"))
+from multibot_launch import domains  # noqa: E402
 
 
 def robot_names(n):
@@ -149,7 +151,7 @@ def main():
     ap.add_argument("--no-localizers", action="store_true", help="the simulator alone")
     a = ap.parse_args()
     import rclpy
-    domain = 150 + os.getpid() % 50
+    domain = domains.claim()
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     bin_dir = ROOT / "target" / "release"
     names = robot_names(a.robots)

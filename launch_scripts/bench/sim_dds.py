@@ -6,6 +6,7 @@ simulated second (10 expected), once with the simulator on one thread and once o
 (its `threads` parameter). Target: >= 40x real time."""
 import argparse
 import os
+import sys
 import subprocess
 import time
 from pathlib import Path
@@ -16,6 +17,8 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "launch_scripts"))
+from multibot_launch import domains  # noqa: E402
 
 
 def main():
@@ -30,7 +33,7 @@ def main():
 
 
 def measure(a, threads):
-    domain = 120 + (os.getpid() + threads) % 30
+    domain = domains.claim()
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     names = ", ".join(f"robot{i + 1}" for i in range(a.robots))
     sim = subprocess.Popen([str(ROOT / "target/release/multibot_sim"), "--ros-args", "-p", "world:=office",

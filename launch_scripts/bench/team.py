@@ -29,6 +29,8 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "launch_scripts"))
+from multibot_launch import domains  # noqa: E402
 TOOL = ROOT / "target" / "release" / "world_tool"
 OFFICE_STARTS = [(1.5, 8.0, 0.0), (3.0, 8.0, 0.0), (4.5, 8.0, 0.0)]
 TARGETS = {"office": 0.90, "cave": 0.85, "random": 0.85, "generated": 0.85}
@@ -121,7 +123,7 @@ def run_one(world_opt, poses, seed, n, a, out_dir, label, duration=None):
     params = out_dir / f"{label}.yaml"
     params.write_text(json.dumps({"launch": {"world": world_opt, "seed": seed, "robots": robots}}))
     run_dir = out_dir / label
-    domain = 150 + (os.getpid() + hash(label)) % 80
+    domain = domains.claim()
     cmd = [sys.executable, str(ROOT / "launch_scripts" / "launch.py"), "explore", "--params", str(params),
            "--duration", str(duration or a.duration), "--rtf", str(a.rtf), "--run-dir", str(run_dir), "--no-record",
            "--domain", str(domain)]

@@ -15,6 +15,8 @@ from datetime import datetime
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "launch_scripts"))
+from multibot_launch import domains  # noqa: E402
 
 
 def main():
@@ -26,7 +28,7 @@ def main():
     ap.add_argument("--no-record", action="store_true")
     a = ap.parse_args()
     run_dir = ROOT / "target" / "bench_system" / f"{datetime.now():%Y%m%d-%H%M%S}-{a.scenario}"
-    domain = 150 + os.getpid() % 50
+    domain = domains.claim()
     cmd = [sys.executable, str(ROOT / "launch_scripts" / "launch.py"), a.scenario, "--duration", str(a.duration),
            "--run-dir", str(run_dir), "--domain", str(domain)]
     if a.rtf:

@@ -16,6 +16,7 @@ import time
 from datetime import datetime
 from pathlib import Path
 
+from . import domains
 from .files import write_atomic
 from .scenario import ROOT, UsageError, known_scenarios, load
 from .supervisor import Supervisor, describe_exit, tail
@@ -83,6 +84,13 @@ class Run:
         domain = a.domain if a.domain is not None else int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
         if not 0 <= domain <= 232:
             raise UsageError(f"--domain {domain}: must be in 0..232")
+        if not domains.is_safe(domain):
+            say(f"warning: ROS domain {domain} uses UDP ports {7400 + 250 * domain}-{7649 + 250 * domain}, inside "
+                "the kernel's ephemeral port range (32768-60999 by default), where another socket may take a "
+                "participant's port; domains 0..101 and 215..232 are clear of it")
+        if not domains.hold(domain):
+            say(f"warning: ROS domain {domain} is in use by another multibot run or test on this machine: "
+                "their messages will mix with this run's")
         self.domain = domain
         if a.scenario not in known_scenarios():
             raise UsageError(f"unknown scenario '{a.scenario}' (known: {', '.join(known_scenarios())})")
