@@ -11,6 +11,11 @@
 //!   waypoint ahead plus the path length from it) for `progress_timeout` is a failure: within `early_failure` of the action's start the next-best candidate of the
 //!   same plan is taken (the failed goal blacklisted), later a fresh cycle runs with the
 //!   goal blacklisted.
+//! - A goal that was reached but whose frontier stays (cells the sensor cannot see from
+//!   there: in its blind sector, below its minimum range, behind the robot's own body) would
+//!   be chosen again at once, and the robot would stand on it for ever. Reached goals are
+//!   remembered: a candidate within `goal_tolerance` of the robot (a no-op) is dropped, and
+//!   one within `goal_tolerance` of a goal reached before is ranked after every other.
 //! - Team coordination: what the sensor would see from a teammate's current goal counts
 //!   as seen (Burgard et al.'s discounting: a candidate is worth only what nobody else is
 //!   about to reveal), and candidates whose goal lies within `team_radius` of a teammate's
@@ -121,6 +126,8 @@ pub struct Executive {
     accounted: Vec<(f64, f64)>,
     failures: usize,
     cycles: usize,
+    /// Goals reached (see the module docs); cleared by [`Executive::reset`].
+    reached: Vec<(f64, f64)>,
 }
 
 /// A teammate's goal within this distance of one already planned with is the same claim
@@ -147,6 +154,7 @@ impl Executive {
             accounted: vec![],
             failures: 0,
             cycles: 0,
+            reached: vec![],
         })
     }
 
@@ -195,6 +203,12 @@ impl Executive {
         self.last_cycle = f64::NEG_INFINITY;
         self.need_cycle = true;
         self.accounted.clear();
+        self.reached.clear();
+    }
+
+    /// Goals reached so far whose candidates rank last (see the module docs).
+    pub fn reached_goals(&self) -> &[(f64, f64)] {
+        &self.reached
     }
 
     fn set_action(&mut self, action: Option<NewAction>, t: f64) {
@@ -238,6 +252,9 @@ impl Executive {
         let (idx, goal) = (a.candidate, a.goal);
         if d(&goal) < self.config.goal_tolerance {
             self.need_cycle = true;
+            if !self.reached.contains(&goal) {
+                self.reached.push(goal);
+            }
             return Progress::Reached;
         }
         // Distance still to go along the path (a detour away from the goal is progress).
@@ -346,6 +363,13 @@ impl Executive {
             teammate_goals,
             self.config.team_radius,
         );
+        let here = (robot.pose.translation.x, robot.pose.translation.y);
+        settle_reached(
+            &mut result.candidates,
+            here,
+            &self.reached,
+            self.config.goal_tolerance,
+        );
         self.cycles += 1;
         self.last_cycle = t;
         self.need_cycle = false;
@@ -354,6 +378,29 @@ impl Executive {
         self.set_action(best, t);
         Ok(self.plan.insert(result))
     }
+}
+
+/// Candidates within `tolerance` of the robot at `here` are dropped (reached the moment they
+/// start), unless nothing else is left; then those within `tolerance` of a `reached` goal go
+/// last (stable: the order is kept within both groups).
+pub fn settle_reached(
+    candidates: &mut Vec<Candidate>,
+    here: (f64, f64),
+    reached: &[(f64, f64)],
+    tolerance: f64,
+) {
+    let near = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).hypot(a.1 - b.1) < tolerance;
+    if candidates.iter().any(|c| !near(c.goal, here)) {
+        candidates.retain(|c| !near(c.goal, here));
+    }
+    if reached.is_empty() {
+        return;
+    }
+    let (fresh, old): (Vec<Candidate>, Vec<Candidate>) = std::mem::take(candidates)
+        .into_iter()
+        .partition(|c| !reached.iter().any(|&g| near(c.goal, g)));
+    candidates.extend(fresh);
+    candidates.extend(old);
 }
 
 /// Stable partition: candidates farther than `radius` from every teammate goal first (in
@@ -432,6 +479,49 @@ mod tests {
         assert_eq!(e.on_position(1.0, (2.0, 1.5)), Progress::Running);
         assert_eq!(e.on_position(2.0, a.goal), Progress::Reached);
         assert!(e.cycle_due(2.0));
+    }
+
+    #[test]
+    fn a_reached_goal_whose_frontier_stays_is_not_chosen_again() {
+        // The frontier next to the goal stays (say it lies in the sensor's blind sector):
+        // the map does not change. Once the goal is reached, the next cycle must not send
+        // the robot to the spot it stands on, and goals reached before rank last.
+        let mut e = exec();
+        let g = room();
+        e.cycle(0.0, &g, &robot(1.0, 1.5), &[], &[]).unwrap();
+        let first = e.action().unwrap().goal;
+        assert_eq!(e.on_position(3.0, first), Progress::Reached);
+        assert_eq!(e.reached_goals(), &[first]);
+        e.cycle(3.0, &g, &robot(first.0, first.1), &[], &[])
+            .unwrap();
+        let second = e.action().unwrap().goal;
+        let d = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).hypot(a.1 - b.1);
+        assert!(
+            d(second, first) >= 0.3,
+            "the same spot again: {first:?} then {second:?}"
+        );
+        // Back at the start, the first goal (still the nearest frontier) ranks after the
+        // other region's.
+        e.cycle(6.0, &g, &robot(1.0, 1.5), &[], &[]).unwrap();
+        let plan = e.last_plan().unwrap();
+        let last = plan.candidates.iter().rposition(|c| d(c.goal, first) < 0.3);
+        let fresh = plan.candidates.iter().position(|c| d(c.goal, first) >= 0.3);
+        assert!(
+            fresh.is_some() && last.is_none_or(|l| l > fresh.unwrap()),
+            "{:?}",
+            plan.candidates
+        );
+        assert!(d(e.action().unwrap().goal, first) >= 0.3);
+        // Only candidates at the robot: kept (nothing else to do), not dropped.
+        let mut only = plan.candidates.clone();
+        only.retain(|c| d(c.goal, first) < 0.3);
+        if !only.is_empty() {
+            let n = only.len();
+            settle_reached(&mut only, first, &[], 0.3);
+            assert_eq!(only.len(), n);
+        }
+        e.reset(true);
+        assert!(e.reached_goals().is_empty());
     }
 
     #[test]
