@@ -1,7 +1,20 @@
-//! Reading and writing pose graphs in the g2o text format: `VERTEX_SE2 id x y theta`,
-//! `EDGE_SE2 from to dx dy dtheta i11 i12 i13 i22 i23 i33` (the upper triangle of the
-//! information matrix, row by row) and `FIX id`. Other lines are refused, except comments
-//! (`#`) and blank lines.
+//! Reading and writing 2D pose graphs in the three text formats the public benchmarks come
+//! in ([`Format`]):
+//!
+//! - **g2o**: `VERTEX_SE2 id x y theta`, `EDGE_SE2 from to dx dy dtheta i11 i12 i13 i22 i23
+//!   i33` (the upper triangle of the information matrix, row by row) and `FIX id`;
+//! - **TORO**: `VERTEX2 id x y theta`, `EDGE2 from to dx dy dtheta I11 I12 I22 I33 I13 I23`
+//!   (the information matrix in TORO's order: xx, xy, yy, tt, xt, yt);
+//! - **iSAM**: `ODOMETRY from to dx dy dtheta r11 r12 r13 r22 r23 r33` and `EDGE2` (a loop
+//!   closure, same fields), with the upper triangle of the *square-root* information matrix
+//!   `R` (information = R^T R), row by row, and no vertices: poses start from the odometry
+//!   chained from the first one, which is held fixed (as iSAM's prior on it does).
+//!
+//! Landmark records (g2o `VERTEX_XY` and `EDGE_SE2_XY`, iSAM `LANDMARK`) are refused with a
+//! clear error: the optimiser has pose variables only. Comments (`#`) and blank lines are
+//! skipped; anything else, a short or non-numeric record, a non-finite number, a duplicate
+//! vertex or an edge to an unknown one is an error naming the file and the line, never a
+//! panic.
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -11,7 +24,81 @@ use nalgebra::Matrix3;
 
 use crate::error::{Result, SlamError};
 use crate::graph::{EdgeKind, PoseGraph};
-use crate::se2::{pose, to_vector};
+use crate::se2::{pose, to_vector, Pose2};
+
+/// A pose-graph text format (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// g2o: `VERTEX_SE2`, `EDGE_SE2`, `FIX`.
+    G2o,
+    /// TORO: `VERTEX2`, `EDGE2` (information in TORO's order).
+    Toro,
+    /// iSAM: `ODOMETRY`, `EDGE2` (square-root information), no vertices.
+    Isam,
+}
+
+impl Format {
+    /// The format of `text` from its records: `VERTEX_SE2`/`EDGE_SE2` is g2o, `ODOMETRY` or
+    /// `LANDMARK` (or `EDGE2` without any vertex) iSAM, `VERTEX2` TORO; `None` if no record
+    /// says.
+    pub fn detect(text: &str) -> Option<Format> {
+        let mut edge2 = false;
+        for line in text.lines() {
+            match line.split_whitespace().next() {
+                Some("VERTEX_SE2" | "EDGE_SE2" | "VERTEX_XY" | "EDGE_SE2_XY" | "FIX") => {
+                    return Some(Format::G2o)
+                }
+                Some("ODOMETRY" | "LANDMARK") => return Some(Format::Isam),
+                Some("VERTEX2") => return Some(Format::Toro),
+                Some("EDGE2") => edge2 = true,
+                _ => {}
+            }
+        }
+        edge2.then_some(Format::Isam)
+    }
+
+    /// `g2o`, `toro` or `isam`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::G2o => "g2o",
+            Format::Toro => "toro",
+            Format::Isam => "isam",
+        }
+    }
+
+    /// The format called `name` ([`Format::name`]).
+    pub fn from_name(name: &str) -> Option<Format> {
+        [Format::G2o, Format::Toro, Format::Isam]
+            .into_iter()
+            .find(|f| f.name() == name)
+    }
+}
+
+/// The information matrix from TORO's `I11 I12 I22 I33 I13 I23`.
+fn toro_information(v: &[f64]) -> Matrix3<f64> {
+    Matrix3::new(v[0], v[1], v[4], v[1], v[2], v[5], v[4], v[5], v[3])
+}
+
+/// The information matrix `R^T R` from iSAM's square-root entries `r11 r12 r13 r22 r23 r33`.
+fn isam_information(v: &[f64]) -> Matrix3<f64> {
+    let r = Matrix3::new(v[0], v[1], v[2], 0.0, v[3], v[4], 0.0, 0.0, v[5]);
+    r.transpose() * r
+}
+
+/// iSAM's square-root entries of `information` (upper Cholesky factor), or `None` if it is
+/// not positive definite.
+fn isam_sqrt(information: &Matrix3<f64>) -> Option<[f64; 6]> {
+    let l = nalgebra::Cholesky::new(*information)?.l();
+    let r = l.transpose();
+    Some([
+        r[(0, 0)],
+        r[(0, 1)],
+        r[(0, 2)],
+        r[(1, 1)],
+        r[(1, 2)],
+        r[(2, 2)],
+    ])
+}
 
 /// A graph read from g2o, with the file's vertex ids (`file_ids[node]`).
 #[derive(Debug, Clone)]
@@ -25,6 +112,20 @@ pub struct G2oGraph {
 /// Parses g2o text (`path` names the source in errors). Edges between vertices whose file
 /// ids differ by one are [`EdgeKind::Odometry`], the others [`EdgeKind::LoopClosure`].
 pub fn parse_g2o(text: &str, path: &str) -> Result<G2oGraph> {
+    parse_graph(text, path, Format::G2o)
+}
+
+/// Parses a pose graph in `format` (`path` names the source in errors). TORO and g2o edges
+/// between vertices whose file ids differ by one are odometry, the others loop closures;
+/// iSAM's `ODOMETRY` records are odometry and its `EDGE2` loop closures.
+pub fn parse_graph(text: &str, path: &str, format: Format) -> Result<G2oGraph> {
+    if format == Format::Isam {
+        return parse_isam(text, path);
+    }
+    let (vertex, edge) = match format {
+        Format::G2o => ("VERTEX_SE2", "EDGE_SE2"),
+        _ => ("VERTEX2", "EDGE2"),
+    };
     let mut graph = PoseGraph::new();
     let mut ids: HashMap<i64, usize> = HashMap::new();
     let mut file_ids = Vec::new();
@@ -65,7 +166,7 @@ pub fn parse_g2o(text: &str, path: &str) -> Result<G2oGraph> {
                 .map_err(|_| err(format!("not a vertex id: `{s}`")))
         };
         match tag {
-            "VERTEX_SE2" => {
+            t if t == vertex => {
                 let v = nums(4)?;
                 let id = id_of(rest[0])?;
                 if ids.contains_key(&id) {
@@ -75,7 +176,7 @@ pub fn parse_g2o(text: &str, path: &str) -> Result<G2oGraph> {
                 ids.insert(id, n);
                 file_ids.push(id);
             }
-            "EDGE_SE2" => {
+            t if t == edge => {
                 let v = nums(11)?;
                 let (a, b) = (id_of(rest[0])?, id_of(rest[1])?);
                 let node = |id: i64| {
@@ -84,7 +185,12 @@ pub fn parse_g2o(text: &str, path: &str) -> Result<G2oGraph> {
                         .ok_or_else(|| err(format!("edge refers to unknown vertex {id}")))
                 };
                 let (na, nb) = (node(a)?, node(b)?);
-                let i = Matrix3::new(v[5], v[6], v[7], v[6], v[8], v[9], v[7], v[9], v[10]);
+                let i = match format {
+                    Format::G2o => {
+                        Matrix3::new(v[5], v[6], v[7], v[6], v[8], v[9], v[7], v[9], v[10])
+                    }
+                    _ => toro_information(&v[5..]),
+                };
                 let kind = if (a - b).abs() == 1 {
                     EdgeKind::Odometry
                 } else {
@@ -95,12 +201,23 @@ pub fn parse_g2o(text: &str, path: &str) -> Result<G2oGraph> {
                     .map_err(|e| err(e.to_string()))?;
                 graph.set_robust(e, false)?;
             }
-            "FIX" => {
+            "FIX" if format == Format::G2o => {
                 for s in &rest {
                     fixes.push((id_of(s)?, k + 1));
                 }
             }
-            _ => return Err(err(format!("unsupported record `{tag}`"))),
+            "VERTEX_XY" | "EDGE_SE2_XY" | "LANDMARK" => {
+                return Err(err(format!(
+                    "`{tag}`: landmark records are not supported (the optimiser has pose \
+                     variables only)"
+                )))
+            }
+            _ => {
+                return Err(err(format!(
+                    "unsupported record `{tag}` in a {} file",
+                    format.name()
+                )))
+            }
         }
     }
     for (id, line) in fixes {
@@ -111,16 +228,215 @@ pub fn parse_g2o(text: &str, path: &str) -> Result<G2oGraph> {
         })?;
         graph.set_fixed(n, true)?;
     }
+    if format == Format::Toro && !graph.is_empty() {
+        // TORO has no FIX record: the first vertex holds the gauge.
+        graph.set_fixed(0, true)?;
+    }
+    Ok(G2oGraph { graph, file_ids })
+}
+
+/// iSAM text: edges only; vertices appear in the order their ids are first met and start
+/// from the odometry chained from the first (fixed, at the origin).
+fn parse_isam(text: &str, path: &str) -> Result<G2oGraph> {
+    struct Rec {
+        line: usize,
+        from: i64,
+        to: i64,
+        delta: Pose2,
+        information: Matrix3<f64>,
+        kind: EdgeKind,
+    }
+    let mut recs = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        let err = |reason: String| SlamError::Parse {
+            path: path.to_string(),
+            line: k + 1,
+            reason,
+        };
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = line.split_whitespace().collect();
+        let tag = fields[0];
+        let kind = match tag {
+            "ODOMETRY" => EdgeKind::Odometry,
+            "EDGE2" => EdgeKind::LoopClosure,
+            "LANDMARK" => {
+                return Err(err(
+                    "`LANDMARK`: landmark records are not supported (the optimiser has pose \
+                     variables only)"
+                        .into(),
+                ))
+            }
+            _ => return Err(err(format!("unsupported record `{tag}` in an isam file"))),
+        };
+        if fields.len() != 12 {
+            return Err(err(format!(
+                "{tag} needs 11 fields, got {}",
+                fields.len() - 1
+            )));
+        }
+        let id = |s: &str| {
+            s.parse::<i64>()
+                .map_err(|_| err(format!("not a vertex id: `{s}`")))
+        };
+        let mut v = [0.0; 9];
+        for (o, s) in v.iter_mut().zip(&fields[3..]) {
+            *o = s
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| err(format!("not a finite number: `{s}`")))?;
+        }
+        let information = isam_information(&v[3..]);
+        recs.push(Rec {
+            line: k + 1,
+            from: id(fields[1])?,
+            to: id(fields[2])?,
+            delta: pose(v[0], v[1], v[2]),
+            information,
+            kind,
+        });
+    }
+    let mut graph = PoseGraph::new();
+    let mut ids: HashMap<i64, usize> = HashMap::new();
+    let mut file_ids = Vec::new();
+    for r in &recs {
+        let err = |reason: String| SlamError::Parse {
+            path: path.to_string(),
+            line: r.line,
+            reason,
+        };
+        if ids.is_empty() {
+            ids.insert(r.from, graph.add_node(Pose2::identity())?);
+            file_ids.push(r.from);
+            graph.set_fixed(0, true)?;
+        }
+        for (known, new) in [(r.from, r.to), (r.to, r.from)] {
+            if ids.contains_key(&known) && !ids.contains_key(&new) {
+                // Chain the measurement (or its inverse) from the known end.
+                let base = *graph.pose(ids[&known]).expect("known node");
+                let p = if new == r.to {
+                    base * r.delta
+                } else {
+                    base * r.delta.inverse()
+                };
+                ids.insert(new, graph.add_node(p)?);
+                file_ids.push(new);
+            }
+        }
+        let (Some(&a), Some(&b)) = (ids.get(&r.from), ids.get(&r.to)) else {
+            return Err(err(format!(
+                "edge {} -> {} meets no pose seen before (iSAM files grow from the first pose)",
+                r.from, r.to
+            )));
+        };
+        if a == b {
+            return Err(err(format!("edge from vertex {} to itself", r.from)));
+        }
+        let e = graph
+            .add_edge(a, b, r.delta, r.information, r.kind)
+            .map_err(|e| err(e.to_string()))?;
+        graph.set_robust(e, false)?;
+    }
     Ok(G2oGraph { graph, file_ids })
 }
 
 /// Reads a g2o file.
 pub fn read_g2o(path: &Path) -> Result<G2oGraph> {
+    read_graph(path, Some(Format::G2o))
+}
+
+/// Reads a pose-graph file in `format`, or in the format its records show ([`Format::detect`])
+/// when `None`.
+pub fn read_graph(path: &Path, format: Option<Format>) -> Result<G2oGraph> {
+    let name = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|source| SlamError::Io {
-        path: path.display().to_string(),
+        path: name.clone(),
         source,
     })?;
-    parse_g2o(&text, &path.display().to_string())
+    let format = match format.or_else(|| Format::detect(&text)) {
+        Some(f) => f,
+        None => {
+            return Err(SlamError::Parse {
+                path: name,
+                line: 1,
+                reason: "no vertex or edge record: not a g2o, TORO or iSAM pose graph".into(),
+            })
+        }
+    };
+    parse_graph(&text, &name, format)
+}
+
+/// The TORO text of a graph (fixed nodes are not recorded: TORO holds the first one).
+pub fn to_toro(graph: &PoseGraph) -> String {
+    let mut s = String::new();
+    for (k, p) in graph.poses().iter().enumerate() {
+        let v = to_vector(p);
+        let _ = writeln!(s, "VERTEX2 {k} {:e} {:e} {:e}", v.x, v.y, v.z);
+    }
+    for e in graph.edges() {
+        let v = to_vector(&e.measurement);
+        let i = &e.information;
+        let _ = writeln!(
+            s,
+            "EDGE2 {} {} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e}",
+            e.from,
+            e.to,
+            v.x,
+            v.y,
+            v.z,
+            i[(0, 0)],
+            i[(0, 1)],
+            i[(1, 1)],
+            i[(2, 2)],
+            i[(0, 2)],
+            i[(1, 2)]
+        );
+    }
+    s
+}
+
+/// The iSAM text of a graph: its edges in order (`ODOMETRY` for odometry edges, `EDGE2` for
+/// the others) with square-root information. iSAM files carry no poses: reading one back
+/// starts from the chained odometry. An edge whose information is not positive definite
+/// cannot be written (an error naming it).
+pub fn to_isam(graph: &PoseGraph) -> Result<String> {
+    let mut s = String::new();
+    for (k, e) in graph.edges().iter().enumerate() {
+        let v = to_vector(&e.measurement);
+        let r = isam_sqrt(&e.information).ok_or_else(|| {
+            SlamError::Singular(format!(
+                "edge {k} ({} -> {}): information not positive definite, no square root for iSAM",
+                e.from, e.to
+            ))
+        })?;
+        let tag = if e.kind == EdgeKind::Odometry {
+            "ODOMETRY"
+        } else {
+            "EDGE2"
+        };
+        let _ = writeln!(
+            s,
+            "{tag} {} {} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e}",
+            e.from, e.to, v.x, v.y, v.z, r[0], r[1], r[2], r[3], r[4], r[5]
+        );
+    }
+    Ok(s)
+}
+
+/// Writes a graph as a file in `format`.
+pub fn write_graph(graph: &PoseGraph, path: &Path, format: Format) -> Result<()> {
+    let text = match format {
+        Format::G2o => to_g2o(graph),
+        Format::Toro => to_toro(graph),
+        Format::Isam => to_isam(graph)?,
+    };
+    multibot_files::write_atomic(path, text.as_bytes()).map_err(|source| SlamError::Io {
+        path: path.display().to_string(),
+        source,
+    })
 }
 
 /// The g2o text of a graph (node ids as vertex ids; numbers with 17 significant digits, so

@@ -23,7 +23,10 @@ pub use optimize::{OptimizeReport, OptimizerConfig, RobustKernel};
 pub use se2::Pose2;
 pub mod g2o;
 pub mod manhattan;
-pub use g2o::{parse_g2o, read_g2o, to_g2o, write_g2o, G2oGraph};
+pub use g2o::{
+    parse_g2o, parse_graph, read_g2o, read_graph, to_g2o, to_isam, to_toro, write_g2o, write_graph,
+    Format, G2oGraph,
+};
 pub use manhattan::{manhattan, rms_error, ManhattanConfig, ManhattanGraph};
 pub mod icp;
 pub mod scan;

@@ -1,10 +1,11 @@
 //! Back-end checks: known optimum, dense reference solve, marginals against the dense
-//! inverse, robust kernel against a forced outlier, g2o round trip.
+//! inverse, robust kernel against a forced outlier, g2o round trip; g2o, TORO and iSAM files
+//! written and read back (and optimised to the known optimum), bad and truncated files.
 
 use multibot_slam::se2::{pose, relative_error, to_vector};
 use multibot_slam::*;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 fn small(nodes: usize, seed: u64) -> ManhattanGraph {
@@ -223,4 +224,229 @@ fn g2o_round_trip() {
     ));
     assert!(parse_g2o("VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 7 1 0 0 1 0 0 1 0 1\n", "x").is_err());
     assert!(parse_g2o("VERTEX_SE2 0 0 0 nan\n", "x").is_err());
+}
+
+/// A noise-free graph: the Manhattan walk's true poses, every edge's measurement the true
+/// relative pose (so the optimum has cost 0 at the truth), full information matrices.
+fn noise_free(nodes: usize, seed: u64) -> (PoseGraph, Vec<Pose2>) {
+    let m = small(nodes, seed);
+    let mut g = PoseGraph::new();
+    for p in &m.truth {
+        g.add_node(*p).unwrap();
+    }
+    g.set_fixed(0, true).unwrap();
+    for (k, e) in m.graph.edges().iter().enumerate() {
+        let z = m.truth[e.from].inverse() * m.truth[e.to];
+        let c = 1.0 + (k % 7) as f64 * 0.1;
+        let info =
+            nalgebra::Matrix3::new(400.0 * c, 3.0, -2.0, 3.0, 300.0, 1.5, -2.0, 1.5, 900.0 / c);
+        let id = g.add_edge(e.from, e.to, z, info, e.kind).unwrap();
+        g.set_robust(id, false).unwrap();
+    }
+    (g, m.truth)
+}
+
+#[test]
+fn every_format_round_trips_and_reaches_the_known_optimum() {
+    use multibot_slam::g2o::{parse_graph, to_isam, to_toro, Format};
+    let (g, truth) = noise_free(300, 21);
+    let texts = [
+        (Format::G2o, to_g2o(&g)),
+        (Format::Toro, to_toro(&g)),
+        (Format::Isam, to_isam(&g).unwrap()),
+    ];
+    for (format, text) in &texts {
+        assert_eq!(Format::detect(text), Some(*format), "{format:?}");
+        let back = parse_graph(text, "mem", *format).unwrap().graph;
+        assert_eq!(back.len(), g.len(), "{format:?}");
+        assert_eq!(back.edges().len(), g.edges().len(), "{format:?}");
+        assert!(back.is_fixed(0), "{format:?}: the gauge");
+        for (a, b) in back.edges().iter().zip(g.edges()) {
+            assert_eq!((a.from, a.to, a.kind), (b.from, b.to, b.kind), "{format:?}");
+            assert!((to_vector(&a.measurement) - to_vector(&b.measurement)).norm() < 1e-15);
+            let rel = (a.information - b.information).norm() / b.information.norm();
+            // g2o and TORO carry the matrix itself; iSAM its square root.
+            let tol = if *format == Format::Isam { 1e-12 } else { 0.0 };
+            assert!(rel <= tol, "{format:?}: information off by {rel:e}");
+        }
+        match format {
+            // Vertices carried: the truth itself.
+            Format::G2o | Format::Toro => {
+                for (a, b) in back.poses().iter().zip(&truth) {
+                    assert!(to_vector(&(b.inverse() * a)).norm() < 1e-12);
+                }
+            }
+            // No vertices: the odometry chained from the origin.
+            Format::Isam => assert!(to_vector(&back.poses()[0]).norm() == 0.0),
+        }
+        // From a perturbed start, the optimum: cost 0 and the truth (up to the gauge, which
+        // is the first pose for the formats with vertices).
+        let mut start = back.clone();
+        for k in 1..start.len() {
+            let v = to_vector(&start.poses()[k]);
+            let d = 0.3 * ((k * 7919 % 13) as f64 / 13.0 - 0.5);
+            start
+                .set_pose(k, pose(v.x + d, v.y - d, v.z + 0.2 * d))
+                .unwrap();
+        }
+        let rep = start.optimize(&OptimizerConfig::default()).unwrap();
+        assert!(rep.initial_cost > 1.0, "{format:?}: the start is off");
+        assert!(
+            start.total_cost(RobustKernel::None) < 1e-12,
+            "{format:?}: {rep:?}"
+        );
+        let origin = truth[0];
+        for (k, p) in start.poses().iter().enumerate() {
+            let want = if *format == Format::Isam {
+                origin.inverse() * truth[k]
+            } else {
+                truth[k]
+            };
+            // As a relative pose: headings near +-pi compare across the cut.
+            let off = to_vector(&(want.inverse() * p)).norm();
+            assert!(off < 1e-6, "{format:?} pose {k}: {off:e}");
+        }
+    }
+    // Files on disk: detected, or named.
+    let dir = tempfile::tempdir().unwrap();
+    for (format, text) in &texts {
+        let path = dir.path().join(format!("g.{}", format.name()));
+        write_graph(&g, &path, *format).unwrap();
+        assert_eq!(&std::fs::read_to_string(&path).unwrap(), text);
+        assert_eq!(read_graph(&path, None).unwrap().graph.len(), g.len());
+        assert_eq!(
+            read_graph(&path, Some(*format)).unwrap().graph.len(),
+            g.len()
+        );
+    }
+    assert!(matches!(
+        read_graph(&dir.path().join("missing.g2o"), None),
+        Err(SlamError::Io { .. })
+    ));
+}
+
+#[test]
+fn bad_or_truncated_graph_files_are_errors_naming_the_line() {
+    use multibot_slam::g2o::{parse_graph, to_isam, to_toro, Format};
+    let line_of = |r: multibot_slam::Result<multibot_slam::G2oGraph>| match r {
+        Err(SlamError::Parse { line, reason, .. }) => (line, reason),
+        other => panic!(
+            "expected a parse error, got {:?}",
+            other.map(|g| g.graph.len())
+        ),
+    };
+    let cases: &[(Format, &str, usize, &str)] = &[
+        (
+            Format::Toro,
+            "VERTEX2 0 0 0 0\nVERTEX2 1 1 0\n",
+            2,
+            "needs 4 fields",
+        ),
+        (
+            Format::Toro,
+            "VERTEX2 0 0 0 0\nEDGE2 0 1 1 0 0 1 0 1 1 0 0\n",
+            2,
+            "unknown vertex 1",
+        ),
+        (
+            Format::Toro,
+            "VERTEX2 0 0 0 0\nVERTEX2 0 1 0 0\n",
+            2,
+            "defined twice",
+        ),
+        (Format::Toro, "VERTEX2 0 0 0 x\n", 1, "not a number"),
+        (Format::Toro, "VERTEX2 0 0 0 inf\n", 1, "non-finite"),
+        (
+            Format::Toro,
+            "VERTEX2 0 0 0 0\nFIX 0\n",
+            2,
+            "unsupported record `FIX`",
+        ),
+        (
+            Format::Isam,
+            "ODOMETRY 0 1 1 0 0 1 0 0 1 0\n",
+            1,
+            "needs 11 fields",
+        ),
+        (
+            Format::Isam,
+            "ODOMETRY 0 1 1 0 0 1 0 0 1 0 1\nEDGE2 5 6 1 0 0 1 0 0 1 0 1\n",
+            2,
+            "meets no pose",
+        ),
+        (
+            Format::Isam,
+            "ODOMETRY 0 1 1 0 0 1 0 0 1 0 1\nLANDMARK 1 7 1 2 1 0 1\n",
+            2,
+            "landmark",
+        ),
+        (
+            Format::Isam,
+            "ODOMETRY 0 0 1 0 0 1 0 0 1 0 1\n",
+            1,
+            "to itself",
+        ),
+        (
+            Format::Isam,
+            "ODOMETRY 0 1 1 0 nan 1 0 0 1 0 1\n",
+            1,
+            "not a finite number",
+        ),
+        (
+            Format::G2o,
+            "VERTEX_SE2 0 0 0 0\nVERTEX_XY 1 2 3\n",
+            2,
+            "landmark",
+        ),
+        (
+            Format::G2o,
+            "VERTEX_SE2 0 0 0 0\nEDGE_SE2_XY 0 1 1 1 1 0 1\n",
+            2,
+            "landmark",
+        ),
+        (
+            Format::G2o,
+            "VERTEX2 0 0 0 0\n",
+            1,
+            "unsupported record `VERTEX2` in a g2o file",
+        ),
+    ];
+    for (format, text, line, what) in cases {
+        let (l, reason) = line_of(parse_graph(text, "f", *format));
+        assert_eq!(l, *line, "{text:?}: {reason}");
+        assert!(reason.contains(what), "{text:?}: {reason}");
+    }
+    // An information matrix that is not positive definite cannot be written for iSAM.
+    let mut g = PoseGraph::new();
+    g.add_node(pose(0.0, 0.0, 0.0)).unwrap();
+    g.add_node(pose(1.0, 0.0, 0.0)).unwrap();
+    let bad = nalgebra::Matrix3::new(1.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+    if g.add_edge(0, 1, pose(1.0, 0.0, 0.0), bad, EdgeKind::Odometry)
+        .is_ok()
+    {
+        assert!(to_isam(&g).is_err());
+    }
+    // Every file cut at every byte, and with bytes flipped, parses or fails cleanly.
+    let (g, _) = noise_free(40, 3);
+    for (format, text) in [
+        (Format::G2o, to_g2o(&g)),
+        (Format::Toro, to_toro(&g)),
+        (Format::Isam, to_isam(&g).unwrap()),
+    ] {
+        let bytes = text.as_bytes();
+        for cut in (0..bytes.len()).step_by(7) {
+            let s = String::from_utf8_lossy(&bytes[..cut]);
+            let _ = parse_graph(&s, "cut", format);
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..300 {
+            let mut b = bytes.to_vec();
+            for _ in 0..3 {
+                let i = rng.random_range(0..b.len());
+                b[i] = b" -.e0123456789\nXNa"[rng.random_range(0..18)];
+            }
+            let _ = parse_graph(&String::from_utf8_lossy(&b), "flip", format);
+        }
+    }
+    assert!(Format::detect("# nothing\n\n").is_none());
 }

@@ -1,5 +1,10 @@
 //! Bench: SLAM on simulated office and cave loops, pose-graph optimisation on Manhattan
-//! graphs (and a g2o file), batch vs incremental updates, marginal covariance time.
+//! graphs, batch vs incremental updates, marginal covariance time; and pose-graph files
+//! (`--g2o FILE ...`: g2o, TORO or iSAM text, the format from the records or `--format`):
+//! per file its size, the initial and final cost on both scales (the sum of squared
+//! Mahalanobis errors, and half of it as g2o and GTSAM print), iterations, why it stopped,
+//! time, and the incremental update time per pose (median, p95, max) when the last poses
+//! are added in order.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -14,9 +19,18 @@ use rand_chacha::ChaCha8Rng;
 #[derive(Parser)]
 #[command(about = "multibot-slam bench")]
 struct Args {
-    /// Also optimise this g2o file.
+    /// Also optimise these pose-graph files (g2o, TORO or iSAM text).
+    #[arg(long, num_args = 1..)]
+    g2o: Vec<PathBuf>,
+    /// Format of the --g2o files: g2o, toro or isam (default: from their records).
     #[arg(long)]
-    g2o: Option<PathBuf>,
+    format: Option<String>,
+    /// Only the --g2o files (skip the simulated loops and Manhattan graphs).
+    #[arg(long)]
+    files_only: bool,
+    /// Poses added incrementally, at the end of each file (0: skip).
+    #[arg(long, default_value_t = 500)]
+    incremental: usize,
     /// Seed of the simulator and graph generator.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -29,6 +43,14 @@ fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     let t0 = Instant::now();
     let clock = move || t0.elapsed().as_secs_f64();
+    if args.files_only {
+        anyhow::ensure!(!args.g2o.is_empty(), "--files-only needs --g2o FILE ...");
+        let format = file_format(&args.format)?;
+        for p in &args.g2o {
+            bench_file(p, format, args.incremental)?;
+        }
+        return Ok(());
+    }
     println!("== SLAM on simulated loops (seed {}) ==", args.seed);
     let scenarios = if args.quick {
         vec![Scenario::office_loop(args.seed)]
@@ -94,11 +116,133 @@ fn main() -> anyhow::Result<()> {
             incremental(&m, if args.quick { 200 } else { 500 })?;
         }
     }
-    if let Some(p) = &args.g2o {
-        let g = read_g2o(p).with_context(|| format!("reading {}", p.display()))?;
-        bench_graph(&p.display().to_string(), g.graph, None, args.quick)?;
+    let format = file_format(&args.format)?;
+    for p in &args.g2o {
+        bench_file(p, format, args.incremental)?;
     }
     println!("total bench time {:.1} s", t0.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// The `--format` option.
+fn file_format(name: &Option<String>) -> anyhow::Result<Option<Format>> {
+    name.as_deref()
+        .map(|f| {
+            Format::from_name(f).with_context(|| format!("--format {f}: one of g2o, toro, isam"))
+        })
+        .transpose()
+}
+
+/// One pose-graph file: batch optimisation from its initial poses, then the last
+/// `incremental` poses added in order (see the module docs).
+fn bench_file(
+    path: &std::path::Path,
+    format: Option<Format>,
+    incremental: usize,
+) -> anyhow::Result<()> {
+    let g = read_graph(path, format).with_context(|| format!("reading {}", path.display()))?;
+    let mut graph = g.graph;
+    anyhow::ensure!(!graph.is_empty(), "{}: no poses", path.display());
+    let mut note = "";
+    if (0..graph.len()).all(|k| !graph.is_fixed(k)) {
+        graph.set_fixed(0, true)?;
+        note = " (no FIX: first pose fixed)";
+    }
+    let closures = graph
+        .edges()
+        .iter()
+        .filter(|e| e.kind == EdgeKind::LoopClosure)
+        .count();
+    let initial = graph.total_cost(RobustKernel::None);
+    let full = graph.clone();
+    let t = Instant::now();
+    let rep = graph.optimize(&OptimizerConfig::default());
+    let took = t.elapsed().as_secs_f64();
+    println!(
+        "{}: {} poses, {} edges ({} loop closures){note}",
+        path.display(),
+        graph.len(),
+        graph.edges().len(),
+        closures
+    );
+    match rep {
+        Ok(rep) => {
+            let last = graph.total_cost(RobustKernel::None);
+            println!(
+                "  batch LM from the file's poses: {} iterations, {:.3} s, {}; cost (sum of squared errors) {:.6e} -> {:.6e}, half (g2o/GTSAM scale) {:.6e} -> {:.6e}",
+                rep.iterations,
+                took,
+                if rep.converged {
+                    "converged (relative decrease below tolerance)"
+                } else {
+                    "stopped at the iteration limit"
+                },
+                initial,
+                last,
+                initial / 2.0,
+                last / 2.0
+            );
+        }
+        Err(e) => println!("  batch LM failed after {took:.3} s: {e}"),
+    }
+    if incremental == 0 {
+        return Ok(());
+    }
+    // The last `incremental` poses added one at a time: each starts from an odometry edge
+    // into it (else the previous pose), every edge between known poses is added, and a
+    // loop closure triggers a warm-started solve (5 iterations at most).
+    let n = full.len();
+    let start = n.saturating_sub(incremental).max(1);
+    let mut g = PoseGraph::new();
+    for p in &full.poses()[..start] {
+        g.add_node(*p)?;
+    }
+    for k in 0..start {
+        g.set_fixed(k, full.is_fixed(k))?;
+    }
+    let edges_into = |k: usize| full.edges().iter().filter(move |e| e.from.max(e.to) == k);
+    for e in full.edges().iter().filter(|e| e.from.max(e.to) < start) {
+        let id = g.add_edge(e.from, e.to, e.measurement, e.information, e.kind)?;
+        g.set_robust(id, e.robust)?;
+    }
+    if let Err(e) = g.optimize(&OptimizerConfig::default()) {
+        println!("  incremental: the first {start} poses do not optimise ({e}); skipped");
+        return Ok(());
+    }
+    let cfg = OptimizerConfig {
+        max_iterations: 5,
+        ..Default::default()
+    };
+    let mut times = Vec::with_capacity(n - start);
+    for k in start..n {
+        let t = Instant::now();
+        let guess = edges_into(k)
+            .find(|e| e.to == k && e.kind == EdgeKind::Odometry)
+            .map(|e| g.poses()[e.from] * e.measurement)
+            .unwrap_or(g.poses()[k - 1]);
+        g.add_node(guess)?;
+        g.set_fixed(k, full.is_fixed(k))?;
+        let mut closed = false;
+        for e in edges_into(k) {
+            let id = g.add_edge(e.from, e.to, e.measurement, e.information, e.kind)?;
+            g.set_robust(id, e.robust)?;
+            closed |= e.kind == EdgeKind::LoopClosure;
+        }
+        if closed {
+            g.optimize(&cfg)?;
+        }
+        times.push(t.elapsed().as_secs_f64());
+    }
+    times.sort_by(f64::total_cmp);
+    let q = |f: f64| times[((times.len() - 1) as f64 * f).round() as usize] * 1e3;
+    println!(
+        "  incremental, the last {} of {n} poses added in order: {:.3} ms median, {:.3} ms p95, {:.3} ms max per pose; cost then {:.6e}",
+        times.len(),
+        q(0.5),
+        q(0.95),
+        q(1.0),
+        g.total_cost(RobustKernel::None)
+    );
     Ok(())
 }
 
