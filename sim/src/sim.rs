@@ -1076,30 +1076,20 @@ mod tests {
             if k % 10 != 0 {
                 continue;
             }
-            match how {
-                "all" => sim.scan_all(&mut scans),
-                "prepared" => {
+            if how == "all" {
+                sim.scan_all(&mut scans);
+            } else {
+                if how == "prepared" {
                     sim.prepare_scans();
-                    scans.clear();
-                    for i in 0..6 {
-                        sim.scan(i, &mut one);
-                        scans.push(one.clone());
-                        // A second scan of the same state draws new noise on the same fan.
-                        if i == 0 {
-                            sim.scan(i, &mut one);
-                            scans.push(one.clone());
-                        }
-                    }
                 }
-                _ => {
-                    scans.clear();
-                    for i in 0..6 {
+                scans.clear();
+                for i in 0..6 {
+                    sim.scan(i, &mut one);
+                    scans.push(one.clone());
+                    // A second scan of the same state draws new noise on the same fan.
+                    if i == 0 {
                         sim.scan(i, &mut one);
                         scans.push(one.clone());
-                        if i == 0 {
-                            sim.scan(i, &mut one);
-                            scans.push(one.clone());
-                        }
                     }
                 }
             }

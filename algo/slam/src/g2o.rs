@@ -371,31 +371,16 @@ pub fn read_graph(path: &Path, format: Option<Format>) -> Result<G2oGraph> {
 
 /// The TORO text of a graph (fixed nodes are not recorded: TORO holds the first one).
 pub fn to_toro(graph: &PoseGraph) -> String {
-    let mut s = String::new();
-    for (k, p) in graph.poses().iter().enumerate() {
-        let v = to_vector(p);
-        let _ = writeln!(s, "VERTEX2 {k} {:e} {:e} {:e}", v.x, v.y, v.z);
-    }
-    for e in graph.edges() {
-        let v = to_vector(&e.measurement);
-        let i = &e.information;
-        let _ = writeln!(
-            s,
-            "EDGE2 {} {} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e}",
-            e.from,
-            e.to,
-            v.x,
-            v.y,
-            v.z,
+    vertex_edge_lines(graph, "VERTEX2", "EDGE2", |i| {
+        [
             i[(0, 0)],
             i[(0, 1)],
             i[(1, 1)],
             i[(2, 2)],
             i[(0, 2)],
-            i[(1, 2)]
-        );
-    }
-    s
+            i[(1, 2)],
+        ]
+    })
 }
 
 /// The iSAM text of a graph: its edges in order (`ODOMETRY` for odometry edges, `EDGE2` for
@@ -439,33 +424,44 @@ pub fn write_graph(graph: &PoseGraph, path: &Path, format: Format) -> Result<()>
     })
 }
 
-/// The g2o text of a graph (node ids as vertex ids; numbers with 17 significant digits, so
-/// parsing gives back the same values).
-pub fn to_g2o(graph: &PoseGraph) -> String {
+/// Vertex and edge lines of `graph` with these tags, each edge's information as the six
+/// numbers `info` picks (g2o and TORO differ only there).
+fn vertex_edge_lines(
+    graph: &PoseGraph,
+    vertex: &str,
+    edge: &str,
+    info: impl Fn(&Matrix3<f64>) -> [f64; 6],
+) -> String {
     let mut s = String::new();
     for (k, p) in graph.poses().iter().enumerate() {
         let v = to_vector(p);
-        let _ = writeln!(s, "VERTEX_SE2 {k} {:e} {:e} {:e}", v.x, v.y, v.z);
+        let _ = writeln!(s, "{vertex} {k} {:e} {:e} {:e}", v.x, v.y, v.z);
     }
     for e in graph.edges() {
         let v = to_vector(&e.measurement);
-        let i = &e.information;
+        let i = info(&e.information);
         let _ = writeln!(
             s,
-            "EDGE_SE2 {} {} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e}",
-            e.from,
-            e.to,
-            v.x,
-            v.y,
-            v.z,
+            "{edge} {} {} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e}",
+            e.from, e.to, v.x, v.y, v.z, i[0], i[1], i[2], i[3], i[4], i[5]
+        );
+    }
+    s
+}
+
+/// The g2o text of a graph (node ids as vertex ids; numbers with 17 significant digits, so
+/// parsing gives back the same values).
+pub fn to_g2o(graph: &PoseGraph) -> String {
+    let mut s = vertex_edge_lines(graph, "VERTEX_SE2", "EDGE_SE2", |i| {
+        [
             i[(0, 0)],
             i[(0, 1)],
             i[(0, 2)],
             i[(1, 1)],
             i[(1, 2)],
-            i[(2, 2)]
-        );
-    }
+            i[(2, 2)],
+        ]
+    });
     for k in 0..graph.len() {
         if graph.is_fixed(k) {
             let _ = writeln!(s, "FIX {k}");
