@@ -37,8 +37,10 @@ pub struct Config {
     /// real-time factor becomes a ceiling: a machine too slow for it slows the simulation
     /// instead of letting the robots drive on commands computed from stale sensing.
     pub max_lag: f64,
-    /// Threads for per-robot sensor work (the laser fans, cast in parallel); 0 (the
-    /// default) = all cores. Results do not depend on it.
+    /// Threads for per-robot sensor work (the laser fans, cast in parallel); 0 = all
+    /// cores. Default 1: the node shares the machine with the rest of the stack, and over
+    /// DDS the casting is not what sets its pace (8 robots at real_time_factor 0 on the
+    /// 2-core VM: 69x real time on 1 thread, 66x on both cores). Results do not depend on it.
     pub threads: i64,
     /// Robot names (namespaces).
     pub robots: Vec<String>,
@@ -116,7 +118,7 @@ impl Default for Config {
             step: 0.01,
             command_timeout: 0.0,
             max_lag: 0.0,
-            threads: 0,
+            threads: 1,
             robots: vec!["robot1".into()],
             robot_x: vec![],
             robot_y: vec![],
