@@ -254,7 +254,10 @@ def test_a_killed_slam_is_respawned_and_resumes_its_map(tmp_path):
     resumed = re.search(r"resumed from \S+ \((\d+) nodes, saved at ([\d.]+) s\)", log)
     assert resumed, log[-3000:]
     nodes, saved_at = int(resumed.group(1)), float(resumed.group(2))
-    assert nodes >= 5 and saved_at >= t_kill - 2.0 - 0.5, (nodes, saved_at, t_kill)   # autosave_period 2 s
+    # autosave_period 2 s of the SLAM's own (processed-scan) time, which trails /clock by its
+    # processing lag: in two full CI runs the state saved at 7.8 s was the newest at kills at
+    # 10.3 and 10.4 s (the 9.8 s save not yet due in the SLAM's time), so one period plus 1 s.
+    assert nodes >= 5 and saved_at >= t_kill - 2.0 - 1.0, (nodes, saved_at, t_kill)
     assert "the saved session goes on" in log
     m = strict_json(run_dir / "metrics.json")
     by_node = {n["node"]: n for n in m["nodes"]}
