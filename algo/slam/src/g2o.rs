@@ -109,6 +109,15 @@ pub struct G2oGraph {
     pub file_ids: Vec<i64>,
 }
 
+/// The records of a pose-graph text: (0-based line index, whitespace-separated fields, at
+/// least one), blank lines and `#` comments skipped.
+fn records(text: &str) -> impl Iterator<Item = (usize, Vec<&str>)> {
+    text.lines().enumerate().filter_map(|(k, line)| {
+        let line = line.trim();
+        (!line.is_empty() && !line.starts_with('#')).then(|| (k, line.split_whitespace().collect()))
+    })
+}
+
 /// Parses g2o text (`path` names the source in errors). Edges between vertices whose file
 /// ids differ by one are [`EdgeKind::Odometry`], the others [`EdgeKind::LoopClosure`].
 pub fn parse_g2o(text: &str, path: &str) -> Result<G2oGraph> {
@@ -130,19 +139,13 @@ pub fn parse_graph(text: &str, path: &str, format: Format) -> Result<G2oGraph> {
     let mut ids: HashMap<i64, usize> = HashMap::new();
     let mut file_ids = Vec::new();
     let mut fixes = Vec::new();
-    for (k, line) in text.lines().enumerate() {
+    for (k, fields) in records(text) {
         let err = |reason: String| SlamError::Parse {
             path: path.to_string(),
             line: k + 1,
             reason,
         };
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let mut it = line.split_whitespace();
-        let tag = it.next().unwrap_or("");
-        let rest: Vec<&str> = it.collect();
+        let (tag, rest) = (fields[0], fields[1..].to_vec());
         let nums = |n: usize| -> Result<Vec<f64>> {
             if rest.len() != n {
                 return Err(err(format!("{tag} needs {n} fields, got {}", rest.len())));
@@ -247,17 +250,12 @@ fn parse_isam(text: &str, path: &str) -> Result<G2oGraph> {
         kind: EdgeKind,
     }
     let mut recs = Vec::new();
-    for (k, line) in text.lines().enumerate() {
+    for (k, fields) in records(text) {
         let err = |reason: String| SlamError::Parse {
             path: path.to_string(),
             line: k + 1,
             reason,
         };
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let fields: Vec<&str> = line.split_whitespace().collect();
         let tag = fields[0];
         let kind = match tag {
             "ODOMETRY" => EdgeKind::Odometry,
