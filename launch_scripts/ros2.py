@@ -53,19 +53,17 @@ def param_value(v):
             }.get(v.type, None)
 
 
-def call(node, srv_type, name, req, tries=3):
-    """Calls a service, retrying: a request sent before the server has discovered this new
-    client's response reader gets a response that nobody receives (a DDS race)."""
+def call(node, srv_type, name, req, timeout=10.0):
+    """Calls a service once and waits for its answer (no retries: a repeated request would
+    run a non-idempotent service such as /sim/step twice)."""
     client = node.create_client(srv_type, name)
     if not client.wait_for_service(timeout_sec=5.0):
         sys.exit(f"service {name} not available")
-    for _ in range(tries):
-        fut = client.call_async(req)
-        rclpy.spin_until_future_complete(node, fut, timeout_sec=2.0)
-        if fut.result() is not None:
-            return fut.result()
-        client.remove_pending_request(fut)
-    sys.exit(f"no response from {name}")
+    fut = client.call_async(req)
+    rclpy.spin_until_future_complete(node, fut, timeout_sec=timeout)
+    if fut.result() is None:
+        sys.exit(f"no response from {name} within {timeout} s")
+    return fut.result()
 
 
 def main():

@@ -78,26 +78,24 @@ class Ros:
             self.executor.spin_once(timeout_sec=0.05)
         raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
-    def call(self, srv_type, name, request, tries=3):
-        """Calls a service, retrying: a request sent before the server has discovered this new
-        client's response reader gets an answer nobody receives (a DDS discovery race)."""
-        # One client per service, kept: once a call has been answered, the server has
-        # matched this client's response reader, and later calls cannot lose their answer
-        # (non-idempotent services must be warmed up with a harmless call first).
+    def call(self, srv_type, name, request, timeout=10.0):
+        """Calls a service once and waits for its answer. No retries: a request is never lost
+        to the discovery race any more (issue 17: the servers' RustDDS readers ask a writer
+        they have just matched for what it already sent), so a missing answer is a defect."""
+        # One client per service, kept (a second call reuses the matched endpoints).
         key = (srv_type, name)
         if key not in self.clients:
             self.clients[key] = self.node.create_client(srv_type, name)
         client = self.clients[key]
         self.wait_for(client.service_is_ready, what=f"service {name}")
-        for _ in range(tries):
-            fut = client.call_async(request)
-            end = time.monotonic() + 3.0
-            while not fut.done() and time.monotonic() < end:
-                self.executor.spin_once(timeout_sec=0.05)
-            if fut.done():
-                return fut.result()
+        fut = client.call_async(request)
+        end = time.monotonic() + timeout
+        while not fut.done() and time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.05)
+        if not fut.done():
             client.remove_pending_request(fut)
-        raise AssertionError(f"no response from {name} after {tries} tries")
+            raise AssertionError(f"no response from {name} within {timeout} s")
+        return fut.result()
 
     def start(self, name, *args, env=None):
         """Starts a node binary; its stderr is kept for assertions."""

@@ -136,18 +136,11 @@ NODES = {
 }
 
 
-# Nodes one of whose parameter services rclpy never gets an answer from (issue 17, measured
-# 2026-12-21: the same service of the same node every time; the server receives the request
-# after Fast DDS's 3 s repair, answers, and its reply writer then heartbeats sequence 1 at
-# 100 ms with no ACKNACK: the rclpy reply reader never matched that writer).
-UNANSWERED = {"sim": "get_parameters", "slam": "set_parameters", "controller": "list_parameters",
-              "explorer": "set_parameters"}
-
-
-@pytest.mark.parametrize("which", [
-    pytest.param(n, marks=pytest.mark.xfail(reason=f"issue 17: rclpy gets no answer from {n}/{UNANSWERED[n]}",
-                                            run=False)) if n in UNANSWERED else n
-    for n in NODES])
+# (Until issue 17's fix the simulator's get_parameters, SLAM's and the explorer's
+# set_parameters and the controller's list_parameters never answered rclpy: their answers
+# are larger than one RTPS fragment, and RustDDS wrote every DATA_FRAG that carries inline
+# QoS one byte off. These four are the regression test.)
+@pytest.mark.parametrize("which", list(NODES))
 def test_every_parameter_is_applied_at_run_time_or_refused_as_read_only(ros, which, tmp_path):
     cmd, fqn, run_time = NODES[which]
     if which == "learner":
@@ -157,8 +150,7 @@ def test_every_parameter_is_applied_at_run_time_or_refused_as_read_only(ros, whi
     p = ros.start(*cmd)
     ns, _, name = fqn.rpartition("/")
     ros.wait_node(name, ns)
-    # (ros.call retries: a request or answer sent before both sides matched is lost, issue
-    # 17; each service gets a fresh client here.)
+    # Each service gets a fresh client and exactly one request.
     names = ros.call(ListParameters, f"{fqn}/list_parameters", ListParameters.Request()).result.names
     assert "use_sim_time" in names and len(names) > 2, names
     values = ros.call(GetParameters, f"{fqn}/get_parameters", GetParameters.Request(names=names)).values

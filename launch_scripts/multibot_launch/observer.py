@@ -168,21 +168,19 @@ class Observer:
             self.clients[name] = self.node.create_client(srv_type, name)
         return self.clients[name]
 
-    def call(self, srv_type, name, request, timeout=10.0, tries=3):
-        """A service call with retries (a request sent before the server has matched this
-        client's response reader gets an answer nobody receives); None on failure."""
+    def call(self, srv_type, name, request, timeout=10.0):
+        """One service call (no retries: a repeated request would run a non-idempotent
+        service twice); None when the service never appears or does not answer in time."""
         client = self.client(srv_type, name)
         end = time.monotonic() + timeout
         while not client.service_is_ready() and time.monotonic() < end:
             self.executor.spin_once(timeout_sec=0.05)
         if not client.service_is_ready():
             return None
-        for _ in range(tries):
-            fut = client.call_async(request)
-            stop = time.monotonic() + 3.0
-            while not fut.done() and time.monotonic() < stop:
-                self.executor.spin_once(timeout_sec=0.05)
-            if fut.done():
-                return fut.result()
-            client.remove_pending_request(fut)
+        fut = client.call_async(request)
+        while not fut.done() and time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.05)
+        if fut.done():
+            return fut.result()
+        client.remove_pending_request(fut)
         return None

@@ -1,0 +1,68 @@
+"""Every service of every node answers the first request of a fresh rclpy client, with no
+retry (issue 17): the six parameter services of each node and the simulator's and SLAM's own
+services, each called exactly once with a default request right after its client appears."""
+import importlib
+import time
+
+from conftest import output
+
+NS = "/svc"
+NODES = {
+    "sim": ("multibot_sim", "-r", "__node:=sim"),
+    "localizer": ("multibot_localizer",),
+    "slam": ("multibot_slam",),
+    "controller": ("multibot_controller",),
+    "explorer": ("multibot_explorer",),
+    "coop_pf": ("multibot_coop_pf", "-p", "low_level:=[robot2]", "-p", "high_level:=[robot1]"),
+    "map_merge": ("multibot_map_merge", "-p", "robots:=[robot1, robot2]"),
+}
+# Services whose default request would change what the node does for the rest of the test.
+SKIP = {"/sim/pause"}
+
+
+def service_type(name):
+    pkg, _, cls = name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.srv"), cls)
+
+
+def test_every_service_answers_its_first_request(ros, tmp_path):
+    procs = {}
+    for name, (binary, *args) in NODES.items():
+        procs[name] = ros.start(binary, "--ros-args", "-r", f"__ns:={NS}", *args,
+                                "-p", f"map_dir:={tmp_path}" if name == "slam" else "use_sim_time:=false")
+    answered, slow = [], []
+    for name in NODES:
+        ros.wait_node(name, NS)
+        services = []
+        end = time.monotonic() + 15.0
+        # A node's services appear in the graph a little after the node itself.
+        while time.monotonic() < end:
+            services = ros.node.get_service_names_and_types_by_node(name, NS)
+            if sum(s.endswith("_parameters") or s.endswith("_parameter_types") for s, _ in services) >= 6:
+                break
+            ros.spin(0.2)
+        assert len(services) >= 6, f"{name}: only {services}"
+        for srv, (type_name,) in services:
+            if srv in SKIP:
+                continue
+            T = service_type(type_name)
+            client = ros.node.create_client(T, srv)  # fresh: one client per service
+            ros.wait_for(client.service_is_ready, what=f"service {srv}")
+            t0 = time.monotonic()
+            fut = client.call_async(T.Request())
+            end = t0 + 10.0
+            while not fut.done() and time.monotonic() < end:
+                ros.executor.spin_once(timeout_sec=0.02)
+            took = time.monotonic() - t0
+            assert fut.done(), f"{srv} ({type_name}) did not answer its first request in 10 s"
+            answered.append((srv, took))
+            if took > 1.0:
+                slow.append((srv, round(took, 2)))
+            ros.node.destroy_client(client)
+    for name, p in procs.items():
+        assert p.poll() is None, f"{name} stopped: {output(p)[-2000:]}"
+    print(f"{len(answered)} services answered their first request; median "
+          f"{sorted(t for _, t in answered)[len(answered) // 2] * 1e3:.1f} ms; slower than 1 s: {slow}")
+    # Before the fix about one first request in six waited for Fast DDS's 3 s heartbeat; a
+    # rare one still may (the client's writer and our reader matching in the same instant).
+    assert len(slow) <= max(2, len(answered) // 20), slow
