@@ -112,30 +112,18 @@ class Ros:
         return r.stdout.split()
 
     def wait_node(self, name, namespace="/", timeout=20.0):
-        """Waits until this test's rclpy node sees the node. Call it before creating
-        subscriptions: on a loaded machine the test's participant now and then never learns
-        of a participant that started next to others while a fresh participant does (Fast
-        DDS graph cache vs RustDDS discovery, see README "Known limitations"); then the
-        test's node rejoins the domain once, afresh, and waits again."""
+        """Waits until this test's rclpy node sees the node. No rejoining: until issue 17's
+        fix the test's participant (started before the nodes) now and then never listed a
+        Rust node that a fresh participant saw; a node it misses now is a defect, and the
+        message says whether a fresh participant sees it."""
         seen = lambda: (name, namespace) in self.node.get_node_names_and_namespaces()
         fqn = f"{namespace.rstrip('/')}/{name}"
         try:
             return self.wait_for(seen, timeout, f"node {fqn}")
         except AssertionError:
-            # Up to two fresh participants (a rejoined one has, rarely, missed it again).
-            for attempt in (1, 2):
-                if not (fqn in self._fresh_view() and not self.clients):
-                    break
-                print(f"[conftest] {fqn} is in the graph but not seen by the test node: rejoining the domain "
-                      f"({attempt})")
-                self._leave()
-                self._join()
-                try:
-                    return self.wait_for(seen, timeout, f"node {fqn}")
-                except AssertionError:
-                    pass
             raise AssertionError(f"timed out after {timeout} s waiting for node {fqn}; this node sees "
-                                 f"{self.node.get_node_names_and_namespaces()}; a fresh one sees {self._fresh_view()}")
+                                 f"{self.node.get_node_names_and_namespaces()}; a fresh one sees "
+                                 f"{self._fresh_view()}") from None
 
     def stop(self, p, sig=signal.SIGINT, timeout=10.0):
         if p.poll() is None:

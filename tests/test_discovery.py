@@ -71,3 +71,40 @@ def test_every_pair_of_simultaneous_participants_delivers(ros):
     # The set-up exercised the case that failed: several participants with ids >= 12.
     if any(v is not None for v in ids.values()):
         assert sum(1 for v in ids.values() if v is not None and v >= 12) >= 2, ids
+
+
+# The nodes of one robot's stack and the team nodes: seven Rust participants started at once
+# next to the test's rclpy participant, which was running first (as the launcher's is).
+STACK = {
+    "sim": ("multibot_sim", "-r", "__node:=sim"),
+    "localizer": ("multibot_localizer",),
+    "slam": ("multibot_slam",),
+    "controller": ("multibot_controller",),
+    "explorer": ("multibot_explorer",),
+    "coop_pf": ("multibot_coop_pf", "-p", "low_level:=[robot2]", "-p", "high_level:=[robot1]"),
+    "map_merge": ("multibot_map_merge", "-p", "robots:=[robot1, robot2]"),
+}
+
+
+def test_a_running_rclpy_participant_lists_every_node_started_next_to_it(ros):
+    """Issue 17's discovery miss. Measured 2026-12-23 with this set-up: Fast DDS
+    acknowledged one of a new Rust participant's first SEDP samples (usually its
+    ros_discovery_info writer) without its endpoint discovery taking it in, so the running
+    rclpy participant never listed that node (capture: the sample acknowledged at the RTPS
+    level; rclpy's graph without the writer), 2-5 of the 7 nodes missing after 25 s in 11 of
+    12 runs, while a fresh participant listed all. RustDDS now re-announces its endpoints
+    1 s and 3 s after each new participant: 0 of 8 runs with a node missing, the ones first
+    missed listed after about 1.2 s. The 6 s window covers both re-announcements."""
+    t0 = time.monotonic()
+    for name, (binary, *args) in STACK.items():
+        ros.start(binary, "--ros-args", "-r", "__ns:=/disc", *args)
+    first = {}
+    while time.monotonic() - t0 < 6.0 and len(first) < len(STACK):
+        ros.spin(0.05)
+        for n, ns in ros.node.get_node_names_and_namespaces():
+            if ns == "/disc":
+                first.setdefault(n, round(time.monotonic() - t0, 2))
+    print(f"listed after (s): {first}")
+    missing = sorted(set(STACK) - set(first))
+    assert not missing, (f"the running participant never listed {missing} (listed: {first}); a fresh one "
+                         f"lists {ros._fresh_view()}")

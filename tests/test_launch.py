@@ -160,6 +160,8 @@ def test_a_short_run_ends_by_itself_with_a_complete_run_folder(scenario, tmp_pat
     # (The game ends after its trials: the attacker scores in about a second each.)
     assert 0.2 < m["rtf"] < 10 and m["sim_time_s"] > (1 if scenario == "game" else 5)
     assert 0 < m["peak_rss_mb_sum"] < 8000
+    # Every node seen by the launcher's own participant without a fresh one (issue 17).
+    assert m["launcher"]["rejoins"] == 0, m["launcher"]
     for r, estimators in m["pose_errors"].items():
         for e, s in estimators.items():
             # At least 3 samples: the launcher's own rclpy participant now and then gets a

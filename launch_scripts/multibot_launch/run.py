@@ -23,8 +23,11 @@ from .supervisor import Supervisor, describe_exit, tail
 
 LOG = "[launch]"
 # Wall seconds before the launcher's participant rejoins the domain afresh while nodes are
-# still missing from its graph (README "Known limitations": now and then an rclpy participant
-# never lists a Rust node that started next to others, while a fresh participant does).
+# still missing from its graph. Kept as a safety net and counted (metrics.json
+# launcher.rejoins, which the tests assert is 0): until issue 17's fix an rclpy participant
+# that was already running now and then never listed a Rust node that started next to
+# others (Fast DDS acknowledged one of its SEDP samples without taking it in; RustDDS now
+# re-announces its endpoints 1 s and 3 s after each new participant).
 REJOIN_AFTER = 5.0
 # Wall seconds the launcher waits for its subscriptions to match the publishers the graph
 # lists, before it starts the simulation.
@@ -71,6 +74,7 @@ class Run:
         self.maps = {}
         self.sim_wall = None
         self.up_s = None          # wall seconds from the launcher's start until every node was up
+        self.rejoins = 0          # fresh participants the launcher needed to see every node
         self.unmatched_at_start = []   # observed topics not matched when the simulation started
         self.end_sim = None       # simulated time at the scenario's end
 
@@ -213,6 +217,7 @@ class Run:
                 say(f"still waiting for {', '.join(p.spec.fqn for p in pending)} after {waited:.0f} s: "
                     "rejoining the domain with a fresh participant")
                 self.obs.rejoin()
+                self.rejoins += 1
                 rejoined = now
             if pending and waited > o["startup_timeout"]:
                 names = ", ".join(f"{p.spec.fqn} (topics {', '.join(p.spec.wait_topics) or '-'})" for p in pending)
@@ -410,7 +415,7 @@ class Run:
         m = report.metrics(self.data, self.sc, run)
         own = resource.getrusage(resource.RUSAGE_SELF)
         m["launcher"] = {"cpu_s": round(own.ru_utime + own.ru_stime, 2), "peak_rss_mb": round(own.ru_maxrss / 1024, 1),
-                         "unmatched_at_start": self.unmatched_at_start}
+                         "unmatched_at_start": self.unmatched_at_start, "rejoins": self.rejoins}
         try:
             m["plots"] = report.plots(self.data, self.sc, self.run_dir)
         except Exception as e:  # noqa: BLE001 (a plot must not lose the metrics)
