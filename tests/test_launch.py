@@ -164,10 +164,10 @@ def test_a_short_run_ends_by_itself_with_a_complete_run_folder(scenario, tmp_pat
     assert m["launcher"]["rejoins"] == 0, m["launcher"]
     for r, estimators in m["pose_errors"].items():
         for e, s in estimators.items():
-            # At least 3 samples: the launcher's own rclpy participant now and then gets a
-            # Rust publisher's topic only late in the run (issue 17's discovery miss: in CI
-            # a robot's odom, rtls or slam series had 8-10 samples where 60-120 are sent,
-            # reproduced here after a rejoin), which is the report's loss, not the system's.
+            # At least 3 samples: until issue 17's discovery fix the launcher's own rclpy
+            # participant now and then got a Rust publisher's topic only late in the run (in
+            # CI a robot's odom, rtls or slam series had 8-10 samples where 60-120 are sent).
+            # Kept loose until CI has confirmed the fix over several runs (the NOTE says so).
             assert s["count"] >= 3 and 0 <= s["mean"] <= s["rms"] <= s["max"] + 1e-12, (r, e, s)
             assert 0 <= s["final"] <= s["max"] + 1e-12
             if s["count"] <= 10:

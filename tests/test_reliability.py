@@ -554,9 +554,7 @@ class Team:
     def __init__(self, ros):
         self.ros = ros
         self.cmds = team_commands()
-        # One after the other: an rclpy participant now and then never sees a Rust node that
-        # started together with others (README "Known limitations"; wait_node then rejoins
-        # the domain, after 20 s).
+        # Started together; wait_node checks that the test's participant lists each one.
         self.procs = {}
         for (k, c), ns in zip(self.cmds.items(), ["/", "/robot1", "/robot1", "/robot2", "/"]):
             self.procs[k] = ros.start(*c)
@@ -768,8 +766,8 @@ def test_sixteen_robots_in_real_time_nobody_falls_behind(ros):
     procs = [ros.start("multibot_sim", *load.sim_args(16))]
     procs += [ros.start("multibot_localizer", *load.localizer_args(n)) for n in names]
     ros.wait_node("sim", "/")
-    # Every localizer in this node's graph before subscribing: among 17 participants started
-    # together the test's participant now and then misses one, and wait_node rejoins then.
+    # Every localizer in this node's graph before subscribing (17 participants started
+    # together: issue 17's discovery miss, fixed, was most likely here).
     for n in names:
         ros.wait_node("localizer", f"/{n}")
     rec = load.Recorder(ros.node, names)

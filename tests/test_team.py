@@ -34,8 +34,7 @@ def test_two_robots_share_a_map_and_split_the_frontiers(ros):
                   "-p", "pose_type:=pose_with_covariance")
         explorers.append(ros.start("multibot_explorer", *ns, "-r", "map:=/map", "-p", f"team:=[{other}]",
                                    "-p", "utility:=shannon_renyi"))
-    # Every publisher this test listens to: when many nodes start together the test's
-    # participant now and then misses one (README "Known limitations"; wait_node rejoins then).
+    # Every publisher this test listens to, in the test's graph before it subscribes.
     ros.wait_node("map_merge")
     ros.wait_node("sim")
     for r in STARTS:
