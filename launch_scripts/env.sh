@@ -7,7 +7,7 @@ _mb_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # shellcheck disable=SC1091
 . "$_mb_root/.venv/bin/activate"
 export MULTIBOT_ROOT="$_mb_root"
-export PATH="$_mb_root/target/release:$PATH"
+export PATH="$_mb_root/launch_scripts/bin:$_mb_root/target/release:$PATH"
 export RMW_IMPLEMENTATION=${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}
 # DDS stays on this machine unless the user opts in (rclpy side; the Rust nodes read it too).
 export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}

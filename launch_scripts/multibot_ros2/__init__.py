@@ -1,0 +1,1 @@
+"""Our `ros2` command (see `cli.py`)."""

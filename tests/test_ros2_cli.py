@@ -1,0 +1,121 @@
+"""Our `ros2` command (launch_scripts/bin/ros2, issue 20): ros2cli's syntax and output formats.
+
+The YAML of `topic echo` is checked for every message type the nodes publish: the probe
+publishes a deterministic sample of each (`--dump-samples` prints them as JSON); each sample
+received by rclpy and converted must parse back to exactly those values, with the keys in the
+order of rclpy's introspection (`get_fields_and_field_types`), as ros2cli's `message_to_yaml`
+writes them."""
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from conftest import BIN, ROOT, binary
+
+sys.path.insert(0, str(ROOT / "launch_scripts"))
+from multibot_ros2 import convert, interfaces  # noqa: E402
+
+ROS2 = str(ROOT / "launch_scripts" / "bin" / "ros2")
+
+
+def ros2(ros, *args, timeout=30, check=True):
+    r = subprocess.run([ROS2, *args], capture_output=True, text=True, env=ros.env(), timeout=timeout)
+    if check:
+        assert r.returncode == 0, (args, r.stdout[-2000:], r.stderr[-2000:])
+    return r
+
+
+def same_order(data, cls):
+    """The YAML's keys are the message's fields in introspection order, recursively."""
+    fields = cls.get_fields_and_field_types()
+    assert list(data) == list(fields), (cls.__name__, list(data), list(fields))
+    for name, t in fields.items():
+        base = t.split("<", 1)[-1].rstrip(">").split(",")[0] if t.startswith("sequence<") else t.split("[", 1)[0]
+        if "/" in base:
+            sub = interfaces.interface_class(base)
+            for item in (data[name] if isinstance(data[name], list) else [data[name]]):
+                same_order(item, sub)
+
+
+def test_interface_show_and_list():
+    show = interfaces.show("geometry_msgs/msg/PoseStamped")
+    assert "std_msgs/Header header" in show and "\tbuiltin_interfaces/Time stamp" in show
+    assert "\t\tfloat64 x" in show  # Pose -> Point -> x, two levels down
+    assert "geometry_msgs/msg/Twist" in interfaces.listing("msg")
+    assert "multibot_msgs/srv/Teleport" in interfaces.listing("srv")
+    with pytest.raises(LookupError):
+        interfaces.show("geometry_msgs/msg/NoSuchThing")
+
+
+def test_set_message_fields_refuses_unknown_fields_and_bad_types():
+    from geometry_msgs.msg import PoseStamped, Twist
+    t = convert.set_message_fields(Twist(), {"linear": {"x": 1}, "angular": {"z": -0.5}})
+    assert t.linear.x == 1.0 and isinstance(t.linear.x, float) and t.angular.z == -0.5
+    with pytest.raises(ValueError, match="no field 'lineer'"):
+        convert.set_message_fields(Twist(), {"lineer": {"x": 1}})
+    with pytest.raises(ValueError, match="frame_id"):
+        convert.set_message_fields(PoseStamped(), {"header": {"frame_id": 5}})
+
+
+def test_echo_yaml_is_ros2cli_yaml_for_every_published_type(ros):
+    samples = json.loads(subprocess.run([binary("multibot_msg_probe"), "--dump-samples"], capture_output=True,
+                                        text=True, check=True).stdout)
+    p = ros.start("multibot_msg_probe", "--ros-args", "-r", "__ns:=/cli", "-p", "sample_period:=0.2")
+    ros.wait_node("msg_probe", "/cli")
+    got = {}
+    for type_name in samples:
+        pkg, name = type_name.split("/")
+        cls = interfaces.interface_class(type_name)
+        topic = f"/cli/probe/sample/{pkg}_{name}"
+        ros.node.create_subscription(cls, topic, lambda m, t=type_name: got.setdefault(t, m), 10)
+    ros.wait_for(lambda: len(got) == len(samples), timeout=20, what=f"one sample of each of {len(samples)} types")
+    for type_name, msg in got.items():
+        text = convert.to_yaml(msg)  # ros2 topic echo --full-length
+        data = yaml.safe_load(text)
+        same_order(data, type(msg))
+        expected = samples[type_name]
+        assert json.loads(json.dumps(data)) == json.loads(json.dumps(expected)), (type_name, text)
+    print(f"{len(got)} message types: YAML equal to the published samples, keys in field order")
+    assert p.poll() is None
+
+
+def test_the_command_line(ros, tmp_path):
+    p = ros.start("multibot_msg_probe", "--ros-args", "-r", "__ns:=/cli", "-p", "sample_period:=0.2")
+    ros.wait_node("msg_probe", "/cli")
+    assert "/cli/msg_probe" in ros2(ros, "node", "list").stdout.split()
+    topics = ros2(ros, "topic", "list", "-t").stdout
+    assert "/cli/probe/sample/geometry_msgs_Point [geometry_msgs/msg/Point]" in topics and "_ros2cli_" not in topics
+    echo = ros2(ros, "topic", "echo", "/cli/probe/sample/geometry_msgs_PoseStamped", "--once", "--field", "pose.position")
+    head = echo.stdout.split("---")[0]
+    assert set(yaml.safe_load(head)) == {"x", "y", "z"} and echo.stdout.rstrip().endswith("---")
+    scan = ros2(ros, "topic", "echo", "/cli/probe/sample/sensor_msgs_LaserScan", "--once", "--no-arr").stdout
+    assert "ranges: '<array type: f, length:" in scan
+    info = ros2(ros, "topic", "info", "-v", "/cli/probe/sample/geometry_msgs_Point").stdout
+    assert "Publisher count: 1" in info and "Node name: msg_probe" in info and "Reliability: RELIABLE" in info
+    dump = yaml.safe_load(ros2(ros, "param", "dump", "/cli/msg_probe").stdout)
+    assert dump["/cli/msg_probe"]["ros__parameters"]["label"] == "probe"
+    assert "Double value is: 1.0" in ros2(ros, "param", "get", "/cli/msg_probe", "gain").stdout
+    assert "Set parameter successful" in ros2(ros, "param", "set", "/cli/msg_probe", "gain", "5").stdout
+    refused = ros2(ros, "param", "set", "/cli/msg_probe", "gain", "500", check=False)
+    assert refused.returncode == 1 and "Setting parameter failed" in refused.stdout and "gain" in refused.stdout
+    call = ros2(ros, "service", "call", "/cli/probe/srv/multibot_msgs_Teleport", "multibot_msgs/srv/Teleport",
+                "{robot: robot7, x: 1.5, y: -2, yaw: 0.25}").stdout
+    # The probe answers with the request as JSON in `message`.
+    assert "requester: making request: multibot_msgs.srv.Teleport_Request(robot='robot7', x=1.5, y=-2.0" in call
+    assert "response:\nmultibot_msgs.srv.Teleport_Response(success=True" in call and "robot7" in call
+    assert ros2(ros, "service", "type", "/cli/msg_probe/list_parameters").stdout.strip() == \
+        "rcl_interfaces/srv/ListParameters"
+    # topic pub: the probe echoes what it receives on probe/in/... to probe/echo/...
+    from geometry_msgs.msg import Point
+    echoed = []
+    ros.node.create_subscription(Point, "/cli/probe/echo/geometry_msgs_Point", echoed.append, 10)
+    ros.spin(0.5)
+    ros2(ros, "topic", "pub", "--once", "/cli/probe/in/geometry_msgs_Point", "geometry_msgs/msg/Point",
+         "{x: 1, y: 2.5, z: -3}")
+    ros.wait_for(lambda: echoed, timeout=10, what="the published Point echoed back")
+    assert (echoed[0].x, echoed[0].y, echoed[0].z) == (1.0, 2.5, -3.0)
+    assert "std_msgs/Header header" in ros2(ros, "interface", "show", "geometry_msgs/msg/PoseStamped").stdout
+    assert p.poll() is None
