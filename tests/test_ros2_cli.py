@@ -6,8 +6,8 @@ received by rclpy and converted must parse back to exactly those values, with th
 order of rclpy's introspection (`get_fields_and_field_types`), as ros2cli's `message_to_yaml`
 writes them."""
 import json
-import os
 import subprocess
+import time
 import sys
 
 import pytest
@@ -119,3 +119,54 @@ def test_the_command_line(ros, tmp_path):
     assert (echoed[0].x, echoed[0].y, echoed[0].z) == (1.0, 2.5, -3.0)
     assert "std_msgs/Header header" in ros2(ros, "interface", "show", "geometry_msgs/msg/PoseStamped").stdout
     assert p.poll() is None
+
+
+def test_bag_info_and_play_with_clock(ros, tmp_path):
+    """`ros2 bag play` publishes a bag's messages in order, at its pace times --rate, with the
+    recorded QoS (a latched topic reaches a subscriber that joins later) and /clock."""
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from rosbags.rosbag2 import Writer
+    from rosgraph_msgs.msg import Clock
+    from std_msgs.msg import String
+    sys.path.insert(0, str(ROOT / "launch_scripts"))
+    from multibot_launch.record import bag_qos, typestore
+    ts = typestore()
+    path = tmp_path / "bag"
+    t0 = 1_000_000_000_000
+    with Writer(path, version=9) as w:
+        chatter = w.add_connection("/chatter", "std_msgs/msg/String", typestore=ts,
+                                   offered_qos_profiles=[bag_qos(QoSProfile(depth=10))])
+        latched = w.add_connection("/latched", "std_msgs/msg/String", typestore=ts, offered_qos_profiles=[bag_qos(
+            QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))])
+        w.write(latched, t0, ts.serialize_cdr(ts.types["std_msgs/msg/String"](data="map"), "std_msgs/msg/String"))
+        for i in range(10):
+            msg = ts.types["std_msgs/msg/String"](data=f"m{i}")
+            w.write(chatter, t0 + int(0.1e9) * (i + 1), ts.serialize_cdr(msg, "std_msgs/msg/String"))
+    info = ros2(ros, "bag", "info", str(path)).stdout
+    assert "Messages:          11" in info and "Topic: /chatter | Type: std_msgs/msg/String | Count: 10" in info
+    got, clocks = [], []
+    ros.node.create_subscription(String, "/chatter", lambda m: got.append((m.data, time.monotonic())), 10)
+    ros.node.create_subscription(Clock, "/clock", lambda m: clocks.append(m.clock.sec + m.clock.nanosec * 1e-9),
+                                 QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
+    # --delay: the player waits for subscribers before the first message (an rclpy participant
+    # that was already running, as this test's, takes up to ~3 s here to list a new one).
+    play = subprocess.Popen([ROS2, "bag", "play", str(path), "--rate", "2", "--clock", "20", "--delay", "6"],
+                            env=ros.env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    ros.wait_for(lambda: ros.node.count_publishers("/chatter") and ros.node.count_publishers("/clock"), timeout=6,
+                 what="the player's publishers")
+    # The latched message goes out just before the first /chatter one; a transient-local
+    # subscriber that joins after it still gets it.
+    ros.wait_for(lambda: got, timeout=10, what="the first played message")
+    late = []
+    ros.node.create_subscription(String, "/latched", late.append,
+                                 QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    ros.wait_for(lambda: play.poll() is not None, timeout=30, what="bag play to finish")
+    out, err = play.communicate()
+    assert play.returncode == 0, (out, err)
+    assert "played 11 messages on 2 topics" in out
+    ros.spin(0.3)
+    assert [d for d, _ in got] == [f"m{i}" for i in range(10)], got
+    span = got[-1][1] - got[0][1]
+    assert 0.3 < span < 1.2, f"10 messages 0.1 s apart at rate 2 took {span:.2f} s"   # 0.45 s nominal
+    assert clocks and all(1000.0 <= c <= 1001.2 for c in clocks), clocks[:5]
+    assert [m.data for m in late] == ["map"], late

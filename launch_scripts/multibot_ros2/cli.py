@@ -8,6 +8,7 @@ here), with ros2cli's syntax and output formats, on rclpy:
   service list [-t] | type S | call S TYPE [YAML]
   param list NODE | get NODE NAME | set NODE NAME VALUE | describe NODE NAME... | dump NODE
   interface list [-m|-s] | show TYPE
+  bag info BAG | play BAG [--rate R] [--clock HZ] [--topics T ...] [--delay S]
   launch multibot SCENARIO [ARGS...]     (our launcher, launch_scripts/launch.py)
 
 Every service request is sent once (no retries). `. launch_scripts/env.sh` puts it on PATH."""
@@ -341,9 +342,25 @@ def interface_cmd(a):
         raise SystemExit(f"unknown verb: interface {a.verb}")
 
 
+def bag_cmd(a):
+    from . import bag
+    if a.verb == "info":
+        print(bag.info(a.args[0]))
+        return
+    if a.verb != "play":
+        raise SystemExit(f"unknown verb: bag {a.verb}")
+    cli = Cli(settle=0.2)
+    try:
+        counts = bag.play(cli.node, lambda s: cli.spin_until(lambda: False, s), a.args[0], rate=a.rate,
+                          clock_hz=a.clock or 0.0, topics=a.topics, delay=a.delay)
+        print(f"played {sum(counts.values())} messages on {len(counts)} topics")
+    finally:
+        cli.close()
+
+
 def parser():
     ap = argparse.ArgumentParser(prog="ros2", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("group", choices=["node", "topic", "service", "param", "interface", "launch"])
+    ap.add_argument("group", choices=["node", "topic", "service", "param", "interface", "bag", "launch"])
     ap.add_argument("verb")
     ap.add_argument("args", nargs="*")
     ap.add_argument("-t", "--show-types", action="store_true", help="list: show the types")
@@ -359,7 +376,13 @@ def parser():
     ap.add_argument("--qos-depth", type=int, default=10)
     ap.add_argument("--window", "-w", type=int, default=10000, help="hz: samples in the window")
     ap.add_argument("--use-sim-time", action="store_true", help="hz: measure in /clock time (default when /clock is published)")
-    ap.add_argument("-r", "--rate", type=float, default=1.0, help="pub: messages per second")
+    ap.add_argument("-r", "--rate", type=float, default=1.0,
+                    help="pub: messages per second; bag play: speed factor")
+    ap.add_argument("--clock", type=float, nargs="?", const=40.0, default=None,
+                    help="bag play: publish /clock at this rate (Hz, default 40)")
+    ap.add_argument("--topics", nargs="+", help="bag play: only these topics")
+    ap.add_argument("--delay", "-d", type=float, default=0.5,
+                    help="bag play: seconds to wait for subscribers before the first message")
     ap.add_argument("--times", type=int, default=0, help="pub: publish this many times (0: until interrupted)")
     ap.add_argument("-m", "--only-msgs", action="store_true")
     ap.add_argument("-s", "--only-srvs", action="store_true")
@@ -374,6 +397,8 @@ def main(argv=None):
     a = parser().parse_intermixed_args(argv)
     if a.group == "interface":
         return interface_cmd(a)
+    if a.group == "bag":
+        return bag_cmd(a)
     cli = Cli()
     try:
         {"node": node_cmd, "topic": topic_cmd, "service": service_cmd, "param": param_cmd}[a.group](cli, a)
