@@ -25,6 +25,18 @@ BIN = ROOT / "target" / PROFILE
 _domains = itertools.count((os.getpid() * 17) % len(domains.SAFE))
 
 
+# Every kind of node, with the arguments it needs to start alone (namespace given by the test).
+STACK = {
+    "sim": ("multibot_sim", "-r", "__node:=sim"),
+    "localizer": ("multibot_localizer",),
+    "slam": ("multibot_slam",),
+    "controller": ("multibot_controller",),
+    "explorer": ("multibot_explorer",),
+    "coop_pf": ("multibot_coop_pf", "-p", "low_level:=[robot2]", "-p", "high_level:=[robot1]"),
+    "map_merge": ("multibot_map_merge", "-p", "robots:=[robot1, robot2]"),
+}
+
+
 def next_domain():
     return domains.claim(next(_domains))
 

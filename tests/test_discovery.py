@@ -32,7 +32,7 @@ from pathlib import Path
 from geometry_msgs.msg import Point
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from conftest import output
+from conftest import STACK, output
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "launch_scripts" / "bench"))
 import discovery  # noqa: E402  (the reproduction's helpers: ss parsing, participant ids)
@@ -73,17 +73,9 @@ def test_every_pair_of_simultaneous_participants_delivers(ros):
         assert sum(1 for v in ids.values() if v is not None and v >= 12) >= 2, ids
 
 
-# The nodes of one robot's stack and the team nodes: seven Rust participants started at once
-# next to the test's rclpy participant, which was running first (as the launcher's is).
-STACK = {
-    "sim": ("multibot_sim", "-r", "__node:=sim"),
-    "localizer": ("multibot_localizer",),
-    "slam": ("multibot_slam",),
-    "controller": ("multibot_controller",),
-    "explorer": ("multibot_explorer",),
-    "coop_pf": ("multibot_coop_pf", "-p", "low_level:=[robot2]", "-p", "high_level:=[robot1]"),
-    "map_merge": ("multibot_map_merge", "-p", "robots:=[robot1, robot2]"),
-}
+# conftest.STACK: the nodes of one robot's stack and the team nodes, seven Rust participants
+# started at once next to the test's rclpy participant, which was running first (as the
+# launcher's is).
 
 
 def test_a_running_rclpy_participant_lists_every_node_started_next_to_it(ros):

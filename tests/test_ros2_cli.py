@@ -13,7 +13,7 @@ import sys
 import pytest
 import yaml
 
-from conftest import BIN, ROOT, binary
+from conftest import ROOT, binary
 
 sys.path.insert(0, str(ROOT / "launch_scripts"))
 from multibot_ros2 import convert, interfaces  # noqa: E402

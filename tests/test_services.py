@@ -4,18 +4,10 @@ services, each called exactly once with a default request right after its client
 import importlib
 import time
 
-from conftest import output
+from conftest import STACK, output
 
 NS = "/svc"
-NODES = {
-    "sim": ("multibot_sim", "-r", "__node:=sim"),
-    "localizer": ("multibot_localizer",),
-    "slam": ("multibot_slam",),
-    "controller": ("multibot_controller",),
-    "explorer": ("multibot_explorer",),
-    "coop_pf": ("multibot_coop_pf", "-p", "low_level:=[robot2]", "-p", "high_level:=[robot1]"),
-    "map_merge": ("multibot_map_merge", "-p", "robots:=[robot1, robot2]"),
-}
+NODES = STACK
 # Services whose default request would change what the node does for the rest of the test.
 SKIP = {"/sim/pause"}
 

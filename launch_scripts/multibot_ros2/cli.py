@@ -159,18 +159,24 @@ def node_cmd(cli, a):
         raise SystemExit(f"unknown verb: node {a.verb}")
 
 
-def topic_cmd(cli, a):
-    v = a.verb
-    if v == "list":
-        for name, types in sorted(cli.node.get_topic_names_and_types()):
+def list_or_type(cli, a, names_and_types, types_of, what):
+    """`topic|service list [-t]` (hidden names left out) and `topic|service type NAME`."""
+    if a.verb == "list":
+        for name, types in sorted(names_and_types()):
             if not hidden(name):
                 print(f"{name} [{', '.join(types)}]" if a.show_types else name)
-    elif v == "type":
-        cli.spin_until(lambda: cli.topic_types(a.args[0]), 3.0)
-        types = cli.topic_types(a.args[0])
-        if not types:
-            raise SystemExit(f"Unknown topic '{a.args[0]}'")
-        print("\n".join(types))
+        return
+    cli.spin_until(lambda: types_of(a.args[0]), 3.0)
+    types = types_of(a.args[0])
+    if not types:
+        raise SystemExit(f"Unknown {what} '{a.args[0]}'")
+    print("\n".join(types))
+
+
+def topic_cmd(cli, a):
+    v = a.verb
+    if v in ("list", "type"):
+        list_or_type(cli, a, cli.node.get_topic_names_and_types, cli.topic_types, "topic")
     elif v == "info":
         topic = a.args[0]
         cli.spin_until(lambda: cli.topic_types(topic), 3.0)
@@ -253,16 +259,8 @@ def topic_cmd(cli, a):
 
 def service_cmd(cli, a):
     v = a.verb
-    if v == "list":
-        for name, types in sorted(cli.node.get_service_names_and_types()):
-            if not hidden(name):
-                print(f"{name} [{', '.join(types)}]" if a.show_types else name)
-    elif v == "type":
-        cli.spin_until(lambda: cli.service_types(a.args[0]), 3.0)
-        types = cli.service_types(a.args[0])
-        if not types:
-            raise SystemExit(f"Unknown service '{a.args[0]}'")
-        print("\n".join(types))
+    if v in ("list", "type"):
+        list_or_type(cli, a, cli.node.get_service_names_and_types, cli.service_types, "service")
     elif v == "call":
         name, type_name = a.args[0], a.args[1]
         srv = interfaces.interface_class(type_name)
