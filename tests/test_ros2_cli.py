@@ -33,7 +33,7 @@ def same_order(data, cls):
     fields = cls.get_fields_and_field_types()
     assert list(data) == list(fields), (cls.__name__, list(data), list(fields))
     for name, t in fields.items():
-        base = t.split("<", 1)[-1].rstrip(">").split(",")[0] if t.startswith("sequence<") else t.split("[", 1)[0]
+        base = convert.element_type(t) or t
         if "/" in base:
             sub = interfaces.interface_class(base)
             for item in (data[name] if isinstance(data[name], list) else [data[name]]):

@@ -1,10 +1,13 @@
 """Every service of every node answers the first request of a fresh rclpy client, with no
 retry (issue 17): the six parameter services of each node and the simulator's and SLAM's own
 services, each called exactly once with a default request right after its client appears."""
-import importlib
+import sys
 import time
 
-from conftest import STACK, output
+from conftest import ROOT, STACK, output
+
+sys.path.insert(0, str(ROOT / "launch_scripts"))
+from multibot_ros2 import interfaces  # noqa: E402
 
 NS = "/svc"
 NODES = STACK
@@ -12,11 +15,6 @@ PARAM_SERVICES = {"describe_parameters", "get_parameters", "get_parameter_types"
                   "set_parameters", "set_parameters_atomically"}
 # Services whose default request would change what the node does for the rest of the test.
 SKIP = {"/sim/pause"}
-
-
-def service_type(name):
-    pkg, _, cls = name.split("/")
-    return getattr(importlib.import_module(f"{pkg}.srv"), cls)
 
 
 def test_every_service_answers_its_first_request(ros, tmp_path):
@@ -40,7 +38,7 @@ def test_every_service_answers_its_first_request(ros, tmp_path):
         for srv, (type_name,) in services:
             if srv in SKIP:
                 continue
-            T = service_type(type_name)
+            T = interfaces.interface_class(type_name)
             client = ros.node.create_client(T, srv)  # fresh: one client per service
             tr = time.monotonic()
             ros.wait_for(client.service_is_ready, what=f"service {srv}")

@@ -2,7 +2,6 @@
 topics they publish), raw subscriptions (one per topic, serving both the recorder and the
 collector), service calls. Raw subscriptions hand over the CDR bytes unchanged; consumers
 that need the message deserialize it themselves."""
-import importlib
 import time
 
 import rclpy
@@ -10,6 +9,9 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
+
+from multibot_ros2 import interfaces
+from multibot_ros2.qos import matching_policies
 
 RELIABLE = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
 BEST_EFFORT = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
@@ -19,9 +21,8 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability
 def msg_class(type_name):
     """`pkg/msg/Name` -> the rclpy class, or None when the package is not importable."""
     try:
-        pkg, kind, name = type_name.split("/")
-        return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
-    except (ValueError, ImportError, AttributeError):
+        return interfaces.interface_class(type_name)
+    except (ValueError, LookupError, ImportError, AttributeError):
         return None
 
 
@@ -154,12 +155,10 @@ class Observer:
         pubs = self.node.get_publishers_info_by_topic(topic)
         if not pubs:
             return None
-        best_effort = any(p.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT for p in pubs)
-        latched = all(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs)
-        return QoSProfile(history=HistoryPolicy.KEEP_LAST,
-                          depth=10 if (best_effort or latched) else 200,
-                          reliability=ReliabilityPolicy.BEST_EFFORT if best_effort else ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+        reliability, durability = matching_policies(pubs)
+        small = reliability == ReliabilityPolicy.BEST_EFFORT or durability == DurabilityPolicy.TRANSIENT_LOCAL
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10 if small else 200,
+                          reliability=reliability, durability=durability)
 
     def client(self, srv_type, name):
         """The client of service `name` (kept: create it early, so that by the first call the

@@ -28,21 +28,15 @@ def info(path):
 
 
 def _qos(conn):
+    """The first recorded QoS profile of a connection (rosbags parses them into `Qos`)."""
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-    profiles = getattr(conn.ext, "offered_qos_profiles", None) or []
-    if isinstance(profiles, str):  # older bags keep them as YAML text
-        import yaml
-        profiles = yaml.safe_load(profiles) or []
+    from rosbags.interfaces import QosDurability, QosReliability
     q = QoSProfile(depth=10)
+    profiles = conn.ext.offered_qos_profiles
     if profiles:
-        p = profiles[0]
-        get = (lambda k: getattr(p, k)) if not isinstance(p, dict) else p.get
-        rel, dur = get("reliability"), get("durability")
-        rel = getattr(rel, "name", rel)
-        dur = getattr(dur, "name", dur)
-        if str(rel).upper().endswith("BEST_EFFORT") or rel == 2:
+        if profiles[0].reliability == QosReliability.BEST_EFFORT:
             q.reliability = ReliabilityPolicy.BEST_EFFORT
-        if str(dur).upper().endswith("TRANSIENT_LOCAL") or dur == 1:
+        if profiles[0].durability == QosDurability.TRANSIENT_LOCAL:
             q.durability = DurabilityPolicy.TRANSIENT_LOCAL
     return q
 
@@ -71,15 +65,14 @@ def play(node, spin, path, rate=1.0, clock_hz=0.0, topics=None, delay=0.5, log=p
         next_clock = 0.0
         for conn, stamp, data in r.messages(connections=[c for c in conns if c.id in pubs]):
             due = (stamp - t0_bag) * 1e-9 / rate
-            while True:
+            while True:  # until the message is due, publishing /clock on its ticks
                 now = time.monotonic() - t0
                 if clock is not None and now >= next_clock:
-                    t = t0_bag + int(now * rate * 1e9)
-                    clock.publish(Clock(clock=_time(t)))
+                    clock.publish(Clock(clock=_time(t0_bag + int(now * rate * 1e9))))
                     next_clock += 1.0 / clock_hz
                 if now >= due:
                     break
-                spin(min(due - now, 0.01 if clock is None else max(0.0, min(due - now, next_clock - now))))
+                spin(min(due, next_clock) - now if clock is not None else due - now)
             topic, pub = pubs[conn.id]
             pub.publish(bytes(data))
             counts[topic] = counts.get(topic, 0) + 1

@@ -23,6 +23,7 @@ from pathlib import Path
 import yaml
 
 from . import convert, interfaces
+from .qos import matching_policies
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 QOS_NAMES = {"reliability": {"reliable": "RELIABLE", "best_effort": "BEST_EFFORT"},
@@ -59,7 +60,7 @@ class Cli:
     def spin_until(self, done, timeout):
         end = time.monotonic() + timeout
         while not done() and time.monotonic() < end:
-            self.rclpy.spin_once(self.node, timeout_sec=0.05)
+            self.rclpy.spin_once(self.node, timeout_sec=min(0.05, max(0.0, end - time.monotonic())))
         return done()
 
     def call(self, srv_type, name, request, timeout=10.0):
@@ -89,7 +90,7 @@ def split_node(name):
 def qos_text(q):
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, ReliabilityPolicy
 
-    def dur(d):
+    def dur(d):  # rmw reports "infinite" as INT64_MAX ns or as DDS's infinite (2^31 - 1 s and ns)
         return "Infinite" if d.nanoseconds >= 0x7FFFFFFFFFFFFFFF or d.nanoseconds == 0x7FFFFFFF * 10**9 + 0x7FFFFFFF \
             else f"{d.nanoseconds} nanoseconds"
     return "\n".join([
@@ -102,16 +103,13 @@ def qos_text(q):
 
 
 def sub_qos(cli, topic, a):
-    """ros2cli's choice: match the publishers (reliable only if all are; transient local if
-    all are), unless --qos-* says otherwise."""
+    """ros2cli's choice (`matching_policies`), unless --qos-* says otherwise."""
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-    pubs = cli.node.get_publishers_info_by_topic(topic)
-    reliable = bool(pubs) and all(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE for p in pubs)
-    durable = bool(pubs) and all(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs)
-    rel = ReliabilityPolicy[QOS_NAMES["reliability"][a.qos_reliability]] if a.qos_reliability else \
-        (ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT)
-    dur = DurabilityPolicy[QOS_NAMES["durability"][a.qos_durability]] if a.qos_durability else \
-        (DurabilityPolicy.TRANSIENT_LOCAL if durable else DurabilityPolicy.VOLATILE)
+    rel, dur = matching_policies(cli.node.get_publishers_info_by_topic(topic))
+    if a.qos_reliability:
+        rel = ReliabilityPolicy[QOS_NAMES["reliability"][a.qos_reliability]]
+    if a.qos_durability:
+        dur = DurabilityPolicy[QOS_NAMES["durability"][a.qos_durability]]
     return QoSProfile(depth=a.qos_depth, reliability=rel, durability=dur)
 
 
@@ -195,14 +193,12 @@ def topic_cmd(cli, a):
         topic = a.args[0]
         cls = resolve_type(cli, topic, a.args[1] if len(a.args) > 1 else None)
         truncate = None if a.full_length else a.truncate_length
-        count = [0]
 
         def cb(m):
             value = convert.pick_field(m, a.field) if a.field else m
             sys.stdout.write(convert.to_yaml(value, truncate, a.no_arr, a.no_str))
             sys.stdout.write("---\n")
             sys.stdout.flush()
-            count[0] += 1
             if a.once:
                 raise SystemExit(0)
         cli.node.create_subscription(cls, topic, cb, sub_qos(cli, topic, a))

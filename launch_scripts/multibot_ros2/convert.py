@@ -7,6 +7,8 @@ from collections import OrderedDict
 
 import yaml
 
+from . import interfaces
+
 try:
     import numpy
 except ImportError:  # pragma: no cover (rclpy needs numpy; kept optional for the converters)
@@ -95,25 +97,30 @@ def set_message_fields(msg, values):
                 set_message_fields(current, value)
                 continue
             slot_type = fields[name]
-            if "/" not in slot_type and ("sequence<" in slot_type or "[" in slot_type):
-                inner = slot_type.split("<", 1)[1].rstrip(">") if slot_type.startswith("sequence<") \
-                    else slot_type.split("[", 1)[0]
-                if not isinstance(value, list):
-                    raise ValueError(f"expected a list, got {value!r}")
-                value = [_primitive(inner.split(",")[0], v) for v in value]
-            elif "/" in slot_type:  # a sequence or array of messages
-                inner = slot_type.split("<", 1)[1].rstrip(">") if slot_type.startswith("sequence<") \
-                    else slot_type.split("[", 1)[0]
-                if not isinstance(value, list):
-                    raise ValueError(f"expected a list, got {value!r}")
-                cls = _message_class(inner.split(",")[0])
+            element = element_type(slot_type)
+            if element is None:
+                value = _primitive(slot_type, value)
+            elif not isinstance(value, list):
+                raise ValueError(f"expected a list, got {value!r}")
+            elif "/" in element:  # a sequence or array of messages
+                cls = interfaces.interface_class(element)
                 value = [set_message_fields(cls(), v) for v in value]
             else:
-                value = _primitive(slot_type, value)
+                value = [_primitive(element, v) for v in value]
             setattr(msg, name, value)
         except (TypeError, AssertionError, ValueError) as e:
             raise ValueError(f"field '{name}' ({fields[name]}): {e}") from None
     return msg
+
+
+def element_type(slot_type):
+    """The element type of a sequence or array field type (`sequence<T>`, `sequence<T, N>`,
+    `T[N]`, as `get_fields_and_field_types` writes them), or None for a single value."""
+    if slot_type.startswith("sequence<"):
+        return slot_type[len("sequence<"):].rstrip(">").split(",")[0].strip()
+    if slot_type.endswith("]"):
+        return slot_type.split("[", 1)[0]
+    return None
 
 
 INTEGERS = {"octet", "char", "int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64"}
@@ -136,10 +143,3 @@ def _primitive(slot_type, value):
         if isinstance(value, bool) or not isinstance(value, int):
             raise ValueError(f"expected an integer, got {value!r}")
     return value
-
-
-def _message_class(type_name):
-    import importlib
-    pkg, *rest = type_name.split("/")
-    name = rest[-1]
-    return getattr(importlib.import_module(f"{pkg}.msg"), name)
