@@ -5,7 +5,6 @@ test. Each test checks what a user would: the robots get where they were sent, n
 ever in contact (/sim/collisions stays silent), and the navigation status tells what
 happened (yields, recoveries, warnings for bad teammate data)."""
 import math
-import os
 import time
 
 import numpy as np
@@ -145,12 +144,6 @@ def test_two_robots_head_on_through_a_one_robot_door_both_pass_without_contact(r
     assert team.separation("robot1", "robot2") > 0.0
 
 
-# Known to fail now and then: not run by default (73 s of CI for a result that cannot fail
-# it); MULTIBOT_KNOWN_FAILURES=1 runs it (xfail, not strict).
-@pytest.mark.xfail(strict=False, run=os.environ.get("MULTIBOT_KNOWN_FAILURES") == "1", reason=(
-    "known deadlock (README Known limitations, issue 16 open): over DDS the three robots now and then "
-    "stop in the junction's centre, each yielding or blocked, without contact; 1 of 4 runs failed "
-    "(run it with MULTIBOT_KNOWN_FAILURES=1)"))
 def test_three_robots_meeting_at_a_junction_all_get_through(ros, tmp_path):
     # A plus of 1.2 m corridors centred at (5, 5).
     world = write_world(tmp_path / "junction", 10.0, 10.0,

@@ -251,14 +251,30 @@ pub struct Navigator {
     /// Since when the conflict of the current yield has been gone (s).
     clear_since: Option<f64>,
     making_way: Option<(String, (f64, f64), f64)>,
+    /// Making way: the closest I came to the goal (m) and when (s).
+    make_way_best: (f64, f64),
+    /// The teammate I failed to make way for, and when (s).
+    gave_up: Option<(String, f64)>,
     last_safety: SafetyAction,
     /// The state published last (what the teammates see of me).
     last_state: NavState,
+    /// The teammate it referred to ("" if none).
+    last_other: String,
+    /// Since when (s) the published state has been "blocked by `last_other`".
+    blocked_since: f64,
     stats: NavStats,
 }
 
 /// A yield ends once its conflict has been gone this long (s).
 const YIELD_RELEASE: f64 = 0.5;
+
+/// Making way gives up when the robot has not come 0.1 m closer to its make-way point
+/// for this long (s): turning to face it included.
+const MAKE_WAY_PATIENCE: f64 = 4.0;
+
+/// After giving up, the robot does not try to make way for the same teammate again for
+/// this long (s); meanwhile it reports itself blocked by it, for that one to give room.
+const GAVE_UP_FOR: f64 = 10.0;
 
 /// Planning period of the local planner (s): 20 Hz.
 const PLAN_PERIOD: f64 = 0.05;
@@ -288,8 +304,12 @@ impl Navigator {
             yielding_to: None,
             clear_since: None,
             making_way: None,
+            make_way_best: (f64::INFINITY, 0.0),
+            gave_up: None,
             last_safety: SafetyAction::None,
             last_state: NavState::Idle,
+            last_other: String::new(),
+            blocked_since: 0.0,
             stats: NavStats::default(),
             cfg,
         })
@@ -365,7 +385,9 @@ impl Navigator {
         self.making_way = None;
         self.yielding_to = None;
         self.clear_since = None;
+        self.gave_up = None;
         self.last_state = NavState::Idle;
+        self.last_other.clear();
         self.best_progress = f64::INFINITY;
     }
 
@@ -469,8 +491,17 @@ impl Navigator {
 
     /// One step (see the module docs).
     pub fn step(&mut self, input: NavInput) -> NavOutput {
+        let t = input.t;
         let out = self.step_inner(input);
+        let blocked = |s: NavState, o: &str| s == NavState::Blocked && !o.is_empty();
+        if !blocked(self.last_state, &self.last_other)
+            || !blocked(out.state, &out.other)
+            || self.last_other != out.other
+        {
+            self.blocked_since = t;
+        }
         self.last_state = out.state;
+        self.last_other.clone_from(&out.other);
         out
     }
 
@@ -546,7 +577,12 @@ impl Navigator {
             self.recovery_round = 0;
         }
         // Right of way.
+        if self.gave_up.as_ref().is_some_and(|g| t - g.1 > GAVE_UP_FOR) {
+            self.gave_up = None;
+        }
         let ahead = self.path_ahead();
+        let blocked_by = (self.last_state == NavState::Blocked && !self.last_other.is_empty())
+            .then_some(self.last_other.as_str());
         let me = Me {
             name: &self.name,
             x: pose.x,
@@ -560,6 +596,9 @@ impl Navigator {
                 NavState::Yielding | NavState::MakingWay | NavState::Blocked | NavState::Recovering
             ),
             path_ahead: &ahead,
+            blocked_by,
+            blocked_for: t - self.blocked_since,
+            gave_up_on: self.gave_up.as_ref().map(|g| g.0.as_str()),
         };
         let decision = right_of_way(&self.cfg.team, &me, teammates);
         if decision != RightOfWay::Proceed {
@@ -572,8 +611,25 @@ impl Navigator {
             {
                 // Keep driving to the make-way point.
                 let (_, goal, since) = self.making_way.clone().expect("checked");
-                let reached = (goal.0 - pose.x).hypot(goal.1 - pose.y) < 0.12;
-                if reached || t - since > 8.0 {
+                let d = (goal.0 - pose.x).hypot(goal.1 - pose.y);
+                if d < self.make_way_best.0 - 0.1 {
+                    self.make_way_best = (d, t);
+                }
+                let reached = d < 0.12;
+                if !reached && t - self.make_way_best.1 > MAKE_WAY_PATIENCE {
+                    // Stuck: say so (blocked by the teammate) and leave it to give room.
+                    out.event = Some(format!(
+                        "cannot make way for {to} (no closer to ({:.2}, {:.2}) in {:.1} s): \
+                         waiting for it to give room",
+                        goal.0,
+                        goal.1,
+                        t - since
+                    ));
+                    self.gave_up = Some((to.clone(), t));
+                    self.making_way = None;
+                    (v, w) = (0.0, 0.0);
+                    out.state = NavState::Blocked;
+                } else if reached || t - since > 8.0 {
                     self.making_way = None;
                     (v, w) = (0.0, 0.0);
                     out.state = NavState::Yielding;
@@ -600,12 +656,19 @@ impl Navigator {
                             g.0, g.1
                         ));
                         self.making_way = Some((to.clone(), g, t));
+                        self.make_way_best = ((g.0 - pose.x).hypot(g.1 - pose.y), t);
+                        self.recovery = None;
                         (v, w) = self.drive_to(pose, g, &[g], true, t);
                         out.state = NavState::MakingWay;
                     }
                     None => {
+                        out.event = Some(format!(
+                            "{to} is blocked by me and no free point is in reach: \
+                             waiting for it to give room"
+                        ));
+                        self.gave_up = Some((to.clone(), t));
                         (v, w) = (0.0, 0.0);
-                        out.state = NavState::Yielding;
+                        out.state = NavState::Blocked;
                     }
                 }
                 self.stats.yield_time += dt;
@@ -629,9 +692,14 @@ impl Navigator {
                 self.making_way = None;
                 self.recovery = None;
                 self.stats.yield_time += dt;
+                // Yielding but unable to make way: blocked by it, as the teammate sees me.
+                out.state = if self.gave_up.as_ref().is_some_and(|g| g.0 == to) {
+                    NavState::Blocked
+                } else {
+                    NavState::Yielding
+                };
                 self.yielding_to = Some(to.clone());
                 (v, w) = (0.0, 0.0);
-                out.state = NavState::Yielding;
                 out.other = to;
                 // Waiting for a teammate is not a stall.
                 self.best_progress_t = t;

@@ -30,7 +30,12 @@
 //! `coordination_radius` ahead, so it waits outside a door rather than in it). When the
 //! robot with the way reports itself blocked by a yielding robot, that one **makes way**:
 //! it drives to the nearby free point farthest from the other's path
-//! ([`make_way_goal`]).
+//! ([`make_way_goal`]). A robot that cannot make way (no free point, or no closer to it
+//! after a few seconds: the way out passes the other's nose) gives up for a while and
+//! reports itself blocked by that teammate; two robots each blocked by the other are
+//! **nose to nose**: the lower-ranked one makes way at once, the higher-ranked one once
+//! the block has lasted [`MUTUAL_BLOCK_PATIENCE`] (the other could not move), so the one
+//! with the way backs off and lets the other turn out of it.
 
 use serde::{Deserialize, Serialize};
 
@@ -210,6 +215,13 @@ pub struct Me<'a> {
     pub waiting: bool,
     /// My path ahead.
     pub path_ahead: &'a [(f64, f64)],
+    /// The teammate my last published state said I am blocked by, if any.
+    pub blocked_by: Option<&'a str>,
+    /// How long (s) I have been blocked by `blocked_by` without a break.
+    pub blocked_for: f64,
+    /// The teammate I tried and failed to make way for lately, if any (I do not try again
+    /// for it until the failure expires).
+    pub gave_up_on: Option<&'a str>,
 }
 
 /// The decision.
@@ -351,12 +363,34 @@ pub fn ranks_above(a_priority: f64, a_name: &str, b_priority: f64, b_name: &str)
     }
 }
 
+/// How long a robot with the way waits, blocked nose to nose by a teammate that is
+/// blocked by it too, before it makes way itself (s): long enough for the lower-ranked
+/// one's "making way" to arrive, if it can move.
+pub const MUTUAL_BLOCK_PATIENCE: f64 = 1.0;
+
 /// The decision for me against my (fresh, valid) teammates (see the module docs).
 pub fn right_of_way(cfg: &TeamConfig, me: &Me, teammates: &[Teammate]) -> RightOfWay {
-    // A teammate blocked by me while I yield to it: make way first.
+    let blocked_by_me = |t: &Teammate| t.state == NavState::Blocked && t.other == me.name;
+    // A teammate blocked by me while I yield to it: make way first (unless I just
+    // failed to: then I stay, blocked, and it is for the other to give me room).
     if let Some(to) = me.yielding_to {
         if let Some(t) = teammates.iter().find(|t| t.name == to) {
-            if t.state == NavState::Blocked && t.other == me.name {
+            if blocked_by_me(t) && me.gave_up_on != Some(to) {
+                return RightOfWay::MakeWay(t.name.clone());
+            }
+        }
+    }
+    // Nose to nose: a teammate blocked by me while I am blocked by it. The lower-ranked
+    // one makes way at once; the higher-ranked one only once the block has lasted
+    // (the other could not move: it gave up making way, see the navigator).
+    if let Some(b) = me.blocked_by {
+        if let Some(t) = teammates.iter().find(|t| t.name == b) {
+            let below = ranks_above(t.priority, &t.name, me.priority, me.name);
+            if blocked_by_me(t)
+                && me.yielding_to != Some(b)
+                && me.gave_up_on != Some(b)
+                && (below || me.blocked_for >= MUTUAL_BLOCK_PATIENCE)
+            {
                 return RightOfWay::MakeWay(t.name.clone());
             }
         }
@@ -372,7 +406,12 @@ pub fn right_of_way(cfg: &TeamConfig, me: &Me, teammates: &[Teammate]) -> RightO
     conflicts.retain(|t| {
         let leaves_me =
             matches!(t.state, NavState::Yielding | NavState::MakingWay) && t.other == me.name;
-        if leaves_me && me.yielding_to == Some(t.name.as_str()) && t.name.as_str() < me.name {
+        // (One making way for me does so on purpose: I go, whatever the names.)
+        if leaves_me
+            && t.state == NavState::Yielding
+            && me.yielding_to == Some(t.name.as_str())
+            && t.name.as_str() < me.name
+        {
             keep_yielding = Some(t.name.clone());
         }
         !leaves_me
@@ -478,6 +517,9 @@ mod tests {
             yielding_to: None,
             waiting: false,
             path_ahead: path,
+            blocked_by: None,
+            blocked_for: 0.0,
+            gave_up_on: None,
         }
     }
 
@@ -633,6 +675,15 @@ mod tests {
             right_of_way(&cfg, &m, std::slice::from_ref(&t)),
             RightOfWay::MakeWay("robot2".into())
         );
+        // ... unless I just failed to: I stay (yielding, blocked).
+        let failed = Me {
+            gave_up_on: Some("robot2"),
+            ..m.clone()
+        };
+        assert_eq!(
+            right_of_way(&cfg, &failed, std::slice::from_ref(&t)),
+            RightOfWay::Yield("robot2".into())
+        );
         // The make-way goal is admissible and away from its path (along y here).
         let g = make_way_goal((0.0, 0.0), &t, &|_, y| y > -0.5).unwrap();
         assert!(g.1 > 0.5, "{g:?}");
@@ -647,5 +698,75 @@ mod tests {
             Some(NavState::MakingWay)
         );
         assert_eq!(NavState::from_code(99), None);
+    }
+
+    #[test]
+    fn nose_to_nose_the_lower_makes_way_at_once_and_the_higher_once_the_block_lasts() {
+        let cfg = TeamConfig::default();
+        // robot1 (priority 3) going +x, robot2 (priority 0) 0.6 m ahead going -x, each
+        // blocked by the other.
+        let pa = line((0.0, 0.0), (2.0, 0.0));
+        let pb = line((0.6, 0.0), (-1.4, 0.0));
+        let mut high_mate = mate("robot1", 0.0, 0.0, pa.clone(), 3.0);
+        high_mate.state = NavState::Blocked;
+        high_mate.other = "robot2".into();
+        let mut low_mate = mate("robot2", 0.6, 0.0, pb.clone(), 0.0);
+        low_mate.state = NavState::Blocked;
+        low_mate.other = "robot1".into();
+        let low = Me {
+            blocked_by: Some("robot1"),
+            ..me("robot2", 0.6, 0.0, &pb, 0.0)
+        };
+        assert_eq!(
+            right_of_way(&cfg, &low, std::slice::from_ref(&high_mate)),
+            RightOfWay::MakeWay("robot1".into())
+        );
+        // The higher waits for the lower to move ...
+        let high = Me {
+            blocked_by: Some("robot2"),
+            blocked_for: 0.5,
+            ..me("robot1", 0.0, 0.0, &pa, 3.0)
+        };
+        assert_eq!(
+            right_of_way(&cfg, &high, std::slice::from_ref(&low_mate)),
+            RightOfWay::Proceed
+        );
+        // ... and makes way itself once the block has lasted (the lower could not move).
+        let high_late = Me {
+            blocked_for: MUTUAL_BLOCK_PATIENCE,
+            ..high.clone()
+        };
+        assert_eq!(
+            right_of_way(&cfg, &high_late, std::slice::from_ref(&low_mate)),
+            RightOfWay::MakeWay("robot2".into())
+        );
+        // Not when it just failed to, nor when the other is not blocked by it.
+        let high_failed = Me {
+            gave_up_on: Some("robot2"),
+            ..high_late.clone()
+        };
+        assert_eq!(
+            right_of_way(&cfg, &high_failed, std::slice::from_ref(&low_mate)),
+            RightOfWay::Proceed
+        );
+        let mut elsewhere = low_mate.clone();
+        elsewhere.other = "robot3".into();
+        assert_eq!(
+            right_of_way(&cfg, &high_late, std::slice::from_ref(&elsewhere)),
+            RightOfWay::Proceed
+        );
+        // One making way for me leaves me the way, even if I was yielding to it and its
+        // name comes first.
+        let mut making = high_mate.clone();
+        making.state = NavState::MakingWay;
+        making.other = "robot2".into();
+        let low_yielding = Me {
+            yielding_to: Some("robot1"),
+            ..me("robot2", 0.6, 0.0, &pb, 0.0)
+        };
+        assert_eq!(
+            right_of_way(&cfg, &low_yielding, std::slice::from_ref(&making)),
+            RightOfWay::Proceed
+        );
     }
 }

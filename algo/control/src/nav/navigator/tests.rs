@@ -123,6 +123,49 @@ fn three_robots_meeting_at_a_junction_all_get_through() {
     assert!(o.robots.iter().all(|x| x.arrived_at.is_some()), "{r}");
 }
 
+/// The junction's deadlock seen over DDS (test_navigation): robot1 in the centre heading
+/// east, robot2 nose to nose with it in the east corridor on its way north, robot3 waiting
+/// in the south corridor. robot2 yields to robot1 but has no room to make way (the way
+/// out, north, passes robot1's nose); robot1 must back off and let it turn.
+#[test]
+fn a_yielding_robot_that_cannot_make_way_is_given_room() {
+    let blocks = [
+        [0.0, 0.0, 4.4, 4.4],
+        [5.6, 0.0, 10.0, 4.4],
+        [0.0, 5.6, 4.4, 10.0],
+        [5.6, 5.6, 10.0, 10.0],
+    ];
+    let w = box_world("junction", 10.0, 10.0, &blocks);
+    let cfg = NavigatorConfig::default();
+    let o = run_team(
+        w,
+        &[
+            robot(
+                "robot1",
+                (5.23, 5.01, 0.0),
+                Some(&[(5.23, 5.01), (9.0, 5.0)]),
+            ),
+            robot(
+                "robot2",
+                (5.86, 5.04, std::f64::consts::PI),
+                Some(&[(5.86, 5.04), (5.0, 5.0), (5.0, 9.0)]),
+            ),
+            robot(
+                "robot3",
+                (5.0, 3.9, std::f64::consts::FRAC_PI_2),
+                Some(&[(5.0, 3.9), (5.0, 5.0), (1.0, 5.0)]),
+            ),
+        ],
+        &cfg,
+        120.0,
+        2,
+    )
+    .unwrap();
+    let r = report(&o);
+    assert_eq!(o.contacts(), 0, "{r}");
+    assert!(o.robots.iter().all(|x| x.arrived_at.is_some()), "{r}");
+}
+
 #[test]
 fn a_teammate_standing_in_the_corridor_is_driven_round() {
     // A 2 m corridor; a parked robot 0.3 m off its middle line, on the plan.
