@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, next_domain
+from conftest import ROOT, next_domain, output
 
 LAUNCH = ROOT / "launch_scripts" / "launch.py"
 
@@ -181,11 +181,19 @@ def test_a_short_run_ends_by_itself_with_a_complete_run_folder(scenario, tmp_pat
     check_map(run_dir / "maps" / "world.yaml")
     # The bag: rosbags opens it; /clock (1 in 10 recorded) and the poses in plausible numbers.
     counts, msgs = read_bag(run_dir / "bag")
-    assert set(counts) == set(m["recording"]["topics"]) and not any(t.endswith("/scan") for t in counts)
+    assert set(counts) == set(m["recording"]["topics"]) and not any(t.endswith("/particles") for t in counts)
     clocks = [c.clock.sec + c.clock.nanosec * 1e-9 for _, c in msgs["/clock"]]
     span = clocks[-1] - clocks[0]
     assert span > 0.5 * m["sim_time_s"] and all(b >= a for a, b in zip(clocks, clocks[1:]))
     assert 0.3 * span * 10 < len(clocks) < 1.2 * span * 10 + 5, (len(clocks), span)
+    # Bag time is simulated time: each /clock is logged at its own time, a message with a
+    # header at its stamp.
+    assert all(abs(t * 1e-9 - c) < 1e-6 for (t, _), c in zip(msgs["/clock"], clocks)), msgs["/clock"][:3]
+    for topic in (t for t in msgs if t.endswith("/pose")):
+        assert all(t == m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for t, m in msgs[topic]), topic
+    # Scans (10 Hz, best effort) recorded.
+    if scenario == "explore":
+        assert counts["/robot1/scan"] > 0.6 * 10 * span, (counts["/robot1/scan"], span)
     assert counts["/tf_static"] >= 1 and counts["/sim/world"] >= 1   # latched: recorded though sent before
     if scenario in ("rtls", "coop_localization", "explore"):
         topic = "/robot1/slam/pose" if scenario == "explore" else "/robot1/rtls/pose"
@@ -273,6 +281,82 @@ def test_a_killed_slam_is_respawned_and_resumes_its_map(tmp_path):
     print(f"[respawn] killed at {t_kill:.1f} s; resumed {nodes} nodes saved at {saved_at:.1f} s; robot1 share "
           f"{own:.3f} -> {final['per_robot']['robot1']:.3f}, team {team:.3f} -> {final['explored_share']:.3f}")
     assert final["per_robot"]["robot1"] >= own - 0.005 and final["explored_share"] >= team - 0.005
+
+
+def grid_classes(msg):
+    """An OccupancyGrid as {(i, j) world cell at its resolution: 0 free / 1 occupied}."""
+    import numpy as np
+    info = msg.info
+    data = np.asarray(msg.data, dtype=np.int16).reshape(info.height, info.width)
+    res = info.resolution
+    oi = int(round(info.origin.position.x / res))
+    oj = int(round(info.origin.position.y / res))
+    out = {}
+    for j, i in zip(*np.nonzero(data >= 0)):
+        out[(oi + int(i), oj + int(j))] = 0 if data[j, i] < 50 else 1
+    return out
+
+
+def test_a_main_scenario_bag_replayed_into_a_fresh_slam_rebuilds_its_map(ros, tmp_path):
+    """Bags that replay (issue 20): the main scenario records in simulated time (the bag's
+    time line is the /clock the nodes ran on) with the scans; `ros2 bag play --clock`
+    of robot1's scan and odometry into a fresh SLAM node, started as the launcher started
+    robot1's, rebuilds the map robot1's SLAM published in the run."""
+    from nav_msgs.msg import OccupancyGrid
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    sys.path.insert(0, str(ROOT / "launch_scripts"))
+    from multibot_launch.record import typestore
+    from rosbags.rosbag2 import Reader
+    run_dir = tmp_path / "run"
+    la = Launcher("explore", "--duration", "20", run_dir=run_dir)
+    code = la.wait(240)
+    assert code == 0, la.output
+    m = strict_json(run_dir / "metrics.json")
+    ts = typestore()
+    with Reader(run_dir / "bag") as r:
+        counts = {c.topic: c.msgcount for c in r.connections}
+        # Bag time is simulated time: from about 0 to the run's end (or later: the simulator
+        # runs on while the launcher collects the maps and stops the nodes).
+        assert r.start_time < 2e9 and r.end_time * 1e-9 > m["sim_time_s"] - 1, \
+            (r.start_time, r.end_time, m["sim_time_s"])
+        maps = [ts.deserialize_cdr(raw, c.msgtype) for c, _, raw in
+                r.messages(connections=[c for c in r.connections if c.topic == "/robot1/map"])]
+    # Scans recorded at their 10 Hz (a few may be lost: best effort).
+    assert counts["/robot1/scan"] > 0.7 * 10 * m["sim_time_s"], counts["/robot1/scan"]
+    recorded = grid_classes(maps[-1])
+    # robot1's SLAM as the launcher started it, fresh: no resume, state and maps kept here.
+    cmd = next(n for n in json.loads((run_dir / "nodes.json").read_text()) if n["node"] == "/robot1/slam")["command"]
+    args = [a for a in cmd[1:]]
+    for k, a in enumerate(args):
+        if a.startswith(("map_dir:=", "state_file:=", "resume:=")):
+            key = a.split(":=")[0]
+            args[k] = {"map_dir": f"map_dir:={tmp_path}", "state_file": "state_file:=",
+                       "resume": "resume:=false"}[key]
+    slam = ros.start("multibot_slam", *args)
+    ros.wait_node("slam", "/robot1")
+    got = []
+    ros.node.create_subscription(OccupancyGrid, "/robot1/map", got.append, QoSProfile(
+        depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    play = subprocess.Popen([str(ROOT / "launch_scripts" / "bin" / "ros2"), "bag", "play", str(run_dir / "bag"),
+                             "--topics", "/robot1/scan", "/robot1/odom", "--clock", "50", "--rate", "2",
+                             "--delay", "3"], env=ros.env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    ros.wait_for(lambda: play.poll() is not None, timeout=m["sim_time_s"] / 2 + 30, what="bag play to finish")
+    print(play.stdout.read()[-2000:])
+    assert play.returncode == 0
+    # The last map (SLAM re-renders every map_interval of its time).
+    ros.wait_for(lambda: got and got[-1].header.stamp.sec >= maps[-1].header.stamp.sec - 1, timeout=10,
+                 what="the rebuilt map up to the run's last")
+    ros.executor.spin_once(timeout_sec=1.0)
+    rebuilt = grid_classes(got[-1])
+    both = set(recorded) & set(rebuilt)
+    agree = sum(recorded[c] == rebuilt[c] for c in both) / max(len(both), 1)
+    known = len(rebuilt) / max(len(recorded), 1)
+    occ = [c for c in both if recorded[c] == 1]
+    occ_agree = sum(rebuilt[c] == 1 for c in occ) / max(len(occ), 1)
+    print(f"[bag replay] recorded map {len(recorded)} known cells, rebuilt {len(rebuilt)} ({known:.3f}); "
+          f"agreement {agree:.4f} on {len(both)} cells, occupied {occ_agree:.4f} of {len(occ)}; "
+          f"slam log tail: {output(slam)[-400:]}")
+    assert 0.9 < known < 1.1 and agree > 0.97 and occ_agree > 0.85, (known, agree, occ_agree)
 
 
 def test_sigint_stops_every_node_cleanly(tmp_path):

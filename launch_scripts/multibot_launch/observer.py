@@ -41,7 +41,26 @@ class Topic:
         self.last = None
 
 
+    # At most this many queued messages are taken per executor callback (see __call__).
+    DRAIN = 256
+
     def __call__(self, data):
+        """The executor's callback: this message, then whatever else is queued on the
+        subscription (taken directly: rclpy's executor rebuilds its wait set of every
+        entity for each single message, about 1 ms here with 70 subscriptions, so a 50 Hz
+        reliable topic per robot outran it and its queue ran seconds late)."""
+        self._handle(data)
+        for _ in range(self.DRAIN):
+            try:
+                with self.sub.handle:
+                    taken = self.sub.handle.take_message(self.sub.msg_type, self.sub.raw)
+            except Exception:  # noqa: BLE001 (destroyed meanwhile: the executor's turn)
+                return
+            if taken is None:
+                return
+            self._handle(taken[0])
+
+    def _handle(self, data):
         self.count += 1
         if self.latched:
             self.last = data

@@ -3,8 +3,18 @@ tools read: raw rclpy subscriptions hand over the CDR bytes, which go into the b
 with their message definitions (rosbags' Jazzy type store, plus our multibot_msgs from the
 .msg files, the source of truth) and the publishers' QoS (latched topics replay latched).
 Topics are found in the graph as they appear; `exclude` patterns are skipped and
-`subsample` patterns keep one message in N. The bag's time stamps are receive times (wall
-clock, ns), as `ros2 bag record` writes them; messages carry simulated time in their headers."""
+`subsample` patterns keep one message in N. The bag's time stamps are, with `time: sim` (the
+default), simulated time, so that `ros2 bag play --clock` replays the time line the nodes ran
+on as a clock for `use_sim_time` nodes: a message with a `std_msgs/Header` is logged at its
+header stamp (the simulated time it was published at), any other at the last `/clock`
+received before it (0 before the first). `ros2 bag record --use-sim-time` logs the clock at
+receipt for all; the header stamp keeps the time line right when this recorder falls behind a
+burst of reliable messages (the launcher's rclpy queue runs up to a few seconds late on a
+loaded 2-core machine, which made odometry play seconds after the scans of its time). A
+header stamp far from the clock (more than 60 s before or 1 s after: a node's bad stamp) is
+not trusted: the clock is used. With `time: wall`, receive times (wall clock, ns), as plain
+`ros2 bag record` writes them. Messages carry simulated time in their headers either way."""
+import struct
 import time
 from pathlib import Path
 
@@ -40,11 +50,24 @@ def bag_qos(profile):
                avoid_ros_namespace_conventions=False)
 
 
+def clock_ns(data):
+    """The time of a CDR rosgraph_msgs/Clock (ns), or None if it is not one."""
+    if len(data) < 12 or data[1] not in (0, 1):
+        return None
+    sec, nsec = struct.unpack_from("<iI" if data[1] == 1 else ">iI", data, 4)
+    return sec * 1_000_000_000 + nsec if nsec < 1_000_000_000 else None
+
+
 class Recorder:
-    def __init__(self, path, exclude=(), subsample=None, storage="mcap"):
+    def __init__(self, path, exclude=(), subsample=None, storage="mcap", time_source="sim"):
+        if time_source not in ("sim", "wall"):
+            raise ValueError(f"time_source must be sim or wall, not {time_source!r}")
         self.path = Path(path)
         self.exclude = list(exclude)
         self.subsample = dict(subsample or {})
+        self.time_source = time_source
+        self.clock = 0          # ns: the last /clock (time: sim)
+        self.clock_topic = None
         self.ts = typestore()
         self.storage = storage
         plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
@@ -56,7 +79,14 @@ class Recorder:
 
     def discover(self, obs):
         """Subscribes every new topic of the graph that is not excluded."""
-        for topic, type_name in obs.topic_types().items():
+        types = obs.topic_types()
+        if self.time_source == "sim" and self.clock_topic is None and types.get("/clock") == "rosgraph_msgs/msg/Clock":
+            qos = obs.qos_for("/clock")
+            if qos is not None:   # followed even when not recorded: it is the bag's time line
+                self.clock_topic = obs.topic("/clock", "rosgraph_msgs/msg/Clock", qos)
+                if self.clock_topic is not None:
+                    self.clock_topic.raw.insert(0, self._on_clock)
+        for topic, type_name in types.items():
             if topic in self.connections or topic in self.skipped:
                 continue
             if matches_any(topic, self.exclude):
@@ -78,10 +108,17 @@ class Recorder:
             conn = self.writer.add_connection(topic, type_name, typestore=self.ts,
                                               offered_qos_profiles=[bag_qos(qos)])
             every = next((n for p, n in self.subsample.items() if matches_any(topic, [p])), 1)
-            self.connections[topic] = [conn, max(int(every), 1), 0, 0]
+            fields = self.ts.fielddefs[type_name][1]
+            stamped = bool(fields) and fields[0][1][1] == "std_msgs/msg/Header"
+            self.connections[topic] = [conn, max(int(every), 1), 0, 0, stamped]
             t.raw.append(self._write)
             if t.last is not None:   # a latched message that arrived before the recorder joined
                 self._write(t, t.last)
+
+    def _on_clock(self, topic, data):
+        t = clock_ns(bytes(data))
+        if t is not None and t >= 0:
+            self.clock = t
 
     def _write(self, topic, data):
         if self.closed:
@@ -89,7 +126,16 @@ class Recorder:
         c = self.connections[topic.name]
         c[2] += 1
         if (c[2] - 1) % c[1] == 0:
-            self.writer.write(c[0], time.time_ns(), bytes(data))
+            data = bytes(data)
+            if self.time_source == "wall":
+                stamp = time.time_ns()
+            else:
+                stamp = self.clock
+                if c[4]:
+                    t = clock_ns(data)   # a Header starts with the same Time as a Clock
+                    if t is not None and self.clock - 60_000_000_000 <= t <= self.clock + 1_000_000_000:
+                        stamp = t
+            self.writer.write(c[0], stamp, data)
             c[3] += 1
 
     def counts(self):

@@ -145,7 +145,8 @@ class Run:
         self.recorder = None
         if self.record:
             self.recorder = Recorder(self.run_dir / "bag", o["record"].get("exclude", []),
-                                     o["record"].get("subsample", {}), o["record"].get("storage", "mcap"))
+                                     o["record"].get("subsample", {}), o["record"].get("storage", "mcap"),
+                                     o["record"].get("time", "sim"))
         if self.wait_up(interrupts) and self.resume_sim():
             from multibot_msgs.srv import SaveMap
             for robot in self.slam_robots():

@@ -50,8 +50,10 @@ COMMON_OPTIONS = {
     "robots": [],
     "seed": 1,
     # Recording: topics matching `exclude` (fnmatch patterns on resolved names) are not
-    # recorded; `subsample: {pattern: N}` keeps one message in N; `storage`: mcap or sqlite3.
-    "record": {"exclude": ["*/scan", "*/particles"], "subsample": {"/clock": 10}},
+    # recorded; `subsample: {pattern: N}` keeps one message in N (`{"*/scan": 2}` records
+    # scans at half their rate: a SLAM fed the replay then builds another map than the run's);
+    # `storage`: mcap or sqlite3; `time`: the bag's time line, sim (default) or wall.
+    "record": {"exclude": ["*/particles"], "subsample": {"/clock": 10}, "time": "sim"},
     # Evaluate pose errors (estimators against ground truth) for the robots.
     "evaluate_poses": True,
     # Progress line period (wall seconds).
@@ -196,10 +198,11 @@ def check_options(opts, defaults, where):
     if opts.get("duration", 0) < 0 or not opts.get("rtf", 1) > 0:
         raise UsageError(f"{where}: duration must be >= 0 and rtf > 0")
     rec = opts.get("record", {})
-    if not set(rec) <= {"exclude", "subsample", "storage"} or rec.get("storage", "mcap") not in ("mcap", "sqlite3") \
+    if not set(rec) <= {"exclude", "subsample", "storage", "time"} \
+            or rec.get("storage", "mcap") not in ("mcap", "sqlite3") or rec.get("time", "sim") not in ("sim", "wall") \
             or not isinstance(rec.get("exclude", []), list) or not isinstance(rec.get("subsample", {}), dict):
-        raise UsageError(f"{where}: record takes exclude (a list of patterns), subsample ({{pattern: N}}) and "
-                         f"storage (mcap or sqlite3); got {rec!r}")
+        raise UsageError(f"{where}: record takes exclude (a list of patterns), subsample ({{pattern: N}}), "
+                         f"storage (mcap or sqlite3) and time (sim or wall); got {rec!r}")
 
 
 def robots_from(opts, where):

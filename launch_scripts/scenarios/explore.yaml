@@ -10,8 +10,8 @@ launch:
     - {name: robot3, x: 4.5, y: 8.0, yaw: 0.0, drive: dynamic}
   respawn: true            # a node that dies is started again (SLAM resumes from maps/ROBOT.slam)
   record:
-    exclude: ["*/scan", "*/particles"]   # the heavy topics (1080-beam scans, particle clouds)
-    subsample: {"/clock": 10}            # 10 Hz of simulated time is plenty to replay
+    exclude: ["*/particles"]             # the particle clouds (heavy, and rebuilt by a replay)
+    subsample: {"/clock": 10}            # /clock at 10 Hz; scans at their rate: a replay rebuilds the maps
 # Node parameters (ROS 2 params-file sections, passed to every node with --params-file).
 # Exactly one map -> odom authority per robot: SLAM (its tf_authority default, true).
 /sim:
