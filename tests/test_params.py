@@ -3,7 +3,8 @@ invalid values are refused with a reason naming the parameter; bad start-up valu
 parameters and unreadable params files stop the node with a clear error and a non-zero exit."""
 import pytest
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
-from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters, SetParametersAtomically
+from rcl_interfaces.srv import (DescribeParameters, GetParameters, ListParameters, SetParameters,
+                                SetParametersAtomically)
 
 from conftest import output
 
@@ -47,6 +48,30 @@ def test_list_and_get(ros, cfg_probe):
     assert label.string_value == "from-file"  # node section beats the wildcard
     assert depth.type == ParameterType.PARAMETER_INTEGER and depth.integer_value == 7
     assert sim.type == ParameterType.PARAMETER_BOOL and sim.bool_value is False
+
+
+def test_descriptors_give_the_description_range_and_read_only_flag(ros, cfg_probe):
+    """describe_parameters (issue 20): the config's doc comment, the range validate() accepts
+    (probed), and what it says at the range's ends."""
+    names = ["gain", "sample_period", "depth", "label", "use_sim_time"]
+    ds = {d.name: d for d in call(ros, DescribeParameters, "describe_parameters",
+                                  DescribeParameters.Request(names=names)).descriptors}
+    gain = ds["gain"]
+    assert gain.type == ParameterType.PARAMETER_DOUBLE and "must be in [0, 100]" in gain.description
+    r = gain.floating_point_range[0]
+    assert (r.from_value, r.to_value, r.step) == (0.0, 100.0, 0.0), r
+    assert "must be in [0, 100]" in gain.additional_constraints and not gain.read_only
+    period = ds["sample_period"].floating_point_range[0]
+    assert period.from_value == 0.0 and period.to_value == float("inf")
+    depth = ds["depth"]
+    assert depth.type == ParameterType.PARAMETER_INTEGER and depth.description.startswith("Queue depth")
+    assert (depth.integer_range[0].from_value, depth.integer_range[0].step) == (1, 1)
+    assert depth.integer_range[0].to_value == 2 ** 63 - 1 and "must be >= 1" in depth.additional_constraints
+    assert ds["label"].description == "An example string parameter." and not ds["label"].integer_range
+    assert "clock" in ds["use_sim_time"].description
+    unknown = call(ros, DescribeParameters, "describe_parameters",
+                   DescribeParameters.Request(names=["nope"])).descriptors[0]
+    assert unknown.type == ParameterType.PARAMETER_NOT_SET
 
 
 def test_set_valid_and_refuse_invalid(ros, cfg_probe):
@@ -168,4 +193,16 @@ def test_every_parameter_is_applied_at_run_time_or_refused_as_read_only(ros, whi
         assert all("read-only" in why and n in why and "restart" in why for n, why in refused.items()), refused
     again = ros.call(GetParameters, f"{fqn}/get_parameters", GetParameters.Request(names=names)).values
     assert [str(v) for v in again] == [str(v) for v in values]
+    # Every parameter is described (issue 20): its doc comment, its type, read-only exactly
+    # for the ones refused above.
+    ds = ros.call(DescribeParameters, f"{fqn}/describe_parameters", DescribeParameters.Request(names=names),
+                  timeout=30).descriptors
+    assert [d.name for d in ds] == list(names)
+    bare = [d.name for d in ds if not d.description.strip()]
+    assert not bare, bare
+    assert [d.type for d in ds] == [v.type for v in values]
+    assert {d.name for d in ds if d.read_only} == set(refused), {d.name for d in ds if d.read_only} ^ set(refused)
+    ranged = [d for d in ds if d.floating_point_range or d.integer_range]
+    print(f"{which}: {len(ranged)} of {len(ds)} parameters with a range")
+    assert ranged or which == "learner"
     assert p.poll() is None, output(p)[-2000:]

@@ -101,6 +101,9 @@ def test_the_command_line(ros, tmp_path):
     assert "Set parameter successful" in ros2(ros, "param", "set", "/cli/msg_probe", "gain", "5").stdout
     refused = ros2(ros, "param", "set", "/cli/msg_probe", "gain", "500", check=False)
     assert refused.returncode == 1 and "Setting parameter failed" in refused.stdout and "gain" in refused.stdout
+    described = ros2(ros, "param", "describe", "/cli/msg_probe", "gain").stdout
+    assert described.startswith("Parameter name: gain\n  Type: double\n  Description: An example parameter"), described
+    assert "  Constraints:\n    Min value: 0.0\n    Max value: 100.0\n    Step: 0.0\n" in described, described
     call = ros2(ros, "service", "call", "/cli/probe/srv/multibot_msgs_Teleport", "multibot_msgs/srv/Teleport",
                 "{robot: robot7, x: 1.5, y: -2, yaw: 0.25}").stdout
     # The probe answers with the request as JSON in `message`.

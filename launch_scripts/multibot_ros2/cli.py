@@ -297,10 +297,13 @@ def param_cmd(cli, a):
         res = cli.call(DescribeParameters, f"{target}/describe_parameters",
                        DescribeParameters.Request(names=a.args[1:]))
         for d in res.descriptors:
-            print(f"Parameter name: {d.name}\n  Type: {TYPE_WORDS.get(d.type, 'not set')}")
+            # (ros2cli's get_parameter_type_string: lower case here, unlike `param get`.)
+            print(f"Parameter name: {d.name}\n  Type: {TYPE_WORDS.get(d.type, 'not set').lower()}")
             if d.description:
                 print(f"  Description: {d.description}")
-            print("  Constraints:")
+            if d.read_only or d.dynamic_typing or d.floating_point_range or d.integer_range \
+                    or d.additional_constraints:
+                print("  Constraints:")
             if d.read_only:
                 print("    Read only: true")
             for r in d.floating_point_range:

@@ -171,7 +171,12 @@ impl Config {
     }
 }
 
+include!(concat!(env!("OUT_DIR"), "/param_docs.rs"));
+
 impl NodeConfig for Config {
+    fn param_docs() -> &'static [(&'static str, &'static str)] {
+        PARAM_DOCS
+    }
     fn validate(&self) -> Result<(), Invalid> {
         require(
             ["sfsmnn", "smc", "pid"].contains(&self.controller.as_str()),
@@ -280,5 +285,20 @@ impl Config {
             "max_yaw_rate",
             "rotate_in_place_angle",
         ]
+    }
+}
+
+#[cfg(test)]
+mod defaults_file {
+    /// `params/defaults.yaml` is what the code says (regenerate: `MULTIBOT_WRITE_DEFAULTS=1
+    /// cargo test`), and no parameter lacks a description.
+    #[test]
+    fn is_current_and_every_parameter_is_described() {
+        multibot_ros::params::check_defaults_file::<super::Config>(
+            env!("CARGO_MANIFEST_DIR"),
+            "params/defaults.yaml",
+            "multibot_controller",
+            "/**/controller",
+        );
     }
 }

@@ -89,7 +89,12 @@ impl Config {
     }
 }
 
+include!(concat!(env!("OUT_DIR"), "/param_docs.rs"));
+
 impl NodeConfig for Config {
+    fn param_docs() -> &'static [(&'static str, &'static str)] {
+        PARAM_DOCS
+    }
     /// Every parameter change is applied (the node reconfigures itself).
     fn run_time() -> RunTime {
         RunTime::All
@@ -154,5 +159,20 @@ impl NodeConfig for Config {
             ("initial_y", ArrayKind::Double),
             ("initial_yaw", ArrayKind::Double),
         ]
+    }
+}
+
+#[cfg(test)]
+mod defaults_file {
+    /// `params/defaults.yaml` is what the code says (regenerate: `MULTIBOT_WRITE_DEFAULTS=1
+    /// cargo test`), and no parameter lacks a description.
+    #[test]
+    fn is_current_and_every_parameter_is_described() {
+        multibot_ros::params::check_defaults_file::<super::Config>(
+            env!("CARGO_MANIFEST_DIR"),
+            "params/defaults.yaml",
+            "multibot_coop_pf",
+            "/**/coop_pf",
+        );
     }
 }

@@ -52,7 +52,12 @@ impl Default for Config {
     }
 }
 
+include!(concat!(env!("OUT_DIR"), "/param_docs.rs"));
+
 impl NodeConfig for Config {
+    fn param_docs() -> &'static [(&'static str, &'static str)] {
+        PARAM_DOCS
+    }
     fn validate(&self) -> Result<(), Invalid> {
         require(
             self.mode == "pub" || self.mode == "sub",

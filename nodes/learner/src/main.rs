@@ -55,7 +55,12 @@ impl Default for Config {
     }
 }
 
+include!(concat!(env!("OUT_DIR"), "/param_docs.rs"));
+
 impl NodeConfig for Config {
+    fn param_docs() -> &'static [(&'static str, &'static str)] {
+        PARAM_DOCS
+    }
     fn validate(&self) -> Result<(), Invalid> {
         require(
             self.role == "attacker" || self.role == "defender",
@@ -435,6 +440,21 @@ mod tests {
         assert_eq!(
             checkpoint_path(&cfg("/runs/policy.mbgw", "/tmp/mine.mbgw")),
             PathBuf::from("/tmp/mine.mbgw")
+        );
+    }
+}
+
+#[cfg(test)]
+mod defaults_file {
+    /// `params/defaults.yaml` is what the code says (regenerate: `MULTIBOT_WRITE_DEFAULTS=1
+    /// cargo test`), and no parameter lacks a description.
+    #[test]
+    fn is_current_and_every_parameter_is_described() {
+        multibot_ros::params::check_defaults_file::<super::Config>(
+            env!("CARGO_MANIFEST_DIR"),
+            "params/defaults.yaml",
+            "multibot_learner",
+            "/**/learner",
         );
     }
 }

@@ -102,7 +102,12 @@ impl Config {
     }
 }
 
+include!(concat!(env!("OUT_DIR"), "/param_docs.rs"));
+
 impl NodeConfig for Config {
+    fn param_docs() -> &'static [(&'static str, &'static str)] {
+        PARAM_DOCS
+    }
     /// Every parameter change is applied (the node reconfigures itself).
     fn run_time() -> RunTime {
         RunTime::All
@@ -170,5 +175,20 @@ impl NodeConfig for Config {
             ("landmark_x", ArrayKind::Double),
             ("landmark_y", ArrayKind::Double),
         ]
+    }
+}
+
+#[cfg(test)]
+mod defaults_file {
+    /// `params/defaults.yaml` is what the code says (regenerate: `MULTIBOT_WRITE_DEFAULTS=1
+    /// cargo test`), and no parameter lacks a description.
+    #[test]
+    fn is_current_and_every_parameter_is_described() {
+        multibot_ros::params::check_defaults_file::<super::Config>(
+            env!("CARGO_MANIFEST_DIR"),
+            "params/defaults.yaml",
+            "multibot_localizer",
+            "/**/localizer",
+        );
     }
 }

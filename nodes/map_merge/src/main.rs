@@ -56,7 +56,12 @@ impl Default for Config {
     }
 }
 
+include!(concat!(env!("OUT_DIR"), "/param_docs.rs"));
+
 impl NodeConfig for Config {
+    fn param_docs() -> &'static [(&'static str, &'static str)] {
+        PARAM_DOCS
+    }
     fn validate(&self) -> Result<(), Invalid> {
         require(
             !self.robots.is_empty(),
@@ -352,5 +357,20 @@ mod tests {
         // Three robots: the majority wins regardless of order.
         assert!(i.accept("r3".into(), map(0.05, 0.0)));
         assert_eq!(i.merged().unwrap().info.resolution, 0.1);
+    }
+}
+
+#[cfg(test)]
+mod defaults_file {
+    /// `params/defaults.yaml` is what the code says (regenerate: `MULTIBOT_WRITE_DEFAULTS=1
+    /// cargo test`), and no parameter lacks a description.
+    #[test]
+    fn is_current_and_every_parameter_is_described() {
+        multibot_ros::params::check_defaults_file::<super::Config>(
+            env!("CARGO_MANIFEST_DIR"),
+            "params/defaults.yaml",
+            "multibot_map_merge",
+            "/**/map_merge",
+        );
     }
 }

@@ -60,7 +60,12 @@ impl Default for Config {
     }
 }
 
+include!(concat!(env!("OUT_DIR"), "/param_docs.rs"));
+
 impl NodeConfig for Config {
+    fn param_docs() -> &'static [(&'static str, &'static str)] {
+        PARAM_DOCS
+    }
     /// Every parameter change is applied (the node reconfigures itself).
     fn run_time() -> RunTime {
         RunTime::All

@@ -137,6 +137,14 @@ impl<C: NodeConfig> RosNode<C> {
                 .map(|_| ())
                 .map_err(|e| e.to_string())
         }));
+        let describe_state = Arc::clone(&current);
+        options = options.parameter_describer(Box::new(move |pname, value| {
+            let all = describe_state
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .clone();
+            params::describe::<C>(pname, value, &all)
+        }));
         let set_state = Arc::clone(&current);
         let started_in_action = Arc::clone(&started);
         options = options.parameter_set_action(Box::new(move |pname, value| {

@@ -92,6 +92,11 @@ pub trait NodeConfig:
     fn run_time() -> RunTime {
         RunTime::Only(&[])
     }
+    /// (dotted name, description) of every parameter: the config's doc comments, extracted
+    /// at build time by `multibot-paramdoc` (the node's `build.rs`). Default: none.
+    fn param_docs() -> &'static [(&'static str, &'static str)] {
+        &[]
+    }
 }
 
 /// Which parameters a node applies at run time ([`NodeConfig::run_time`]).
@@ -503,6 +508,365 @@ pub fn parse_params_yaml(text: &str, fqn: &str) -> Result<Vec<FileParam>, String
     Ok(wild)
 }
 
+/// Description of the parameter every node has.
+pub const USE_SIM_TIME_DOC: &str =
+    "Use the /clock topic's time (simulated) instead of the system clock; the timers and \
+     message stamps of the node follow it.";
+
+/// The descriptor of parameter `name` (now `value`) of a node with config `C`, all other
+/// parameters at `current`: the description from the config's doc comments
+/// ([`NodeConfig::param_docs`]), `read_only` for those the node reads only at start-up
+/// ([`NodeConfig::run_time`]), and for numbers the range that `validate()` accepts, found
+/// by probing it (other parameters held at their current values), with the reasons given
+/// at its ends as `additional_constraints` (an open end, `> 0`, is stated there too).
+pub fn describe<C: NodeConfig>(
+    name: &str,
+    value: &ParamValue,
+    current: &BTreeMap<String, ParamValue>,
+) -> ros2_client::parameters::ParameterDescriptor {
+    use ros2_client::parameters::{NumericRange, ParameterDescriptor};
+    let description = if name == USE_SIM_TIME {
+        USE_SIM_TIME_DOC.to_string()
+    } else {
+        C::param_docs()
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, d)| d.to_string())
+            .unwrap_or_default()
+    };
+    let check = |v: ParamValue| -> Result<(), String> {
+        if name == USE_SIM_TIME {
+            return Ok(());
+        }
+        let mut c = current.clone();
+        c.insert(name.to_string(), v);
+        unflatten::<C>(&c).map(|_| ()).map_err(|e| {
+            if e.param == name || e.param == "(config)" {
+                e.reason
+            } else {
+                e.to_string()
+            }
+        })
+    };
+    let mut constraints: Vec<String> = Vec::new();
+    let mut note = |r: String| {
+        if !constraints.contains(&r) {
+            constraints.push(r);
+        }
+    };
+    let range = match value {
+        ParamValue::Double(d) if d.is_finite() && check(value.clone()).is_ok() => {
+            let ok = |x: f64| check(ParamValue::Double(x)).is_ok();
+            let (lo, lo_in) = float_end(*d, -1.0, &ok);
+            let (hi, hi_in) = float_end(*d, 1.0, &ok);
+            for (end, inclusive, op) in [(lo, lo_in, ">"), (hi, hi_in, "<")] {
+                if end.is_finite() {
+                    if let Err(r) = check(ParamValue::Double(if inclusive {
+                        end + (if op == ">" { -1.0 } else { 1.0 }) * end.abs().max(1.0) * 1e-6
+                    } else {
+                        end
+                    })) {
+                        note(r);
+                    }
+                    if !inclusive {
+                        note(format!("must be {op} {end}"));
+                    }
+                }
+            }
+            if lo.is_finite() || hi.is_finite() {
+                NumericRange::FloatingPointRange {
+                    from_value: lo,
+                    to_value: hi,
+                    step: 0.0,
+                }
+            } else {
+                NumericRange::NotSpecified
+            }
+        }
+        ParamValue::Integer(i) if check(value.clone()).is_ok() => {
+            let ok = |x: i64| check(ParamValue::Integer(x)).is_ok();
+            let lo = int_end(*i, -1, &ok);
+            let hi = int_end(*i, 1, &ok);
+            for end in [lo, hi] {
+                if end != i64::MIN && end != i64::MAX {
+                    let out = if end == lo { end - 1 } else { end + 1 };
+                    if let Err(r) = check(ParamValue::Integer(out)) {
+                        note(r);
+                    }
+                }
+            }
+            if lo != i64::MIN || hi != i64::MAX {
+                NumericRange::IntegerRange {
+                    from_value: lo,
+                    to_value: hi,
+                    step: 1,
+                }
+            } else {
+                NumericRange::NotSpecified
+            }
+        }
+        ParamValue::String(_) => {
+            // A value no rule accepts but "any string" tells the rule (choices, names).
+            if let Err(r) = check(ParamValue::String("\u{1}?".into())) {
+                note(r);
+            }
+            NumericRange::NotSpecified
+        }
+        ParamValue::Boolean(b) => {
+            if let Err(r) = check(ParamValue::Boolean(!b)) {
+                note(format!("cannot be {}: {r}", !b));
+            }
+            NumericRange::NotSpecified
+        }
+        _ => NumericRange::NotSpecified,
+    };
+    let read_only = check_run_time::<C>(name).is_err();
+    if read_only {
+        note("read at start-up only: set it with --ros-args -p or a params file".into());
+    }
+    ParameterDescriptor {
+        name: name.to_string(),
+        param_type: value.to_parameter_type(),
+        description,
+        additional_constraints: constraints.join("; "),
+        read_only,
+        dynamic_typing: false,
+        range,
+    }
+}
+
+/// Probe values, from large negative to large positive.
+const PROBES: [f64; 21] = [
+    -1e12, -1e6, -1e3, -100.0, -10.0, -1.0, -0.1, -1e-9, 0.0, 1e-9, 0.1, 0.5, 1.0, 2.0, 10.0,
+    100.0, 1e3, 1e6, 1e9, 1e12, 1e15,
+];
+
+/// The end of the interval of accepted values around `x` (accepted) towards `dir` (-1 or
+/// +1): (end, whether it is accepted itself); infinite if every probe that way is accepted.
+fn float_end(x: f64, dir: f64, ok: &dyn Fn(f64) -> bool) -> (f64, bool) {
+    let mut inside = x;
+    let mut probes: Vec<f64> = PROBES
+        .iter()
+        .copied()
+        .filter(|p| (p - x) * dir > 0.0)
+        .collect();
+    if dir < 0.0 {
+        probes.reverse();
+    }
+    for p in probes {
+        if ok(p) {
+            inside = p;
+            continue;
+        }
+        // Bisect between inside (accepted) and p (refused).
+        let (mut a, mut b) = (inside, p);
+        for _ in 0..60 {
+            let m = 0.5 * (a + b);
+            if m == a || m == b {
+                break;
+            }
+            if ok(m) {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        // The boundary as written in the code: a round number near it.
+        let end = round_sig(b, 9);
+        let end = if end.abs() < 1e-9 { 0.0 } else { end };
+        let inclusive = ok(end);
+        return (end, inclusive);
+    }
+    (dir * f64::INFINITY, false)
+}
+
+fn round_sig(x: f64, digits: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
+    (x * scale).round() / scale
+}
+
+/// The last accepted integer from `x` (accepted) towards `dir`; `i64::MIN`/`MAX` if none
+/// is refused up to there.
+fn int_end(x: i64, dir: i64, ok: &dyn Fn(i64) -> bool) -> i64 {
+    let mut inside = x;
+    let mut step: i64 = 1;
+    loop {
+        let probe = inside.saturating_add(dir * step);
+        if probe == inside {
+            return inside;
+        }
+        if !ok(probe) {
+            // Bisect between inside (accepted) and probe (refused).
+            let (mut a, mut b) = (inside, probe);
+            while (b - a).abs() > 1 {
+                let m = a + (b - a) / 2;
+                if ok(m) {
+                    a = m;
+                } else {
+                    b = m;
+                }
+            }
+            return a;
+        }
+        inside = probe;
+        if inside == i64::MIN || inside == i64::MAX {
+            return inside;
+        }
+        step = step.saturating_mul(16);
+    }
+}
+
+/// A parameter value in params-file YAML, typed as rcl reads it back (a double always has
+/// a decimal point: `1.0`, `1.0e-9`).
+fn yaml_value(v: &ParamValue) -> String {
+    fn double(d: f64) -> String {
+        let s = format!("{d:?}");
+        match s.find('e') {
+            Some(i) if !s[..i].contains('.') => format!("{}.0{}", &s[..i], &s[i..]),
+            _ => s,
+        }
+    }
+    fn string(s: &str) -> String {
+        serde_json::to_string(s).expect("a string serializes")
+    }
+    fn list<T>(a: &[T], f: impl Fn(&T) -> String) -> String {
+        format!("[{}]", a.iter().map(f).collect::<Vec<_>>().join(", "))
+    }
+    match v {
+        ParamValue::NotSet => "null".into(),
+        ParamValue::Boolean(b) => b.to_string(),
+        ParamValue::Integer(i) => i.to_string(),
+        ParamValue::Double(d) => double(*d),
+        ParamValue::String(s) => string(s),
+        ParamValue::ByteArray(a) => list(a, |x| x.to_string()),
+        ParamValue::BooleanArray(a) => list(a, |x| x.to_string()),
+        ParamValue::IntegerArray(a) => list(a, |x| x.to_string()),
+        ParamValue::DoubleArray(a) => list(a, |x| double(*x)),
+        ParamValue::StringArray(a) => list(a, |x| string(x)),
+    }
+}
+
+/// Every parameter of config `C` at its default, as a params file for node `node` (a
+/// params-file key: `/**/slam`), each preceded by its description as a comment: what a
+/// node's `params/defaults.yaml` holds.
+pub fn defaults_yaml<C: NodeConfig>(binary: &str, node: &str) -> String {
+    let mut out = format!(
+        "# Every parameter of {binary} at its default, with its description (generated from the\n\
+         # node's config and its doc comments: do not edit; the node's unit tests check it, and\n\
+         # MULTIBOT_WRITE_DEFAULTS=1 cargo test rewrites it). Copy it as a --params-file to\n\
+         # change values; `ros2 param describe` gives the ranges.\n{node}:\n  ros__parameters:\n"
+    );
+    let docs: BTreeMap<&str, &str> = C::param_docs().iter().copied().collect();
+    let mut values = flatten(&C::default());
+    values.insert(USE_SIM_TIME.to_string(), ParamValue::Boolean(false));
+    let mut open: Vec<String> = Vec::new();
+    for (name, value) in &values {
+        let parts: Vec<&str> = name.split('.').collect();
+        let (groups, leaf) = parts.split_at(parts.len() - 1);
+        // Close and open nesting levels (names are sorted, so groups are contiguous).
+        let common = open
+            .iter()
+            .zip(groups)
+            .take_while(|(a, b)| a.as_str() == **b)
+            .count();
+        open.truncate(common);
+        for g in &groups[common..] {
+            out += &format!("{}{g}:\n", "  ".repeat(2 + open.len()));
+            open.push(g.to_string());
+        }
+        let indent = "  ".repeat(2 + open.len());
+        let doc = if name == USE_SIM_TIME {
+            USE_SIM_TIME_DOC
+        } else {
+            docs.get(name.as_str()).copied().unwrap_or("")
+        };
+        for line in wrap(doc, 96usize.saturating_sub(indent.len() + 2)) {
+            out += &format!("{indent}# {line}\n");
+        }
+        out += &format!("{indent}{}: {}\n", leaf[0], yaml_value(value));
+    }
+    out
+}
+
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = Vec::new();
+    let mut line = String::new();
+    for w in text.split_whitespace() {
+        if !line.is_empty() && line.len() + 1 + w.len() > width.max(20) {
+            lines.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(w);
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
+
+/// For a node's unit tests: `path` (relative to the crate) holds [`defaults_yaml`], and
+/// every parameter has a description. With `MULTIBOT_WRITE_DEFAULTS=1` the file is
+/// rewritten instead.
+///
+/// # Panics
+/// When the file is missing or stale (the message says how to regenerate it), or a
+/// parameter lacks a description.
+pub fn check_defaults_file<C: NodeConfig>(
+    manifest_dir: &str,
+    path: &str,
+    binary: &str,
+    node: &str,
+) {
+    let undocumented: Vec<String> = flatten(&C::default())
+        .into_keys()
+        .filter(|n| {
+            !C::param_docs()
+                .iter()
+                .any(|(d, doc)| d == n && !doc.is_empty())
+        })
+        .collect();
+    assert!(
+        undocumented.is_empty(),
+        "parameters without a description (document the config fields): {undocumented:?}"
+    );
+    let want = defaults_yaml::<C>(binary, node);
+    let file = Path::new(manifest_dir).join(path);
+    if std::env::var("MULTIBOT_WRITE_DEFAULTS").as_deref() == Ok("1") {
+        if let Some(dir) = file.parent() {
+            std::fs::create_dir_all(dir).expect("create the params directory");
+        }
+        std::fs::write(&file, &want).expect("write the defaults file");
+        return;
+    }
+    let have = std::fs::read_to_string(&file).unwrap_or_default();
+    assert!(
+        have == want,
+        "{} is missing or out of date with the config: regenerate it with \
+         MULTIBOT_WRITE_DEFAULTS=1 cargo test",
+        file.display()
+    );
+    // And it reads back as the defaults.
+    let params = parse_params_yaml(&have, &node.replace("**", "robot1")).expect("parses");
+    let mut values = flatten(&C::default());
+    for p in params {
+        if let Some(d) = values.get(&p.name) {
+            let v = coerce(&p.name, d, p.value).expect("typed as declared");
+            values.insert(p.name, v);
+        }
+    }
+    assert_eq!(
+        values,
+        flatten(&C::default()),
+        "{} reads back as other values",
+        file.display()
+    );
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -551,6 +915,13 @@ mod tests {
         }
         fn array_kinds() -> Vec<(&'static str, ArrayKind)> {
             vec![("names", ArrayKind::String)]
+        }
+        fn param_docs() -> &'static [(&'static str, &'static str)] {
+            &[
+                ("rate_hz", "Rate (Hz)."),
+                ("frame", "The frame."),
+                ("laser.beams", "Beams per scan."),
+            ]
         }
     }
 
@@ -679,5 +1050,112 @@ robot1:
         assert_eq!(other.last().unwrap().value, ParamValue::Double(1.0));
         assert!(parse_params_yaml("a: 3", "/x").is_err());
         assert!(parse_params_yaml("/x:\n  ros__parameters:\n    p: [1, a]\n", "/x").is_err());
+    }
+
+    #[test]
+    fn descriptors_probe_the_validation_for_ranges_and_state_read_only() {
+        use ros2_client::parameters::NumericRange;
+        let current = flatten(&Cfg::default());
+        // rate_hz > 0: an open lower end at 0, no upper end.
+        let d = describe::<Cfg>("rate_hz", &ParamValue::Double(10.0), &current);
+        assert_eq!(d.description, "Rate (Hz).");
+        assert!(d.read_only, "Cfg applies nothing at run time");
+        match d.range {
+            NumericRange::FloatingPointRange {
+                from_value,
+                to_value,
+                step,
+            } => {
+                assert_eq!((from_value, step), (0.0, 0.0));
+                assert_eq!(to_value, f64::INFINITY);
+            }
+            _ => panic!("no range"),
+        }
+        assert!(
+            d.additional_constraints.contains("must be > 0"),
+            "{}",
+            d.additional_constraints
+        );
+        // laser.beams >= 2 (and a u32): [2, u32::MAX], with the reasons at both ends.
+        let d = describe::<Cfg>("laser.beams", &ParamValue::Integer(1080), &current);
+        match d.range {
+            NumericRange::IntegerRange {
+                from_value,
+                to_value,
+                step,
+            } => assert_eq!((from_value, to_value, step), (2, u32::MAX as i64, 1)),
+            _ => panic!("no range"),
+        }
+        assert!(d.additional_constraints.contains("at least 2"));
+        // No rule: no range; strings without a rule say nothing.
+        let d = describe::<Cfg>("laser.range_max", &ParamValue::Double(10.0), &current);
+        assert!(matches!(d.range, NumericRange::NotSpecified));
+        assert!(d.description.is_empty());
+        let d = describe::<Cfg>("frame", &ParamValue::String("map".into()), &current);
+        assert!(matches!(d.range, NumericRange::NotSpecified));
+        assert_eq!(
+            d.additional_constraints,
+            "read at start-up only: set it with --ros-args -p or a params file"
+        );
+        // use_sim_time: described, never read-only.
+        let d = describe::<Cfg>(USE_SIM_TIME, &ParamValue::Boolean(false), &current);
+        assert!(!d.read_only && d.description.contains("/clock"));
+        let d = describe::<Live>(USE_SIM_TIME, &ParamValue::Boolean(false), &BTreeMap::new());
+        assert!(!d.read_only);
+    }
+
+    #[test]
+    fn a_closed_range_is_found_to_the_digit() {
+        #[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
+        #[serde(default)]
+        struct Angle {
+            a: f64,
+        }
+        impl NodeConfig for Angle {
+            fn validate(&self) -> Result<(), Invalid> {
+                require(
+                    (-0.25..=std::f64::consts::PI).contains(&self.a),
+                    "a",
+                    "must be in [-0.25, pi]",
+                )
+            }
+        }
+        let d = describe::<Angle>("a", &ParamValue::Double(0.0), &flatten(&Angle::default()));
+        match d.range {
+            NumericRange::FloatingPointRange {
+                from_value,
+                to_value,
+                ..
+            } => {
+                assert_eq!(from_value, -0.25);
+                assert!((to_value - std::f64::consts::PI).abs() < 1e-8, "{to_value}");
+            }
+            _ => panic!("no range"),
+        }
+        use ros2_client::parameters::NumericRange;
+        assert!(d.additional_constraints.contains("must be in [-0.25, pi]"));
+    }
+
+    #[test]
+    fn the_defaults_file_reads_back_as_the_defaults_with_its_descriptions() {
+        let y = defaults_yaml::<Cfg>("multibot_x", "/**/x");
+        assert!(y.contains("/**/x:\n  ros__parameters:\n"), "{y}");
+        assert!(y.contains("    laser:\n      # Beams per scan.\n      beams: 1080\n"), "{y}");
+        assert!(y.contains("    # Rate (Hz).\n    rate_hz: 10.0\n"), "{y}");
+        assert!(y.contains("    names: []\n") && y.contains("    frame: \"map\"\n"), "{y}");
+        assert!(y.contains("    gains: [1.0, 2.0]\n"), "{y}");
+        let params = parse_params_yaml(&y, "/robot1/x").unwrap();
+        let mut values = flatten(&Cfg::default());
+        for p in params {
+            if p.name == USE_SIM_TIME {
+                assert_eq!(p.value, ParamValue::Boolean(false));
+                continue;
+            }
+            let v = coerce(&p.name, &values[&p.name].clone(), p.value).unwrap();
+            values.insert(p.name, v);
+        }
+        assert_eq!(values, flatten(&Cfg::default()));
+        assert_eq!(yaml_value(&ParamValue::Double(1e-9)), "1.0e-9");
+        assert_eq!(yaml_value(&ParamValue::Double(2.5)), "2.5");
     }
 }

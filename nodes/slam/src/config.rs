@@ -122,7 +122,12 @@ impl Config {
     }
 }
 
+include!(concat!(env!("OUT_DIR"), "/param_docs.rs"));
+
 impl NodeConfig for Config {
+    fn param_docs() -> &'static [(&'static str, &'static str)] {
+        PARAM_DOCS
+    }
     fn validate(&self) -> Result<(), Invalid> {
         require(!self.map_frame.is_empty(), "map_frame", "must not be empty")?;
         require(
@@ -166,5 +171,20 @@ impl NodeConfig for Config {
         };
         self.slam().validate().map_err(named)?;
         self.map().validate().map_err(named)
+    }
+}
+
+#[cfg(test)]
+mod defaults_file {
+    /// `params/defaults.yaml` is what the code says (regenerate: `MULTIBOT_WRITE_DEFAULTS=1
+    /// cargo test`), and no parameter lacks a description.
+    #[test]
+    fn is_current_and_every_parameter_is_described() {
+        multibot_ros::params::check_defaults_file::<super::Config>(
+            env!("CARGO_MANIFEST_DIR"),
+            "params/defaults.yaml",
+            "multibot_slam",
+            "/**/slam",
+        );
     }
 }

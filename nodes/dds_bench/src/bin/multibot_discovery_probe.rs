@@ -45,7 +45,12 @@ impl Default for Config {
     }
 }
 
+include!(concat!(env!("OUT_DIR"), "/param_docs_discovery_probe.rs"));
+
 impl NodeConfig for Config {
+    fn param_docs() -> &'static [(&'static str, &'static str)] {
+        PARAM_DOCS
+    }
     fn validate(&self) -> Result<(), Invalid> {
         require(self.count >= 1, "count", "must be >= 1")?;
         require(

@@ -1,0 +1,10 @@
+//! The parameters' descriptions from the config's doc comments (multibot-paramdoc).
+
+fn main() {
+    multibot_paramdoc::write(
+        "src/config.rs",
+        "Config",
+        &["../../algo/control/src"],
+        "param_docs.rs",
+    );
+}

@@ -1,0 +1,40 @@
+# Every parameter of multibot_explorer at its default, with its description (generated from the
+# node's config and its doc comments: do not edit; the node's unit tests check it, and
+# MULTIBOT_WRITE_DEFAULTS=1 cargo test rewrites it). Copy it as a --params-file to
+# change values; `ros2 param describe` gives the ranges.
+/**/explorer:
+  ros__parameters:
+    # Blacklist radius around failed goals (m).
+    blacklist_radius: 0.75
+    # Which covariance gives sigma: `full` (the joint of the whole plan) or `per_node`.
+    covariance: "full"
+    # sigma of the predicted covariance for `shannon_renyi`: `a`, `d` or `e` (A-, D-,
+    # E-optimality).
+    criterion: "a"
+    # See `ExecutiveConfig`.
+    early_failure: 10.0
+    # See `ExecutiveConfig`.
+    goal_tolerance: 0.3
+    # Clearance from walls on the planning grid (m).
+    inflation_radius: 0.25
+    # The map frame (the map, the pose and the plan must be in it).
+    map_frame: "map"
+    # Most candidates evaluated per cycle (nearest first).
+    max_candidates: 12
+    # The published plan keeps a waypoint every this many metres (and the last one) (m).
+    plan_spacing: 0.25
+    # See `ExecutiveConfig`.
+    progress_timeout: 6.0
+    # See `ExecutiveConfig`.
+    replan_period: 8.0
+    # Other robots' namespaces (e.g. `[robot2, robot3]`): their `goal` topics are read and
+    # frontiers within `team_radius` of those goals are ranked last.
+    team: []
+    # See `ExecutiveConfig`.
+    team_radius: 2.0
+    # Use the /clock topic's time (simulated) instead of the system clock; the timers and
+    # message stamps of the node follow it.
+    use_sim_time: false
+    # `shannon_renyi` (the paper's proposed utility), `shannon` (SH) or `nearest` (nearest
+    # frontier).
+    utility: "shannon_renyi"

@@ -1,0 +1,5 @@
+//! The parameters' descriptions from the config's doc comments (multibot-paramdoc).
+
+fn main() {
+    multibot_paramdoc::write("src/main.rs", "Config", &[], "param_docs.rs");
+}
