@@ -121,7 +121,10 @@ def run_one(world_opt, poses, seed, n, a, out_dir, label, duration=None):
     robots = [{"name": f"robot{i + 1}", "x": p[0], "y": p[1], "yaw": p[2], "drive": "dynamic",
                "high_level": i == 0} for i, p in enumerate(poses[:n])]
     params = out_dir / f"{label}.yaml"
-    params.write_text(json.dumps({"launch": {"world": world_opt, "seed": seed, "robots": robots}}))
+    doc = {"launch": {"world": world_opt, "seed": seed, "robots": robots}}
+    for key, section in json.loads(a.node_params or "{}").items():   # node sections to try settings
+        doc[key] = section
+    params.write_text(json.dumps(doc))
     run_dir = out_dir / label
     domain = domains.claim()
     cmd = [sys.executable, str(ROOT / "launch_scripts" / "launch.py"), "explore", "--params", str(params),
@@ -147,6 +150,8 @@ def main():
     ap.add_argument("--duration", type=float, default=120.0)
     ap.add_argument("--rtf", type=float, default=2.0, help="real-time factor (default 2, the scenario's)")
     ap.add_argument("--no-single", action="store_true", help="skip the single-robot baseline runs")
+    ap.add_argument("--node-params", metavar="JSON", help="params-file node sections for every run, e.g. "
+                    "'{\"/**/explorer\": {\"ros__parameters\": {\"switch_margin\": 0.0}}}'")
     a = ap.parse_args()
     if not TOOL.exists():
         sys.exit("bench.sh team: target/release/world_tool is missing (run launch_scripts/setup.sh)")

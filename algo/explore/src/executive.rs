@@ -16,6 +16,12 @@
 //!   be chosen again at once, and the robot would stand on it for ever. Reached goals are
 //!   remembered: a candidate within `goal_tolerance` of the robot (a no-op) is dropped, and
 //!   one within `goal_tolerance` of a goal reached before is ranked after every other.
+//! - Commitment: a periodic cycle keeps the current goal (its candidate: the one whose goal
+//!   lies within `commit_radius` of it) unless another candidate's utility beats it by
+//!   `switch_margin` of its magnitude. Without it, two goals of close utility in opposite
+//!   directions took turns every cycle and the robot went back and forth between them
+//!   (the main scenario: robot1 alternated between a goal 3 m south and one 11 m north
+//!   for 80 s and explored nothing). `switch_margin` 0 is the plain argmax of the papers.
 //! - Team coordination: what the sensor would see from a teammate's current goal counts
 //!   as seen (Burgard et al.'s discounting: a candidate is worth only what nobody else is
 //!   about to reveal), and candidates whose goal lies within `team_radius` of a teammate's
@@ -44,6 +50,12 @@ pub struct ExecutiveConfig {
     pub early_failure: f64,
     /// Goals within this distance of a teammate's goal are ranked last (m); 2.
     pub team_radius: f64,
+    /// A new cycle keeps the current goal unless another candidate's utility is higher by
+    /// this share of the current one's magnitude; 0.25 (0: always the best, no commitment).
+    pub switch_margin: f64,
+    /// The candidate whose goal lies within this distance of the current goal continues
+    /// it (frontier goals move as the map grows) (m); 1.0.
+    pub commit_radius: f64,
 }
 
 impl Default for ExecutiveConfig {
@@ -55,6 +67,8 @@ impl Default for ExecutiveConfig {
             progress_timeout: 6.0,
             early_failure: 10.0,
             team_radius: 2.0,
+            switch_margin: 0.25,
+            commit_radius: 1.0,
         }
     }
 }
@@ -71,6 +85,16 @@ impl ExecutiveConfig {
             self.team_radius >= 0.0 && self.team_radius.is_finite(),
             "team_radius",
             || format!("must be finite and >= 0, got {}", self.team_radius),
+        )?;
+        check(
+            self.switch_margin >= 0.0 && self.switch_margin.is_finite(),
+            "switch_margin",
+            || format!("must be finite and >= 0, got {}", self.switch_margin),
+        )?;
+        check(
+            self.commit_radius >= 0.0 && self.commit_radius.is_finite(),
+            "commit_radius",
+            || format!("must be finite and >= 0, got {}", self.commit_radius),
         )
     }
 }
@@ -374,10 +398,48 @@ impl Executive {
         self.last_cycle = t;
         self.need_cycle = false;
         self.accounted = teammate_goals.to_vec();
-        let best = result.best().map(|c| (0, c.path.clone(), c.goal));
+        let keep = self
+            .action
+            .as_ref()
+            .and_then(|a| committed(&result.candidates, a.goal, teammate_goals, &self.config));
+        let chosen = keep.unwrap_or(0);
+        let best = result
+            .candidates
+            .get(chosen)
+            .map(|c| (chosen, c.path.clone(), c.goal));
         self.set_action(best, t);
         Ok(self.plan.insert(result))
     }
+}
+
+/// The index of the candidate that continues the current `goal`, if the cycle should keep
+/// it (see the module docs): within `commit_radius` of the goal, not near a teammate's goal
+/// (a claim there is a reason to leave it), and not beaten by the best candidate by more
+/// than `switch_margin` of its utility's magnitude.
+pub fn committed(
+    candidates: &[Candidate],
+    goal: (f64, f64),
+    teammate_goals: &[(f64, f64)],
+    config: &ExecutiveConfig,
+) -> Option<usize> {
+    let best = candidates.first()?;
+    let (i, c) = candidates
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| (c.goal.0 - goal.0).hypot(c.goal.1 - goal.1) <= config.commit_radius)
+        .min_by(|a, b| {
+            let da = (a.1.goal.0 - goal.0).hypot(a.1.goal.1 - goal.1);
+            let db = (b.1.goal.0 - goal.0).hypot(b.1.goal.1 - goal.1);
+            da.total_cmp(&db)
+        })?;
+    if i == 0 {
+        return Some(0);
+    }
+    let claimed = teammate_goals
+        .iter()
+        .any(|g| (g.0 - c.goal.0).hypot(g.1 - c.goal.1) <= config.team_radius);
+    let margin = config.switch_margin * c.utility.abs().max(1e-9);
+    (!claimed && best.utility - c.utility <= margin).then_some(i)
 }
 
 /// Candidates within `tolerance` of the robot at `here` are dropped (reached the moment they
@@ -686,6 +748,52 @@ mod tests {
         assert!(ExecutiveConfig {
             team_radius: f64::NAN,
             ..Default::default()
+        }
+        .validate()
+        .is_err());
+    }
+
+    #[test]
+    fn a_cycle_keeps_the_current_goal_unless_clearly_beaten() {
+        let c = |x: f64, u: f64| Candidate {
+            goal: (x, 0.0),
+            region_cells: 10,
+            path: vec![],
+            length: x.abs(),
+            utility: u,
+            shannon: 0.0,
+            sigma: None,
+            alpha: None,
+            closures: 0,
+        };
+        let cfg = ExecutiveConfig::default();
+        // The current goal (at x = -3, moved 0.4 m since) now ranks second, 10 % below.
+        let v = vec![c(11.0, 100.0), c(-2.6, 91.0), c(5.0, 50.0)];
+        assert_eq!(committed(&v, (-3.0, 0.0), &[], &cfg), Some(1));
+        // 30 % below: the better one wins.
+        let v = vec![c(11.0, 100.0), c(-2.6, 70.0)];
+        assert_eq!(committed(&v, (-3.0, 0.0), &[], &cfg), None);
+        // Negative utilities (nearest: minus the length) by magnitude: -10 against -7.
+        let v = vec![c(7.0, -7.0), c(-2.6, -10.0)];
+        assert_eq!(committed(&v, (-3.0, 0.0), &[], &cfg), None);
+        let v = vec![c(7.0, -9.0), c(-2.6, -10.0)];
+        assert_eq!(committed(&v, (-3.0, 0.0), &[], &cfg), Some(1));
+        // Gone (no candidate within commit_radius), or claimed by a teammate: no.
+        let v = vec![c(11.0, 100.0), c(-1.5, 99.0)];
+        assert_eq!(committed(&v, (-3.0, 0.0), &[], &cfg), None);
+        let v = vec![c(11.0, 100.0), c(-2.6, 99.0)];
+        assert_eq!(committed(&v, (-3.0, 0.0), &[(-2.0, 0.5)], &cfg), None);
+        // Still the best: kept. switch_margin 0: only the best.
+        assert_eq!(committed(&v, (11.2, 0.0), &[], &cfg), Some(0));
+        let plain = ExecutiveConfig {
+            switch_margin: 0.0,
+            ..cfg
+        };
+        let v = vec![c(11.0, 100.0), c(-2.6, 99.9)];
+        assert_eq!(committed(&v, (-3.0, 0.0), &[], &plain), None);
+        assert!(ExecutiveConfig {
+            switch_margin: -1.0,
+            ..cfg
         }
         .validate()
         .is_err());

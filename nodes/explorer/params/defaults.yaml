@@ -11,9 +11,10 @@
     # sigma of the predicted covariance for `shannon_renyi`: `a`, `d` or `e` (A-, D-,
     # E-optimality).
     criterion: "a"
-    # See `ExecutiveConfig`.
+    # A failure within this many seconds of the goal's start takes the next-best candidate of
+    # the same plan (later: a new cycle, the goal blacklisted); 10.
     early_failure: 10.0
-    # See `ExecutiveConfig`.
+    # Distance to the goal that counts as reached (m); 0.3.
     goal_tolerance: 0.3
     # Clearance from walls on the planning grid (m).
     inflation_radius: 0.25
@@ -23,14 +24,18 @@
     max_candidates: 12
     # The published plan keeps a waypoint every this many metres (and the last one) (m).
     plan_spacing: 0.25
-    # See `ExecutiveConfig`.
+    # Seconds without 0.2 m of progress along the path that make the goal a failure; 6.
     progress_timeout: 6.0
-    # See `ExecutiveConfig`.
+    # Seconds between planning cycles while a goal is pursued; 8.
     replan_period: 8.0
+    # A cycle keeps the current goal unless another candidate's utility is higher by this share
+    # of the current one's magnitude; 0.25 (0: always the best candidate, as in the papers,
+    # which made goals of close utility take turns and the robot go back and forth).
+    switch_margin: 0.25
     # Other robots' namespaces (e.g. `[robot2, robot3]`): their `goal` topics are read and
     # frontiers within `team_radius` of those goals are ranked last.
     team: []
-    # See `ExecutiveConfig`.
+    # Goals within this distance of a teammate's goal are ranked last (m); 2.
     team_radius: 2.0
     # Use the /clock topic's time (simulated) instead of the system clock; the timers and
     # message stamps of the node follow it.

@@ -24,12 +24,21 @@ pub struct Config {
     /// Other robots' namespaces (e.g. `[robot2, robot3]`): their `goal` topics are read and
     /// frontiers within `team_radius` of those goals are ranked last.
     pub team: Vec<String>,
-    /// See `ExecutiveConfig`.
+    /// Goals within this distance of a teammate's goal are ranked last (m); 2.
     pub team_radius: f64,
+    /// Seconds between planning cycles while a goal is pursued; 8.
     pub replan_period: f64,
+    /// Distance to the goal that counts as reached (m); 0.3.
     pub goal_tolerance: f64,
+    /// Seconds without 0.2 m of progress along the path that make the goal a failure; 6.
     pub progress_timeout: f64,
+    /// A failure within this many seconds of the goal's start takes the next-best candidate
+    /// of the same plan (later: a new cycle, the goal blacklisted); 10.
     pub early_failure: f64,
+    /// A cycle keeps the current goal unless another candidate's utility is higher by this
+    /// share of the current one's magnitude; 0.25 (0: always the best candidate, as in the
+    /// papers, which made goals of close utility take turns and the robot go back and forth).
+    pub switch_margin: f64,
     /// Clearance from walls on the planning grid (m).
     pub inflation_radius: f64,
     /// Most candidates evaluated per cycle (nearest first).
@@ -55,6 +64,7 @@ impl Default for Config {
             goal_tolerance: e.goal_tolerance,
             progress_timeout: e.progress_timeout,
             early_failure: e.early_failure,
+            switch_margin: e.switch_margin,
             inflation_radius: p.costmap.inflation_radius,
             max_candidates: p.max_candidates,
             blacklist_radius: p.blacklist_radius,
@@ -108,6 +118,7 @@ impl Config {
             progress_timeout: self.progress_timeout,
             early_failure: self.early_failure,
             team_radius: self.team_radius,
+            switch_margin: self.switch_margin,
             ..ExecutiveConfig::default()
         }
     }

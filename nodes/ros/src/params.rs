@@ -1140,9 +1140,15 @@ robot1:
     fn the_defaults_file_reads_back_as_the_defaults_with_its_descriptions() {
         let y = defaults_yaml::<Cfg>("multibot_x", "/**/x");
         assert!(y.contains("/**/x:\n  ros__parameters:\n"), "{y}");
-        assert!(y.contains("    laser:\n      # Beams per scan.\n      beams: 1080\n"), "{y}");
+        assert!(
+            y.contains("    laser:\n      # Beams per scan.\n      beams: 1080\n"),
+            "{y}"
+        );
         assert!(y.contains("    # Rate (Hz).\n    rate_hz: 10.0\n"), "{y}");
-        assert!(y.contains("    names: []\n") && y.contains("    frame: \"map\"\n"), "{y}");
+        assert!(
+            y.contains("    names: []\n") && y.contains("    frame: \"map\"\n"),
+            "{y}"
+        );
         assert!(y.contains("    gains: [1.0, 2.0]\n"), "{y}");
         let params = parse_params_yaml(&y, "/robot1/x").unwrap();
         let mut values = flatten(&Cfg::default());

@@ -133,11 +133,7 @@ pub type Extracted = (Vec<(String, String)>, Vec<PathBuf>);
 /// (dotted name, description) of every parameter of `root` (a struct in `root_file`), its
 /// nested config types looked up in `root_file` first, then in the `.rs` files under
 /// `search` (in order). Errors name the file that does not parse.
-pub fn extract(
-    root_file: &Path,
-    root: &str,
-    search: &[PathBuf],
-) -> Result<Extracted, String> {
+pub fn extract(root_file: &Path, root: &str, search: &[PathBuf]) -> Result<Extracted, String> {
     let mut files = vec![root_file.to_path_buf()];
     for d in search {
         rust_files(d, &mut files);
