@@ -360,17 +360,5 @@ mod tests {
     }
 }
 
-#[cfg(test)]
-mod defaults_file {
-    /// `params/defaults.yaml` is what the code says (regenerate: `MULTIBOT_WRITE_DEFAULTS=1
-    /// cargo test`), and no parameter lacks a description.
-    #[test]
-    fn is_current_and_every_parameter_is_described() {
-        multibot_ros::params::check_defaults_file::<super::Config>(
-            env!("CARGO_MANIFEST_DIR"),
-            "params/defaults.yaml",
-            "multibot_map_merge",
-            "/**/map_merge",
-        );
-    }
-}
+// `params/defaults.yaml` is what the code says, and no parameter lacks a description.
+multibot_ros::defaults_file_test!(Config, "multibot_map_merge", "/**/map_merge");

@@ -809,6 +809,32 @@ fn wrap(text: &str, width: usize) -> Vec<String> {
     lines
 }
 
+/// A node's unit test that its `params/defaults.yaml` is current and every parameter is
+/// described ([`check_defaults_file`]): `defaults_file_test!(Config, "multibot_slam",
+/// "/**/slam");` next to the config.
+#[macro_export]
+macro_rules! defaults_file_test {
+    ($config:ty, $binary:literal, $node:literal) => {
+        #[cfg(test)]
+        mod defaults_file {
+            #[allow(unused_imports)]
+            use super::*;
+
+            /// `params/defaults.yaml` is what the code says (regenerate:
+            /// `MULTIBOT_WRITE_DEFAULTS=1 cargo test`), and no parameter lacks a description.
+            #[test]
+            fn is_current_and_every_parameter_is_described() {
+                $crate::params::check_defaults_file::<$config>(
+                    env!("CARGO_MANIFEST_DIR"),
+                    "params/defaults.yaml",
+                    $binary,
+                    $node,
+                );
+            }
+        }
+    };
+}
+
 /// For a node's unit tests: `path` (relative to the crate) holds [`defaults_yaml`], and
 /// every parameter has a description. With `MULTIBOT_WRITE_DEFAULTS=1` the file is
 /// rewritten instead.

@@ -2,7 +2,7 @@
 //!
 //! A node's parameters are the fields of its serde config struct, nested structs giving
 //! dotted names (`multibot_ros::params::flatten`). Their documentation lives in the doc
-//! comments, which do not exist at run time; a node's `build.rs` calls [`write`], which
+//! comments, which do not exist at run time; a node's `build.rs` calls [`write()`], which
 //! parses the config's source (and the sources of the crates its nested config types come
 //! from) with `syn`, walks the fields from the root struct as `flatten` does, and writes
 //! `PARAM_DOCS: &[(&str, &str)]` (dotted name, description) into `OUT_DIR`. A field without

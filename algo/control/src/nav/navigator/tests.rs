@@ -87,16 +87,20 @@ fn two_robots_head_on_through_a_one_robot_door_both_pass_without_contact() {
     assert!(o.min_separation > 0.0, "{r}");
 }
 
-#[test]
-fn three_robots_meeting_at_a_junction_all_get_through() {
-    // A plus-shaped junction of 1.2 m corridors centred at (5, 5).
+/// A plus-shaped junction of 1.2 m corridors centred at (5, 5) in a 10 x 10 m room.
+fn junction_world() -> multibot_sim::World {
     let blocks = [
         [0.0, 0.0, 4.4, 4.4],
         [5.6, 0.0, 10.0, 4.4],
         [0.0, 5.6, 4.4, 10.0],
         [5.6, 5.6, 10.0, 10.0],
     ];
-    let w = box_world("junction", 10.0, 10.0, &blocks);
+    box_world("junction", 10.0, 10.0, &blocks)
+}
+
+#[test]
+fn three_robots_meeting_at_a_junction_all_get_through() {
+    let w = junction_world();
     let cfg = NavigatorConfig::default();
     let o = run_team(
         w,
@@ -129,13 +133,7 @@ fn three_robots_meeting_at_a_junction_all_get_through() {
 /// out, north, passes robot1's nose); robot1 must back off and let it turn.
 #[test]
 fn a_yielding_robot_that_cannot_make_way_is_given_room() {
-    let blocks = [
-        [0.0, 0.0, 4.4, 4.4],
-        [5.6, 0.0, 10.0, 4.4],
-        [0.0, 5.6, 4.4, 10.0],
-        [5.6, 5.6, 10.0, 10.0],
-    ];
-    let w = box_world("junction", 10.0, 10.0, &blocks);
+    let w = junction_world();
     let cfg = NavigatorConfig::default();
     let o = run_team(
         w,
