@@ -10,9 +10,10 @@ header stamp (the simulated time it was published at), any other at the last `/c
 received before it (0 before the first). `ros2 bag record --use-sim-time` logs the clock at
 receipt for all; the header stamp keeps the time line right when this recorder falls behind a
 burst of reliable messages (the launcher's rclpy queue runs up to a few seconds late on a
-loaded 2-core machine, which made odometry play seconds after the scans of its time). A
-header stamp far from the clock (more than 60 s before or 1 s after: a node's bad stamp) is
-not trusted: the clock is used. With `time: wall`, receive times (wall clock, ns), as plain
+loaded 2-core machine, which made odometry play seconds after the scans of its time; the
+last `/clock` it took can lag as much, so it only guards against absurd stamps). A header
+stamp of 0, or more than 300 s before or 30 s after that clock (a node's bad stamp), is not
+trusted: the clock is used. With `time: wall`, receive times (wall clock, ns), as plain
 `ros2 bag record` writes them. Messages carry simulated time in their headers either way."""
 import struct
 import time
@@ -133,7 +134,7 @@ class Recorder:
                 stamp = self.clock
                 if c[4]:
                     t = clock_ns(data)   # a Header starts with the same Time as a Clock
-                    if t is not None and self.clock - 60_000_000_000 <= t <= self.clock + 1_000_000_000:
+                    if t and self.clock - 300_000_000_000 <= t <= self.clock + 30_000_000_000:
                         stamp = t
             self.writer.write(c[0], stamp, data)
             c[3] += 1

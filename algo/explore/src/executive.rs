@@ -16,12 +16,13 @@
 //!   be chosen again at once, and the robot would stand on it for ever. Reached goals are
 //!   remembered: a candidate within `goal_tolerance` of the robot (a no-op) is dropped, and
 //!   one within `goal_tolerance` of a goal reached before is ranked after every other.
-//! - Commitment: a periodic cycle keeps the current goal (its candidate: the one whose goal
-//!   lies within `commit_radius` of it) unless another candidate's utility beats it by
-//!   `switch_margin` of its magnitude. Without it, two goals of close utility in opposite
-//!   directions took turns every cycle and the robot went back and forth between them
-//!   (the main scenario: robot1 alternated between a goal 3 m south and one 11 m north
-//!   for 80 s and explored nothing). `switch_margin` 0 is the plain argmax of the papers.
+//! - Commitment (off by default): with `switch_margin` > 0 a periodic cycle keeps the
+//!   current goal (its candidate: the one whose goal lies within `commit_radius` of it)
+//!   unless another candidate's utility beats it by `switch_margin` of its magnitude. Meant
+//!   for goals of close utility in opposite directions that take turns every cycle (seen
+//!   once in the main scenario: robot1 alternated between a goal 3 m south and one 11 m
+//!   north for 80 s). Measured, it did not clearly help (README), so the default, 0, is the
+//!   plain argmax of the papers.
 //! - Team coordination: what the sensor would see from a teammate's current goal counts
 //!   as seen (Burgard et al.'s discounting: a candidate is worth only what nobody else is
 //!   about to reveal), and candidates whose goal lies within `team_radius` of a teammate's
@@ -51,7 +52,7 @@ pub struct ExecutiveConfig {
     /// Goals within this distance of a teammate's goal are ranked last (m); 2.
     pub team_radius: f64,
     /// A new cycle keeps the current goal unless another candidate's utility is higher by
-    /// this share of the current one's magnitude; 0.25 (0: always the best, no commitment).
+    /// this share of the current one's magnitude; 0 (always the best: no commitment).
     pub switch_margin: f64,
     /// The candidate whose goal lies within this distance of the current goal continues
     /// it (frontier goals move as the map grows) (m); 1.0.
@@ -67,7 +68,7 @@ impl Default for ExecutiveConfig {
             progress_timeout: 6.0,
             early_failure: 10.0,
             team_radius: 2.0,
-            switch_margin: 0.25,
+            switch_margin: 0.0,
             commit_radius: 1.0,
         }
     }
@@ -766,7 +767,10 @@ mod tests {
             alpha: None,
             closures: 0,
         };
-        let cfg = ExecutiveConfig::default();
+        let cfg = ExecutiveConfig {
+            switch_margin: 0.25,
+            ..Default::default()
+        };
         // The current goal (at x = -3, moved 0.4 m since) now ranks second, 10 % below.
         let v = vec![c(11.0, 100.0), c(-2.6, 91.0), c(5.0, 50.0)];
         assert_eq!(committed(&v, (-3.0, 0.0), &[], &cfg), Some(1));

@@ -28,10 +28,10 @@
     progress_timeout: 6.0
     # Seconds between planning cycles while a goal is pursued; 8.
     replan_period: 8.0
-    # A cycle keeps the current goal unless another candidate's utility is higher by this share
-    # of the current one's magnitude; 0.25 (0: always the best candidate, as in the papers,
-    # which made goals of close utility take turns and the robot go back and forth).
-    switch_margin: 0.25
+    # Goal commitment: a cycle keeps the current goal unless another candidate's utility is
+    # higher by this share of the current one's magnitude; 0 (always the best candidate, as in
+    # the papers; 0.25 was tried against goals of close utility taking turns, see README).
+    switch_margin: 0.0
     # Other robots' namespaces (e.g. `[robot2, robot3]`): their `goal` topics are read and
     # frontiers within `team_radius` of those goals are ranked last.
     team: []

@@ -35,9 +35,9 @@ pub struct Config {
     /// A failure within this many seconds of the goal's start takes the next-best candidate
     /// of the same plan (later: a new cycle, the goal blacklisted); 10.
     pub early_failure: f64,
-    /// A cycle keeps the current goal unless another candidate's utility is higher by this
-    /// share of the current one's magnitude; 0.25 (0: always the best candidate, as in the
-    /// papers, which made goals of close utility take turns and the robot go back and forth).
+    /// Goal commitment: a cycle keeps the current goal unless another candidate's utility is
+    /// higher by this share of the current one's magnitude; 0 (always the best candidate, as
+    /// in the papers; 0.25 was tried against goals of close utility taking turns, see README).
     pub switch_margin: f64,
     /// Clearance from walls on the planning grid (m).
     pub inflation_radius: f64,
