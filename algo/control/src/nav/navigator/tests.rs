@@ -87,37 +87,30 @@ fn two_robots_head_on_through_a_one_robot_door_both_pass_without_contact() {
     assert!(o.min_separation > 0.0, "{r}");
 }
 
-/// A plus-shaped junction of 1.2 m corridors centred at (5, 5) in a 10 x 10 m room.
-fn junction_world() -> multibot_sim::World {
+/// A plus-shaped junction of 1.2 m corridors centred at (5, 5) in a 10 x 10 m room:
+/// robot1 from `a` to the east end, robot2 from `b` through the centre to the north end,
+/// robot3 from `c` through the centre to the west end (headings east, west, north). All
+/// three must arrive without contact.
+fn junction_run(a: (f64, f64), b: (f64, f64), c: (f64, f64)) {
+    use std::f64::consts::{FRAC_PI_2, PI};
     let blocks = [
         [0.0, 0.0, 4.4, 4.4],
         [5.6, 0.0, 10.0, 4.4],
         [0.0, 5.6, 4.4, 10.0],
         [5.6, 5.6, 10.0, 10.0],
     ];
-    box_world("junction", 10.0, 10.0, &blocks)
-}
-
-#[test]
-fn three_robots_meeting_at_a_junction_all_get_through() {
-    let w = junction_world();
-    let cfg = NavigatorConfig::default();
     let o = run_team(
-        w,
+        box_world("junction", 10.0, 10.0, &blocks),
         &[
-            robot("robot1", (1.0, 5.0, 0.0), Some(&[(1.0, 5.0), (9.0, 5.0)])),
-            robot(
-                "robot2",
-                (9.0, 5.0, std::f64::consts::PI),
-                Some(&[(9.0, 5.0), (5.0, 5.0), (5.0, 9.0)]),
-            ),
+            robot("robot1", (a.0, a.1, 0.0), Some(&[a, (9.0, 5.0)])),
+            robot("robot2", (b.0, b.1, PI), Some(&[b, (5.0, 5.0), (5.0, 9.0)])),
             robot(
                 "robot3",
-                (5.0, 1.0, std::f64::consts::FRAC_PI_2),
-                Some(&[(5.0, 1.0), (5.0, 5.0), (1.0, 5.0)]),
+                (c.0, c.1, FRAC_PI_2),
+                Some(&[c, (5.0, 5.0), (1.0, 5.0)]),
             ),
         ],
-        &cfg,
+        &NavigatorConfig::default(),
         120.0,
         2,
     )
@@ -125,6 +118,11 @@ fn three_robots_meeting_at_a_junction_all_get_through() {
     let r = report(&o);
     assert_eq!(o.contacts(), 0, "{r}");
     assert!(o.robots.iter().all(|x| x.arrived_at.is_some()), "{r}");
+}
+
+#[test]
+fn three_robots_meeting_at_a_junction_all_get_through() {
+    junction_run((1.0, 5.0), (9.0, 5.0), (5.0, 1.0));
 }
 
 /// The junction's deadlock seen over DDS (test_navigation): robot1 in the centre heading
@@ -133,35 +131,7 @@ fn three_robots_meeting_at_a_junction_all_get_through() {
 /// out, north, passes robot1's nose); robot1 must back off and let it turn.
 #[test]
 fn a_yielding_robot_that_cannot_make_way_is_given_room() {
-    let w = junction_world();
-    let cfg = NavigatorConfig::default();
-    let o = run_team(
-        w,
-        &[
-            robot(
-                "robot1",
-                (5.23, 5.01, 0.0),
-                Some(&[(5.23, 5.01), (9.0, 5.0)]),
-            ),
-            robot(
-                "robot2",
-                (5.86, 5.04, std::f64::consts::PI),
-                Some(&[(5.86, 5.04), (5.0, 5.0), (5.0, 9.0)]),
-            ),
-            robot(
-                "robot3",
-                (5.0, 3.9, std::f64::consts::FRAC_PI_2),
-                Some(&[(5.0, 3.9), (5.0, 5.0), (1.0, 5.0)]),
-            ),
-        ],
-        &cfg,
-        120.0,
-        2,
-    )
-    .unwrap();
-    let r = report(&o);
-    assert_eq!(o.contacts(), 0, "{r}");
-    assert!(o.robots.iter().all(|x| x.arrived_at.is_some()), "{r}");
+    junction_run((5.23, 5.01), (5.86, 5.04), (5.0, 3.9));
 }
 
 #[test]
