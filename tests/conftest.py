@@ -15,6 +15,7 @@ from rclpy.executors import SingleThreadedExecutor
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "launch_scripts"))
 from multibot_launch import domains  # noqa: E402
+from multibot_ros2 import spin as spinning  # noqa: E402
 PROFILE = os.environ.get("MULTIBOT_PROFILE", "release")
 BIN = ROOT / "target" / PROFILE
 
@@ -77,9 +78,11 @@ class Ros:
         return env
 
     def spin(self, seconds):
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=min(0.05, max(0.0, end - time.monotonic())))
+        spinning.spin_for(self.executor, seconds)
+
+    def spin_once(self):
+        """One callback, with the one timeout every spin here uses (multibot_ros2/spin.py)."""
+        spinning.spin_once(self.executor)
 
     def wait_for(self, predicate, timeout=15.0, what="condition"):
         end = time.monotonic() + timeout
@@ -87,7 +90,7 @@ class Ros:
             value = predicate()
             if value:
                 return value
-            self.executor.spin_once(timeout_sec=0.05)
+            spinning.spin_once(self.executor)
         raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
     def call(self, srv_type, name, request, timeout=10.0):
@@ -103,7 +106,7 @@ class Ros:
         fut = client.call_async(request)
         end = time.monotonic() + timeout
         while not fut.done() and time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.05)
+            spinning.spin_once(self.executor)
         if not fut.done():
             client.remove_pending_request(fut)
             raise AssertionError(f"no response from {name} within {timeout} s")

@@ -187,7 +187,7 @@ def test_a_short_run_ends_by_itself_with_a_complete_run_folder(scenario, tmp_pat
     assert span > 0.5 * m["sim_time_s"] and all(b >= a for a, b in zip(clocks, clocks[1:]))
     assert 0.3 * span * 10 < len(clocks) < 1.2 * span * 10 + 5, (len(clocks), span)
     # Bag time is simulated time: each /clock is logged at its own time, a message with a
-    # header at its stamp (unless absurd: 0, or far from the clock).
+    # header at its stamp (unless absurd: far from the clock, or 0 after the first second).
     assert all(abs(t * 1e-9 - c) < 1e-6 for (t, _), c in zip(msgs["/clock"], clocks)), msgs["/clock"][:3]
     for topic in (t for t in msgs if t.endswith("/pose")):
         assert all(t == m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for t, m in msgs[topic]), topic
@@ -346,7 +346,7 @@ def test_a_main_scenario_bag_replayed_into_a_fresh_slam_rebuilds_its_map(ros, tm
     # The last map (SLAM re-renders every map_interval of its time).
     ros.wait_for(lambda: got and got[-1].header.stamp.sec >= maps[-1].header.stamp.sec - 1, timeout=10,
                  what="the rebuilt map up to the run's last")
-    ros.executor.spin_once(timeout_sec=1.0)
+    ros.spin(1.0)
     rebuilt = grid_classes(got[-1])
     both = set(recorded) & set(rebuilt)
     agree = sum(recorded[c] == rebuilt[c] for c in both) / max(len(both), 1)

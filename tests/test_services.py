@@ -47,7 +47,7 @@ def test_every_service_answers_its_first_request(ros, tmp_path):
             fut = client.call_async(T.Request())
             end = t0 + 10.0
             while not fut.done() and time.monotonic() < end:
-                ros.executor.spin_once(timeout_sec=0.02)
+                ros.spin_once()
             took = time.monotonic() - t0
             assert fut.done(), f"{srv} ({type_name}) did not answer its first request in 10 s"
             answered.append((srv, took))

@@ -11,10 +11,14 @@ from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 
 from multibot_ros2 import interfaces
+from multibot_ros2 import spin as spinning
 from multibot_ros2.qos import matching_policies
 
 RELIABLE = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
 BEST_EFFORT = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+# /clock (100 Hz of simulated time, best effort): a second of it at rtf 1 survives a slow pass
+# of the executor over the other topics (depth 10 kept 1 message in 20 on a loaded machine).
+CLOCK = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
@@ -41,8 +45,11 @@ class Topic:
         self.last = None
 
 
-    # At most this many queued messages are taken per executor callback (see __call__).
-    DRAIN = 256
+    # At most this many queued messages are taken per executor callback (see __call__): enough
+    # to spare the executor most of its wait-set rebuilds, few enough that one busy topic does
+    # not hold the others up (a drain of 256 went on taking what arrived meanwhile and gave
+    # the other topics two thirds of their share: tests/test_observer.py).
+    DRAIN = 32
 
     def __call__(self, data):
         """The executor's callback: this message, then whatever else is queued on the
@@ -119,6 +126,13 @@ class Observer:
             self.topics[name] = t
         return t
 
+    def on_raw(self, name, type_name, qos, handler):
+        """Calls `handler(topic, data)` with the CDR bytes of each message of `name`."""
+        t = self.topic(name, type_name, qos)
+        if t is not None:
+            t.raw.append(handler)
+        return t
+
     def on_message(self, name, type_name, qos, handler):
         """Calls `handler(msg)` with each decoded message of `name`."""
         t = self.topic(name, type_name, qos)
@@ -127,12 +141,7 @@ class Observer:
         return t
 
     def spin(self, seconds):
-        end = time.monotonic() + seconds
-        while True:
-            left = end - time.monotonic()
-            if left <= 0:
-                return
-            self.executor.spin_once(timeout_sec=min(0.05, left))
+        spinning.spin_for(self.executor, seconds)
 
     # --- graph ------------------------------------------------------------------------
     def nodes(self):
@@ -192,12 +201,12 @@ class Observer:
         client = self.client(srv_type, name)
         end = time.monotonic() + timeout
         while not client.service_is_ready() and time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.05)
+            spinning.spin_once(self.executor)
         if not client.service_is_ready():
             return None
         fut = client.call_async(request)
         while not fut.done() and time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.05)
+            spinning.spin_once(self.executor)
         if fut.done():
             return fut.result()
         client.remove_pending_request(fut)

@@ -12,8 +12,9 @@ receipt for all; the header stamp keeps the time line right when this recorder f
 burst of reliable messages (the launcher's rclpy queue runs up to a few seconds late on a
 loaded 2-core machine, which made odometry play seconds after the scans of its time; the
 last `/clock` it took can lag as much, so it only guards against absurd stamps). A header
-stamp of 0, or more than 300 s before or 30 s after that clock (a node's bad stamp), is not
-trusted: the clock is used. With `time: wall`, receive times (wall clock, ns), as plain
+stamp more than 300 s before or 30 s after that clock (a node's bad stamp), or of 0 once the
+clock is past its first second (a node that never set it; at the start, 0 is the simulator's
+first step), is not trusted: the clock is used. With `time: wall`, receive times (wall clock, ns), as plain
 `ros2 bag record` writes them. Messages carry simulated time in their headers either way."""
 import struct
 import time
@@ -134,7 +135,8 @@ class Recorder:
                 stamp = self.clock
                 if c[4]:
                     t = clock_ns(data)   # a Header starts with the same Time as a Clock
-                    if t and self.clock - 300_000_000_000 <= t <= self.clock + 30_000_000_000:
+                    if t is not None and (t or self.clock < 1_000_000_000) and \
+                            self.clock - 300_000_000_000 <= t <= self.clock + 30_000_000_000:
                         stamp = t
             self.writer.write(c[0], stamp, data)
             c[3] += 1

@@ -69,18 +69,28 @@ def write_map(msg, stem):
         f"negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")
 
 
-def explored_shares(world_msg, maps):
-    """(team share, {robot: share}) of the ground-truth free cells the SLAM maps know."""
+def explored_shares(world_msg, maps, cache=None):
+    """(team share, {robot: share}) of the ground-truth free cells the SLAM maps know.
+    `cache` (a dict the caller keeps) spares the work for the world and for maps that are
+    the same message objects as at the last call (the launcher samples every second, and a
+    SLAM map changes every few)."""
     if world_msg is None or not maps:
         return None, {}
-    w = grid(world_msg)
-    xs, ys = centres(w, w[0] == 0)
+    cache = {} if cache is None else cache
+    if cache.get("world") is not world_msg:
+        w = grid(world_msg)
+        cache.clear()
+        cache["world"], cache["free"] = world_msg, centres(w, w[0] == 0)
+    xs, ys = cache["free"]
     if xs.size == 0:
         return None, {}
     team = np.zeros(xs.shape, dtype=bool)
     per = {}
     for r, m in sorted(maps.items()):
-        known = lookup(grid(m), xs, ys) >= 0
+        hit = cache.get(("map", r))
+        if hit is None or hit[0] is not m:
+            hit = cache[("map", r)] = (m, lookup(grid(m), xs, ys) >= 0)
+        known = hit[1]
         per[r] = float(known.mean())
         team |= known
     return float(team.mean()), per

@@ -75,6 +75,7 @@ class Run:
         self.sim_wall = None
         self.up_s = None          # wall seconds from the launcher's start until every node was up
         self.rejoins = 0          # fresh participants the launcher needed to see every node
+        self.explored_cache = {}  # report.explored_shares's, between samples
         self.unmatched_at_start = []   # observed topics not matched when the simulation started
         self.end_sim = None       # simulated time at the scenario's end
 
@@ -298,7 +299,7 @@ class Run:
 
     def sample_explored(self):
         from .report import explored_shares
-        team, per = explored_shares(self.data.world, self.data.maps)
+        team, per = explored_shares(self.data.world, self.data.maps, self.explored_cache)
         if team is not None and self.data.sim_time is not None:
             self.data.add_explored(self.data.sim_time, team, per)
 
@@ -313,7 +314,7 @@ class Run:
             parts.append(f"sim {d.sim_time:7.1f}" + (f"/{dur:g} s" if dur else " s"))
             if last:
                 parts.append(f"rtf {(d.sim_time - last[1]) / max(now - last[0], 1e-9):4.2f}")
-        team, per = explored_shares(d.world, d.maps)
+        team, per = explored_shares(d.world, d.maps, self.explored_cache)
         if team is not None:
             d.add_explored(d.sim_time or 0.0, team, per)
             parts.append(f"explored {100 * team:5.1f} %")
@@ -416,7 +417,8 @@ class Run:
         m = report.metrics(self.data, self.sc, run)
         own = resource.getrusage(resource.RUSAGE_SELF)
         m["launcher"] = {"cpu_s": round(own.ru_utime + own.ru_stime, 2), "peak_rss_mb": round(own.ru_maxrss / 1024, 1),
-                         "unmatched_at_start": self.unmatched_at_start, "rejoins": self.rejoins}
+                         "unmatched_at_start": self.unmatched_at_start, "rejoins": self.rejoins,
+                         "unreadable_messages": self.data.unreadable}
         try:
             m["plots"] = report.plots(self.data, self.sc, self.run_dir)
         except Exception as e:  # noqa: BLE001 (a plot must not lose the metrics)

@@ -23,6 +23,7 @@ from pathlib import Path
 import yaml
 
 from . import convert, interfaces
+from . import spin as spinning
 from .qos import matching_policies
 
 ROOT = Path(__file__).resolve().parent.parent.parent
@@ -36,11 +37,13 @@ class Cli:
         self.rclpy = rclpy
         rclpy.init()
         self.node = rclpy.create_node(f"_ros2cli_{os.getpid()}")
-        end = time.monotonic() + settle  # let discovery settle, as ros2cli's daemon would have
-        while time.monotonic() < end:
-            rclpy.spin_once(self.node, timeout_sec=0.05)
+        from rclpy.executors import SingleThreadedExecutor
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.node)
+        spinning.spin_for(self.executor, settle)  # let discovery settle, as ros2cli's daemon would have
 
     def close(self):
+        self.executor.shutdown()
         self.node.destroy_node()
         self.rclpy.try_shutdown()
 
@@ -58,10 +61,7 @@ class Cli:
         return []
 
     def spin_until(self, done, timeout):
-        end = time.monotonic() + timeout
-        while not done() and time.monotonic() < end:
-            self.rclpy.spin_once(self.node, timeout_sec=min(0.05, max(0.0, end - time.monotonic())))
-        return done()
+        return spinning.spin_until(self.executor, done, timeout)
 
     def call(self, srv_type, name, request, timeout=10.0):
         client = self.node.create_client(srv_type, name)
@@ -202,7 +202,7 @@ def topic_cmd(cli, a):
             if a.once:
                 raise SystemExit(0)
         cli.node.create_subscription(cls, topic, cb, sub_qos(cli, topic, a))
-        cli.rclpy.spin(cli.node)
+        cli.executor.spin()
     elif v == "hz":
         topic = a.args[0]
         cls = resolve_type(cli, topic, a.args[1] if len(a.args) > 1 else None)
@@ -219,7 +219,7 @@ def topic_cmd(cli, a):
         cli.node.create_subscription(cls, topic, cb, sub_qos(cli, topic, a))
         next_print = time.monotonic() + 1.0
         while True:
-            cli.rclpy.spin_once(cli.node, timeout_sec=0.05)
+            spinning.spin_once(cli.executor)
             if time.monotonic() >= next_print:
                 next_print += 1.0
                 if len(stamps) >= 2 and stamps[-1] > stamps[0]:
