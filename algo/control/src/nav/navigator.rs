@@ -22,7 +22,9 @@ use serde::{Deserialize, Serialize};
 use super::costmap::{LocalCostmap, LocalCostmapConfig, StaticMap};
 use super::dwa::{LocalPlanner, LocalPlannerConfig, PlanOutcome, PlanRequest};
 use super::safety::{SafetyAction, SafetyConfig, SafetyLayer};
-use super::team::{make_way_goal, right_of_way, Me, NavState, RightOfWay, TeamConfig, Teammate};
+use super::team::{
+    make_way_goal, right_of_way, waiting_cycle, Me, NavState, RightOfWay, TeamConfig, Teammate,
+};
 use crate::error::{positive, ControlError};
 use crate::follower::{FollowStatus, FollowerConfig, PathFollower};
 use crate::types::{wrap_angle, Pose2};
@@ -250,11 +252,14 @@ pub struct Navigator {
     yielding_to: Option<String>,
     /// Since when the conflict of the current yield has been gone (s).
     clear_since: Option<f64>,
-    making_way: Option<(String, (f64, f64), f64)>,
-    /// Making way: the closest I came to the goal (m) and when (s).
+    /// Making way: for whom, along which path (its last point is the goal), since when (s).
+    making_way: Option<(String, Vec<(f64, f64)>, f64)>,
+    /// Making way: the least path left to the goal (m) and when (s).
     make_way_best: (f64, f64),
     /// The teammate I failed to make way for, and when (s).
     gave_up: Option<(String, f64)>,
+    /// Since when I have been in a waiting cycle of three or more (s).
+    cycle_since: Option<f64>,
     last_safety: SafetyAction,
     /// The state published last (what the teammates see of me).
     last_state: NavState,
@@ -271,6 +276,8 @@ const YIELD_RELEASE: f64 = 0.5;
 /// Making way gives up when the robot has not come 0.1 m closer to its make-way point
 /// for this long (s): turning to face it included.
 const MAKE_WAY_PATIENCE: f64 = 4.0;
+/// Making way: metres of progress one radian of turn towards the path is worth.
+const MAKE_WAY_TURN_WEIGHT: f64 = 0.3;
 
 /// After giving up, the robot does not try to make way for the same teammate again for
 /// this long (s); meanwhile it reports itself blocked by it, for that one to give room.
@@ -306,6 +313,7 @@ impl Navigator {
             making_way: None,
             make_way_best: (f64::INFINITY, 0.0),
             gave_up: None,
+            cycle_since: None,
             last_safety: SafetyAction::None,
             last_state: NavState::Idle,
             last_other: String::new(),
@@ -386,6 +394,7 @@ impl Navigator {
         self.yielding_to = None;
         self.clear_since = None;
         self.gave_up = None;
+        self.cycle_since = None;
         self.last_state = NavState::Idle;
         self.last_other.clear();
         self.best_progress = f64::INFINITY;
@@ -579,11 +588,12 @@ impl Navigator {
         // Right of way.
         if self.gave_up.as_ref().is_some_and(|g| t - g.1 > GAVE_UP_FOR) {
             self.gave_up = None;
+            self.cycle_since = None;
         }
         let ahead = self.path_ahead();
         let blocked_by = (self.last_state == NavState::Blocked && !self.last_other.is_empty())
             .then_some(self.last_other.as_str());
-        let me = Me {
+        let mut me = Me {
             name: &self.name,
             x: pose.x,
             y: pose.y,
@@ -599,7 +609,13 @@ impl Navigator {
             blocked_by,
             blocked_for: t - self.blocked_since,
             gave_up_on: self.gave_up.as_ref().map(|g| g.0.as_str()),
+            in_cycle_for: 0.0,
         };
+        if waiting_cycle(&me, teammates).len() >= 2 {
+            me.in_cycle_for = t - *self.cycle_since.get_or_insert(t);
+        } else {
+            self.cycle_since = None;
+        }
         let decision = right_of_way(&self.cfg.team, &me, teammates);
         if decision != RightOfWay::Proceed {
             self.clear_since = None;
@@ -610,12 +626,16 @@ impl Navigator {
                 if self.making_way.as_ref().is_some_and(|m| m.0 == to) =>
             {
                 // Keep driving to the make-way point.
-                let (_, goal, since) = self.making_way.clone().expect("checked");
-                let d = (goal.0 - pose.x).hypot(goal.1 - pose.y);
-                if d < self.make_way_best.0 - 0.1 {
-                    self.make_way_best = (d, t);
+                let (_, path, since) = self.making_way.clone().expect("checked");
+                let goal = *path.last().expect("a make-way path has its goal");
+                let (left, carrot) = along(&path, (pose.x, pose.y));
+                // Turning towards the path counts as progress: a robot nose to nose with a
+                // teammate turns in place (slowly, near it) before it moves at all.
+                let effort = left + MAKE_WAY_TURN_WEIGHT * heading_error(pose, carrot);
+                if effort < self.make_way_best.0 - 0.1 {
+                    self.make_way_best = (effort, t);
                 }
-                let reached = d < 0.12;
+                let reached = left < 0.12;
                 if !reached && t - self.make_way_best.1 > MAKE_WAY_PATIENCE {
                     // Stuck: say so (blocked by the teammate) and leave it to give room.
                     out.event = Some(format!(
@@ -629,12 +649,12 @@ impl Navigator {
                     self.making_way = None;
                     (v, w) = (0.0, 0.0);
                     out.state = NavState::Blocked;
-                } else if reached || t - since > 8.0 {
+                } else if reached || t - since > make_way_time(&path) {
                     self.making_way = None;
                     (v, w) = (0.0, 0.0);
                     out.state = NavState::Yielding;
                 } else {
-                    (v, w) = self.drive_to(pose, goal, &[goal], true, t);
+                    (v, w) = self.drive_to(pose, carrot, &path, true, t);
                     out.state = NavState::MakingWay;
                 }
                 self.stats.yield_time += dt;
@@ -644,21 +664,30 @@ impl Navigator {
             }
             RightOfWay::MakeWay(to) => {
                 let mate = teammates.iter().find(|m| m.name == to).cloned();
-                let goal = mate.and_then(|m| {
-                    make_way_goal((pose.x, pose.y), &m, &|x, y| {
+                let radius = self.cfg.robot_radius;
+                let way = mate.and_then(|m| {
+                    make_way_goal(&self.cfg.team, (pose.x, pose.y), radius, &m, &|x, y| {
                         self.planner.admissible(&self.costmap, x, y)
                     })
                 });
-                match goal {
-                    Some(g) => {
+                match way {
+                    Some(path) if path.len() == 1 && along(&path, (pose.x, pose.y)).0 < 0.12 => {
+                        // Already off its way: wait here.
+                        (v, w) = (0.0, 0.0);
+                        out.state = NavState::Yielding;
+                    }
+                    Some(path) => {
+                        let g = *path.last().expect("a make-way path has its goal");
+                        let (left, carrot) = along(&path, (pose.x, pose.y));
                         out.event = Some(format!(
-                            "{to} is blocked by me: making way to ({:.2}, {:.2})",
+                            "{to} is blocked by me: making way to ({:.2}, {:.2}), {left:.1} m away",
                             g.0, g.1
                         ));
-                        self.making_way = Some((to.clone(), g, t));
-                        self.make_way_best = ((g.0 - pose.x).hypot(g.1 - pose.y), t);
+                        self.make_way_best =
+                            (left + MAKE_WAY_TURN_WEIGHT * heading_error(pose, carrot), t);
                         self.recovery = None;
-                        (v, w) = self.drive_to(pose, g, &[g], true, t);
+                        (v, w) = self.drive_to(pose, carrot, &path, true, t);
+                        self.making_way = Some((to.clone(), path, t));
                         out.state = NavState::MakingWay;
                     }
                     None => {
@@ -884,6 +913,40 @@ impl Navigator {
             }
         }
     }
+}
+
+/// Along a make-way path from `p`: the path left to its end (m), from the path point
+/// nearest to `p`, and the carrot: the first point from there on at least 0.3 m from `p`
+/// (else the end).
+fn along(path: &[(f64, f64)], p: (f64, f64)) -> (f64, (f64, f64)) {
+    let d = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).hypot(a.1 - b.1);
+    let near = (0..path.len())
+        .min_by(|&a, &b| d(path[a], p).total_cmp(&d(path[b], p)))
+        .unwrap_or(0);
+    let left = d(p, path[near]) + path[near..].windows(2).map(|w| d(w[0], w[1])).sum::<f64>();
+    let carrot = path[near..]
+        .iter()
+        .copied()
+        .find(|&q| d(q, p) >= 0.3)
+        .unwrap_or(path[path.len() - 1]);
+    (left, carrot)
+}
+
+/// How far `carrot` is off my heading (rad, 0..π).
+fn heading_error(pose: Pose2, carrot: (f64, f64)) -> f64 {
+    let a = (carrot.1 - pose.y).atan2(carrot.0 - pose.x);
+    crate::types::wrap_angle(a - pose.yaw).abs()
+}
+
+/// The longest a robot drives along a make-way path before it waits where it is (s): 8 s
+/// (a turn in place near the teammate) plus the path at 0.15 m/s (half our speed: the local
+/// planner's caution).
+fn make_way_time(path: &[(f64, f64)]) -> f64 {
+    let len: f64 = path
+        .windows(2)
+        .map(|w| (w[0].0 - w[1].0).hypot(w[0].1 - w[1].1))
+        .sum();
+    8.0 + len / 0.15
 }
 
 #[cfg(test)]

@@ -22,15 +22,17 @@
 //! 1. a teammate already yielding to me, or making way for me, leaves me the way;
 //! 2. a robot that yields keeps yielding to the same teammate while the conflict lasts
 //!    (no flip-flop when priorities cross), unless that teammate is itself yielding to a
-//!    third robot and I rank above it (a waiting cycle is broken by its top robot);
+//!    third robot and I rank above it; a longer waiting cycle (I wait for a, a for b, ...,
+//!    someone for me: with the hysteresis the ranks need not be transitive) is broken by
+//!    its smallest name, which no timing can make two robots read differently;
 //! 3. otherwise the lower priority yields. Priority is the time a robot has spent
 //!    yielding so far (it ages, so nobody starves), ties broken by name (smaller first).
 //!
 //! A yielding robot stops where it is, before the conflict (detection reaches
 //! `coordination_radius` ahead, so it waits outside a door rather than in it). When the
 //! robot with the way reports itself blocked by a yielding robot, that one **makes way**:
-//! it drives to the nearby free point farthest from the other's path
-//! ([`make_way_goal`]). A robot that cannot make way (no free point, or no closer to it
+//! it drives, along a short path through the free space, to the nearest point off the
+//! other's way ([`make_way_goal`]). A robot that cannot make way (no free point, or no closer to it
 //! after a few seconds: the way out passes the other's nose) gives up for a while and
 //! reports itself blocked by that teammate; two robots each blocked by the other are
 //! **nose to nose**: the lower-ranked one makes way at once, the higher-ranked one once
@@ -222,6 +224,8 @@ pub struct Me<'a> {
     /// The teammate I tried and failed to make way for lately, if any (I do not try again
     /// for it until the failure expires).
     pub gave_up_on: Option<&'a str>,
+    /// How long (s) [`waiting_cycle`] has found me in a waiting cycle without a break.
+    pub in_cycle_for: f64,
 }
 
 /// The decision.
@@ -368,6 +372,32 @@ pub fn ranks_above(a_priority: f64, a_name: &str, b_priority: f64, b_name: &str)
 /// one's "making way" to arrive, if it can move.
 pub const MUTUAL_BLOCK_PATIENCE: f64 = 1.0;
 
+/// How long a waiting cycle of three or more robots lasts before its smallest name goes (s).
+pub const CYCLE_PATIENCE: f64 = 3.0;
+
+/// The teammates in a waiting cycle through me: I yield to `a`, `a` yields to (or makes way
+/// for) `b`, and so on back to me; empty when my chain of waits ends elsewhere.
+pub fn waiting_cycle(me: &Me, teammates: &[Teammate]) -> Vec<String> {
+    let mut chain: Vec<String> = Vec::new();
+    let mut next = me.yielding_to;
+    while let Some(n) = next {
+        if n == me.name {
+            return chain;
+        }
+        if chain.iter().any(|c| c == n) {
+            return vec![]; // a cycle that does not pass through me
+        }
+        let Some(t) = teammates.iter().find(|t| t.name == n) else {
+            return vec![];
+        };
+        chain.push(t.name.clone());
+        next = matches!(t.state, NavState::Yielding | NavState::MakingWay)
+            .then_some(t.other.as_str())
+            .filter(|o| !o.is_empty());
+    }
+    vec![]
+}
+
 /// The decision for me against my (fresh, valid) teammates (see the module docs).
 pub fn right_of_way(cfg: &TeamConfig, me: &Me, teammates: &[Teammate]) -> RightOfWay {
     let blocked_by_me = |t: &Teammate| t.state == NavState::Blocked && t.other == me.name;
@@ -419,6 +449,17 @@ pub fn right_of_way(cfg: &TeamConfig, me: &Me, teammates: &[Teammate]) -> RightO
     if let Some(t) = keep_yielding {
         return RightOfWay::Yield(t);
     }
+    // A waiting cycle of three or more through me (I yield to a, a to b, ..., someone to
+    // me: every one of them waits, directly or not, for me; two are rule 1) that has lasted
+    // CYCLE_PATIENCE (most resolve themselves as robots pass): its smallest name goes. Ranks cannot settle it:
+    // with the hysteresis they need not be transitive, and they age alike while all wait.
+    let cycle = waiting_cycle(me, teammates);
+    if cycle.len() >= 2
+        && me.in_cycle_for >= CYCLE_PATIENCE
+        && cycle.iter().all(|n| me.name < n.as_str())
+    {
+        conflicts.retain(|t| !cycle.contains(&t.name));
+    }
     if conflicts.is_empty() {
         return RightOfWay::Proceed;
     }
@@ -446,35 +487,124 @@ pub fn right_of_way(cfg: &TeamConfig, me: &Me, teammates: &[Teammate]) -> RightO
         .unwrap_or(RightOfWay::Proceed)
 }
 
-/// Where to go to make way for `t`: among points on rings of 0.6 and 1.0 m around me (16
-/// directions each) that `admissible` accepts along the straight line from me, the one
-/// farthest from `t`'s intent (position and path ahead). `None` if none is admissible.
+/// How far [`make_way_goal`] searches (m of straight distance from me): inside the local
+/// costmap (4 m square around the robot).
+pub const MAKE_WAY_REACH: f64 = 1.8;
+/// The grid step of that search (m).
+const MAKE_WAY_STEP: f64 = 0.1;
+/// Where to go to make way for `t`, and how: a shortest path over the free space around me
+/// (8-connected grid of 0.1 m within [`MAKE_WAY_REACH`], through the points that
+/// `admissible` accepts and not through `t`) to the nearest point off `t`'s way: at least
+/// both radii plus `conflict_margin` (no conflict any more) from its position and path
+/// ahead, that path taken on straight for another 1.5 m when it reaches the whole
+/// `path_ahead` horizon (it goes on beyond: stepping back along it only puts me in its way
+/// again). In a corridor the nearest such point may be behind me and round a corner (back
+/// out of the corridor into a side arm of a junction), which no point within a metre of me
+/// is. With no such point in reach, the reachable point farthest from `t`'s way, if it is at
+/// least 5 cm farther than where I stand; else `None`. The path runs from the first step to
+/// the goal (its last point).
 pub fn make_way_goal(
+    cfg: &TeamConfig,
     me: (f64, f64),
+    my_radius: f64,
     t: &Teammate,
     admissible: &dyn Fn(f64, f64) -> bool,
-) -> Option<(f64, f64)> {
-    let theirs = intent(t.x, t.y, &t.path_ahead);
-    let mut best: Option<((f64, f64), f64)> = None;
-    for ring in [0.6, 1.0] {
-        for k in 0..16 {
-            let a = k as f64 * std::f64::consts::TAU / 16.0;
-            let g = (me.0 + ring * a.cos(), me.1 + ring * a.sin());
-            let steps = (ring / 0.05).ceil() as usize;
-            let ok = (1..=steps).all(|s| {
-                let f = s as f64 / steps as f64;
-                admissible(me.0 + f * (g.0 - me.0), me.1 + f * (g.1 - me.1))
-            });
-            if !ok {
+) -> Option<Vec<(f64, f64)>> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let mut theirs = intent(t.x, t.y, &t.path_ahead);
+    let len: f64 = theirs
+        .windows(2)
+        .map(|w| (w[0].0 - w[1].0).hypot(w[0].1 - w[1].1))
+        .sum();
+    if len >= 0.9 * cfg.path_ahead && theirs.len() >= 2 {
+        let (a, b) = (theirs[theirs.len() - 2], theirs[theirs.len() - 1]);
+        let d = (b.0 - a.0).hypot(b.1 - a.1);
+        if d > 1e-6 {
+            let u = ((b.0 - a.0) / d, (b.1 - a.1) / d);
+            theirs.extend((1..=6).map(|k| {
+                let s = 0.25 * k as f64;
+                (b.0 + s * u.0, b.1 + s * u.1)
+            }));
+        }
+    }
+    let clear = my_radius + t.radius + cfg.conflict_margin;
+    let body = my_radius + t.radius;
+    let n = (MAKE_WAY_REACH / MAKE_WAY_STEP).round() as i64;
+    let side = (2 * n + 1) as usize;
+    let at = |i: i64, j: i64| {
+        (
+            me.0 + i as f64 * MAKE_WAY_STEP,
+            me.1 + j as f64 * MAKE_WAY_STEP,
+        )
+    };
+    let index = |i: i64, j: i64| ((j + n) as usize) * side + (i + n) as usize;
+    let passable = |i: i64, j: i64| {
+        let p = at(i, j);
+        i.abs().max(j.abs()) <= n
+            && ((i * i + j * j) as f64).sqrt() <= n as f64
+            && (p.0 - t.x).hypot(p.1 - t.y) >= body
+            && admissible(p.0, p.1)
+    };
+    // Dijkstra in millimetres (integers: a total order, no float keys).
+    let mut dist = vec![u32::MAX; side * side];
+    let mut prev = vec![usize::MAX; side * side];
+    let mut heap = BinaryHeap::new();
+    dist[index(0, 0)] = 0;
+    heap.push(Reverse((0u32, 0i64, 0i64)));
+    let here = closest(&[me], &theirs);
+    let mut fallback: Option<(usize, f64)> = None;
+    let mut found = None;
+    while let Some(Reverse((d, i, j))) = heap.pop() {
+        let k = index(i, j);
+        if d > dist[k] {
+            continue;
+        }
+        let p = at(i, j);
+        let off = closest(&[p], &theirs);
+        if off >= clear {
+            found = Some(k);
+            break;
+        }
+        if off > here + 0.05 && fallback.is_none_or(|(_, f)| off > f + 1e-9) {
+            fallback = Some((k, off));
+        }
+        for (di, dj, c) in [
+            (1, 0, 100),
+            (-1, 0, 100),
+            (0, 1, 100),
+            (0, -1, 100),
+            (1, 1, 141),
+            (1, -1, 141),
+            (-1, 1, 141),
+            (-1, -1, 141),
+        ] {
+            let (a, b) = (i + di, j + dj);
+            if !passable(a, b) {
                 continue;
             }
-            let score = closest(&[g], &theirs);
-            if best.is_none_or(|(_, s)| score > s + 1e-9) {
-                best = Some((g, score));
+            let kb = index(a, b);
+            let nd = d + c;
+            if nd < dist[kb] {
+                dist[kb] = nd;
+                prev[kb] = k;
+                heap.push(Reverse((nd, a, b)));
             }
         }
     }
-    best.map(|(g, _)| g)
+    let goal = found.or(fallback.map(|f| f.0))?;
+    let mut path = Vec::new();
+    let mut k = goal;
+    while k != index(0, 0) {
+        let (i, j) = ((k % side) as i64 - n, (k / side) as i64 - n);
+        path.push(at(i, j));
+        k = prev[k];
+    }
+    path.reverse();
+    if path.is_empty() {
+        path.push(me); // already off its way: stay
+    }
+    Some(path)
 }
 
 #[cfg(test)]
@@ -520,6 +650,7 @@ mod tests {
             blocked_by: None,
             blocked_for: 0.0,
             gave_up_on: None,
+            in_cycle_for: 0.0,
         }
     }
 
@@ -685,9 +816,10 @@ mod tests {
             RightOfWay::Yield("robot2".into())
         );
         // The make-way goal is admissible and away from its path (along y here).
-        let g = make_way_goal((0.0, 0.0), &t, &|_, y| y > -0.5).unwrap();
+        let way = make_way_goal(&cfg, (0.0, 0.0), 0.18, &t, &|_, y| y > -0.5).unwrap();
+        let g = *way.last().unwrap();
         assert!(g.1 > 0.5, "{g:?}");
-        assert!(make_way_goal((0.0, 0.0), &t, &|_, _| false).is_none());
+        assert!(make_way_goal(&cfg, (0.0, 0.0), 0.18, &t, &|_, _| false).is_none());
         // Bad teammate data is recognised.
         let mut bad = t.clone();
         bad.x = f64::NAN;
@@ -698,6 +830,81 @@ mod tests {
             Some(NavState::MakingWay)
         );
         assert_eq!(NavState::from_code(99), None);
+    }
+
+    /// The junction deadlock seen over DDS: robot1 yields to robot3, robot3 to robot2,
+    /// robot2 to robot1, with priorities such that each ranks below the one it yields to
+    /// (robot2 within the hysteresis of robot1, so the name decides there). Once the cycle
+    /// has lasted, exactly one robot goes, its smallest name, and the others keep waiting.
+    #[test]
+    fn a_three_robot_waiting_cycle_with_intransitive_ranks_is_broken_by_one_robot() {
+        let cfg = TeamConfig::default();
+        // Where they stood, round a junction at (0, 0): robot1 heading east, robot2 west
+        // then north, robot3 north then west.
+        let p1 = line((0.25, 0.27), (2.0, 0.0));
+        let p2 = [
+            line((0.81, -0.04), (0.0, 0.0)),
+            line((0.0, 0.0), (0.0, 1.0)),
+        ]
+        .concat();
+        let p3 = [
+            line((-0.18, -0.26), (0.0, 0.0)),
+            line((0.0, 0.0), (-1.0, 0.0)),
+        ]
+        .concat();
+        let status = |name: &str, x, y, path: &[(f64, f64)], pr, other: &str| {
+            let mut t = mate(name, x, y, path.to_vec(), pr);
+            t.state = NavState::Yielding;
+            t.other = other.into();
+            t
+        };
+        let r1 = status("robot1", 0.25, 0.27, &p1, 43.2, "robot3");
+        let r2 = status("robot2", 0.81, -0.04, &p2, 43.7, "robot1");
+        let r3 = status("robot3", -0.18, -0.26, &p3, 43.8, "robot2");
+        // Each ranks below the one it waits for: no pairwise rule breaks the cycle.
+        assert!(ranks_above(43.8, "robot3", 43.2, "robot1"));
+        assert!(ranks_above(43.7, "robot2", 43.8, "robot3") || 43.8 - 43.7 <= 0.5);
+        assert!(ranks_above(43.2, "robot1", 43.7, "robot2"));
+        let decide = |t: &Teammate, others: [&Teammate; 2], cycle_for: f64| {
+            let m = Me {
+                yielding_to: Some(t.other.as_str()),
+                in_cycle_for: cycle_for,
+                ..me(&t.name, t.x, t.y, &t.path_ahead, t.priority)
+            };
+            let others: Vec<Teammate> = others.into_iter().cloned().collect();
+            assert_eq!(waiting_cycle(&m, &others).len(), 2);
+            right_of_way(&cfg, &m, &others)
+        };
+        // A fresh cycle may resolve itself (a robot passes): everyone keeps waiting.
+        assert_eq!(
+            decide(&r1, [&r2, &r3], 1.0),
+            RightOfWay::Yield("robot3".into())
+        );
+        // One that lasts: robot1 goes, the others keep waiting.
+        let long = CYCLE_PATIENCE;
+        assert_eq!(decide(&r1, [&r2, &r3], long), RightOfWay::Proceed);
+        assert_eq!(
+            decide(&r2, [&r1, &r3], long),
+            RightOfWay::Yield("robot1".into())
+        );
+        assert_eq!(
+            decide(&r3, [&r1, &r2], long),
+            RightOfWay::Yield("robot2".into())
+        );
+        // No cycle (robot3 waits for nobody): robot1 keeps yielding to it.
+        let mut free = r3.clone();
+        free.state = NavState::Following;
+        free.other.clear();
+        let m = Me {
+            yielding_to: Some("robot3"),
+            in_cycle_for: long,
+            ..me("robot1", r1.x, r1.y, &p1, r1.priority)
+        };
+        assert!(waiting_cycle(&m, &[r2.clone(), free.clone()]).is_empty());
+        assert_eq!(
+            right_of_way(&cfg, &m, &[r2.clone(), free]),
+            RightOfWay::Yield("robot3".into())
+        );
     }
 
     #[test]
@@ -767,6 +974,89 @@ mod tests {
         assert_eq!(
             right_of_way(&cfg, &low_yielding, std::slice::from_ref(&making)),
             RightOfWay::Proceed
+        );
+    }
+
+    /// A plus of 1.2 m corridors centred at (5, 5) in a 10 m square (the DDS junction
+    /// test's world): admissible where the clearance to the walls is at least 0.24 m.
+    fn plus_admissible(x: f64, y: f64) -> bool {
+        let blocks = [
+            (0.0, 0.0, 4.4, 4.4),
+            (5.6, 0.0, 10.0, 4.4),
+            (0.0, 5.6, 4.4, 10.0),
+            (5.6, 5.6, 10.0, 10.0),
+        ];
+        let clearance = blocks
+            .iter()
+            .map(|&(x0, y0, x1, y1)| {
+                let dx = (x0 - x).max(x - x1).max(0.0);
+                let dy = (y0 - y).max(y - y1).max(0.0);
+                if dx == 0.0 && dy == 0.0 {
+                    0.0
+                } else {
+                    dx.hypot(dy)
+                }
+            })
+            .fold(f64::INFINITY, f64::min)
+            .min(x.min(y).min(10.0 - x).min(10.0 - y));
+        clearance >= 0.24
+    }
+
+    #[test]
+    fn making_way_in_a_corridor_backs_out_into_a_side_arm() {
+        // Where CI's junction run deadlocked: robot1 (going east) at the mouth of the east
+        // corridor, robot2 0.6 m ahead of it coming west, then turning north.
+        let me_at = (5.58, 4.83);
+        let mut path = line((6.11, 5.17), (5.0, 5.0));
+        path.extend(line((5.0, 5.0), (5.0, 6.0)));
+        let robot2 = mate("robot2", 6.11, 5.17, path.clone(), 0.0);
+        let way = make_way_goal(
+            &TeamConfig::default(),
+            me_at,
+            0.18,
+            &robot2,
+            &plus_admissible,
+        )
+        .expect("a way out");
+        let goal = *way.last().unwrap();
+        let theirs = intent(robot2.x, robot2.y, &path);
+        // Off robot2's way, in the south or the west arm (the north one is robot2's).
+        assert!(closest(&[goal], &theirs) >= 0.61, "{goal:?}");
+        assert!(goal.1 < 4.4 || goal.0 < 4.4, "{goal:?}");
+        // A connected path of free points that never touches robot2, and a short one.
+        let mut prev = me_at;
+        let mut len = 0.0;
+        for &p in &way {
+            let step = (p.0 - prev.0).hypot(p.1 - prev.1);
+            assert!(step < 0.15, "{prev:?} -> {p:?}");
+            assert!(plus_admissible(p.0, p.1) && (p.0 - 6.11).hypot(p.1 - 5.17) >= 0.36);
+            len += step;
+            prev = p;
+        }
+        assert!(len < 2.0, "{len}");
+    }
+
+    #[test]
+    fn making_way_in_the_open_steps_just_aside() {
+        // robot2 comes straight at me along y = 0 in free space: the nearest point off its
+        // way is about 0.61 m to a side (both radii and the conflict margin), reached in a
+        // straight line.
+        let cfg = TeamConfig::default();
+        let robot2 = mate("robot2", 1.0, 0.0, line((1.0, 0.0), (-1.0, 0.0)), 0.0);
+        let way = make_way_goal(&cfg, (0.0, 0.0), 0.18, &robot2, &|_, _| true).expect("free space");
+        let goal = *way.last().unwrap();
+        assert!(
+            goal.1.abs() >= 0.61 && goal.1.abs() < 0.75 && goal.0.abs() < 0.2,
+            "{goal:?}"
+        );
+        // Already off its way: stay.
+        let passing = mate("robot2", 1.0, 1.0, line((1.0, 1.0), (-1.0, 1.0)), 0.0);
+        let way = make_way_goal(&cfg, (0.0, 0.0), 0.18, &passing, &|_, _| true).unwrap();
+        assert_eq!(way, vec![(0.0, 0.0)]);
+        // Walled in (nothing admissible) with robot2 on me: nowhere to go.
+        assert_eq!(
+            make_way_goal(&cfg, (0.0, 0.0), 0.18, &robot2, &|_, _| false),
+            None
         );
     }
 }

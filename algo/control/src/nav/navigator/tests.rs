@@ -116,6 +116,10 @@ fn junction_run(a: (f64, f64), b: (f64, f64), c: (f64, f64)) {
     )
     .unwrap();
     let r = report(&o);
+    println!(
+        "junction from {a:?}, {b:?}, {c:?}: arrived at {:?} s",
+        o.robots.iter().map(|x| x.arrived_at).collect::<Vec<_>>()
+    );
     assert_eq!(o.contacts(), 0, "{r}");
     assert!(o.robots.iter().all(|x| x.arrived_at.is_some()), "{r}");
 }
