@@ -253,7 +253,7 @@ pub struct Navigator {
     /// Since when the conflict of the current yield has been gone (s).
     clear_since: Option<f64>,
     /// Making way: for whom, along which path (its last point is the goal), since when (s).
-    making_way: Option<(String, Vec<(f64, f64)>, f64)>,
+    making_way: Option<MakeWayPlan>,
     /// Making way: the least path left to the goal (m) and when (s).
     make_way_best: (f64, f64),
     /// The teammate I failed to make way for, and when (s).
@@ -948,6 +948,9 @@ fn make_way_time(path: &[(f64, f64)]) -> f64 {
         .sum();
     8.0 + len / 0.15
 }
+
+/// Making way: for whom, along which path (its last point is the goal), since when (s).
+type MakeWayPlan = (String, Vec<(f64, f64)>, f64);
 
 #[cfg(test)]
 mod tests;
