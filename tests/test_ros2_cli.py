@@ -104,6 +104,39 @@ def test_the_command_line(ros, tmp_path):
     described = ros2(ros, "param", "describe", "/cli/msg_probe", "gain").stdout
     assert described.startswith("Parameter name: gain\n  Type: double\n  Description: An example parameter"), described
     assert "  Constraints:\n    Min value: 0.0\n    Max value: 100.0\n    Step: 0.0\n" in described, described
+    # param load: the node's section of a file in `param dump`'s format (an integer for a double
+    # taken as the double, as `param set` does); one refused value fails the command and says why.
+    good = tmp_path / "good.yaml"
+    good.write_text(yaml.safe_dump({"/cli/msg_probe": {"ros__parameters": {"gain": 7, "label": "loaded"}},
+                                    "/other/node": {"ros__parameters": {"gain": 99.0}}}))
+    loaded = ros2(ros, "param", "load", "/cli/msg_probe", str(good)).stdout
+    assert loaded.splitlines() == ["Set parameter gain successful", "Set parameter label successful"], loaded
+    assert "Double value is: 7.0" in ros2(ros, "param", "get", "/cli/msg_probe", "gain").stdout
+    assert "String value is: loaded" in ros2(ros, "param", "get", "/cli/msg_probe", "label").stdout
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump({"/**": {"ros__parameters": {"label": "wild"}},
+                                   "cli/msg_probe": {"ros__parameters": {"gain": 500.0}}}))
+    refused = ros2(ros, "param", "load", "/cli/msg_probe", str(bad), check=False)
+    assert refused.returncode == 1 and "Set parameter gain failed" in refused.stderr, refused
+    assert "Double value is: 7.0" in ros2(ros, "param", "get", "/cli/msg_probe", "gain").stdout
+    elsewhere = ros2(ros, "param", "load", "/cli/msg_probe", str(good), "--no-use-wildcard", check=False)
+    assert elsewhere.returncode == 0
+    other = tmp_path / "other.yaml"
+    other.write_text(yaml.safe_dump({"/other/node": {"ros__parameters": {"gain": 2.0}}}))
+    missing = ros2(ros, "param", "load", "/cli/msg_probe", str(other), check=False)
+    assert missing.returncode != 0 and "does not contain parameters for /cli/msg_probe" in missing.stderr, missing
+    # topic bw: the probe's Point every 0.2 s, 28 bytes serialized (4 of encapsulation, 3 doubles).
+    bw = subprocess.Popen([ROS2, "topic", "bw", "/cli/probe/sample/geometry_msgs_Point", "-w", "5"],
+                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ros.env())
+    time.sleep(5.0)
+    bw.send_signal(2)
+    out, err = bw.communicate(timeout=10)
+    assert out.startswith("Subscribed to [/cli/probe/sample/geometry_msgs_Point]\n"), (out, err)
+    lines = [ln for ln in out.splitlines() if " B/s from " in ln]
+    assert lines, (out, err)
+    rate, n = float(lines[-1].split()[0]), int(lines[-1].split()[3])
+    assert n <= 5 and 28 * 5 * 0.7 < rate < 28 * 5 * 1.4, out
+    assert "\tMessage size mean: 28 B min: 28 B max: 28 B" in out, out
     call = ros2(ros, "service", "call", "/cli/probe/srv/multibot_msgs_Teleport", "multibot_msgs/srv/Teleport",
                 "{robot: robot7, x: 1.5, y: -2, yaw: 0.25}").stdout
     # The probe answers with the request as JSON in `message`.

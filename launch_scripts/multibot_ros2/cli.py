@@ -4,9 +4,11 @@ here), with ros2cli's syntax and output formats, on rclpy:
   node list | info NODE
   topic list [-t] | type T | info T [-v] | echo T [TYPE] [--once] [--field F] [--no-arr]
         [--no-str] [--full-length] [--qos-reliability R] [--qos-durability D] [--qos-depth N]
-        | hz T [--window N] [--use-sim-time] | pub T TYPE [YAML] [--once | -r RATE | -t TIMES]
+        | hz T [--window N] [--use-sim-time] | bw T [--window N] [--use-sim-time]
+        | pub T TYPE [YAML] [--once | -r RATE | -t TIMES]
   service list [-t] | type S | call S TYPE [YAML]
   param list NODE | get NODE NAME | set NODE NAME VALUE | describe NODE NAME... | dump NODE
+        | load NODE FILE [--no-use-wildcard]
   interface list [-m|-s] | show TYPE
   bag info BAG | play BAG [--rate R] [--clock HZ] [--topics T ...] [--delay S]
   launch multibot SCENARIO [ARGS...]     (our launcher, launch_scripts/launch.py)
@@ -27,6 +29,7 @@ from . import spin as spinning
 from .qos import matching_policies
 
 ROOT = Path(__file__).resolve().parent.parent.parent
+WINDOW_DEFAULT = 10000  # ros2cli's hz window
 QOS_NAMES = {"reliability": {"reliable": "RELIABLE", "best_effort": "BEST_EFFORT"},
              "durability": {"volatile": "VOLATILE", "transient_local": "TRANSIENT_LOCAL"}}
 
@@ -228,6 +231,8 @@ def topic_cmd(cli, a):
                     sd = (sum((x - mean) ** 2 for x in d) / len(d)) ** 0.5
                     print(f"average rate: {1.0 / mean:.3f}\n\tmin: {min(d):.3f}s max: {max(d):.3f}s "
                           f"std dev: {sd:.5f}s window: {len(stamps)}", flush=True)
+    elif v == "bw":
+        topic_bw(cli, a)
     elif v == "pub":
         topic, type_name = a.args[0], a.args[1]
         cls = interfaces.interface_class(type_name)
@@ -251,6 +256,51 @@ def topic_cmd(cli, a):
         cli.spin_until(lambda: False, 0.3)  # let reliable delivery finish
     else:
         raise SystemExit(f"unknown verb: topic {v}")
+
+
+def bw_text(n):
+    """ros2cli's units: B below 1000 B/s, else KB, else MB (decimal), for every figure of a line."""
+    return lambda x: f"{x:.0f} B" if n < 1000 else f"{x / 1e3:.2f} KB" if n < 1e6 else f"{x / 1e6:.2f} MB"
+
+
+def topic_bw(cli, a):
+    """`topic bw T [--window N]`: serialized bytes (CDR, with its 4-byte encapsulation header) of the
+    last N messages over the time since the first of them, printed every second as ros2cli does;
+    wall time unless --use-sim-time (bandwidth is a network figure)."""
+    topic = a.args[0]
+    cls = resolve_type(cli, topic, a.args[1] if len(a.args) > 1 else None)
+    if a.use_sim_time:
+        from rclpy.parameter import Parameter
+        cli.node.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+    clock = cli.node.get_clock()
+    now = (lambda: clock.now().nanoseconds * 1e-9) if a.use_sim_time else time.monotonic
+    window = a.window if a.window != WINDOW_DEFAULT else 100  # ros2cli's bw default
+    if window <= 0:
+        raise SystemExit("error: --window must be a positive integer")
+    seen = deque(maxlen=window)  # (time, bytes)
+
+    def cb(raw):
+        seen.append((now(), len(raw)))
+    from rclpy.qos import qos_profile_sensor_data  # as ros2cli: best effort matches every publisher
+    cli.node.create_subscription(cls, topic, cb, qos_profile_sensor_data, raw=True)
+    print(f"Subscribed to [{topic}]", flush=True)
+    next_print = time.monotonic() + 1.0
+    while True:
+        spinning.spin_once(cli.executor)
+        if time.monotonic() < next_print:
+            continue
+        next_print += 1.0
+        if len(seen) < 2:
+            continue
+        span = now() - seen[0][0]
+        if span <= 0:
+            seen.clear()  # the clock went back (a sim reset): start again
+            continue
+        sizes = [b for _, b in seen]
+        rate = sum(sizes) / span
+        f = bw_text(rate)
+        print(f"{f(rate)}/s from {len(sizes)} messages\n\tMessage size mean: {f(sum(sizes) / len(sizes))} "
+              f"min: {f(min(sizes))} max: {f(max(sizes))}", flush=True)
 
 
 def service_cmd(cli, a):
@@ -312,6 +362,8 @@ def param_cmd(cli, a):
                 print(f"    Min value: {r.from_value}\n    Max value: {r.to_value}\n    Step: {r.step}")
             if d.additional_constraints:
                 print(f"    {d.additional_constraints}")
+    elif v == "load":
+        param_load(cli, target, a.args[1] if len(a.args) > 1 else None, not a.no_use_wildcard)
     elif v == "dump":
         names = sorted(cli.call(ListParameters, f"{target}/list_parameters", ListParameters.Request()).result.names)
         values = cli.call(GetParameters, f"{target}/get_parameters", GetParameters.Request(names=names)).values
@@ -320,6 +372,47 @@ def param_cmd(cli, a):
         sys.stdout.write(yaml.safe_dump({node_key: {"ros__parameters": params}}, default_flow_style=False))
     else:
         raise SystemExit(f"unknown verb: param {v}")
+
+
+def param_load(cli, target, path, use_wildcard):
+    """`param load NODE FILE [--no-use-wildcard]`: the node's section of a parameter file (the
+    format `param dump` writes; the key with or without its leading slash; `/**` first unless
+    --no-use-wildcard), set in one request, one line per parameter as ros2cli prints them."""
+    from rcl_interfaces.msg import ParameterType as T
+    from rcl_interfaces.srv import GetParameters, SetParameters
+    from rclpy.parameter import parameter_dict_from_yaml_file
+    if not path:
+        raise SystemExit("usage: ros2 param load NODE FILE")
+    try:
+        keys = list(yaml.safe_load(Path(path).read_text()) or {})
+    except OSError as e:
+        raise SystemExit(f"cannot read {path}: {e.strerror}") from None
+    except yaml.YAMLError as e:
+        raise SystemExit(f"{path} is not YAML: {e}") from None
+    node_keys = [k for k in (target, target.lstrip("/"), "/" + target.lstrip("/")) if k in keys][:1]
+    if not node_keys and not (use_wildcard and "/**" in keys):
+        raise SystemExit(f"Param file does not contain parameters for {target}, only for nodes: {keys}")
+    try:
+        params = parameter_dict_from_yaml_file(path, use_wildcard, node_keys) if node_keys \
+            else parameter_dict_from_yaml_file(path, True, ["/**"])
+    except (RuntimeError, AttributeError, TypeError) as e:
+        raise SystemExit(f"{path}: {e}") from None
+    names = list(params)
+    declared = cli.call(GetParameters, f"{target}/get_parameters", GetParameters.Request(names=names)).values
+    msgs = []
+    for name, d in zip(names, declared):
+        p = params[name]
+        if d.type == T.PARAMETER_DOUBLE and p.value.type == T.PARAMETER_INTEGER:
+            p.value.type, p.value.double_value = T.PARAMETER_DOUBLE, float(p.value.integer_value)
+        msgs.append(p)
+    results = cli.call(SetParameters, f"{target}/set_parameters", SetParameters.Request(parameters=msgs)).results
+    failed = 0
+    for name, r in zip(names, results):
+        line = f"Set parameter {name} {'successful' if r.successful else 'failed'}" + (f": {r.reason}" if r.reason else "")
+        print(line, file=sys.stdout if r.successful else sys.stderr)
+        failed += not r.successful
+    if failed:
+        raise SystemExit(1)
 
 
 def interface_cmd(a):
@@ -371,8 +464,11 @@ def parser():
     ap.add_argument("--qos-reliability", choices=["reliable", "best_effort"])
     ap.add_argument("--qos-durability", choices=["volatile", "transient_local"])
     ap.add_argument("--qos-depth", type=int, default=10)
-    ap.add_argument("--window", "-w", type=int, default=10000, help="hz: samples in the window")
-    ap.add_argument("--use-sim-time", action="store_true", help="hz: measure in /clock time (default when /clock is published)")
+    ap.add_argument("--window", "-w", type=int, default=WINDOW_DEFAULT,
+                    help=f"hz: samples in the window (default {WINDOW_DEFAULT}); bw: messages (default 100)")
+    ap.add_argument("--no-use-wildcard", action="store_true", help="param load: leave out the '/**' section")
+    ap.add_argument("--use-sim-time", action="store_true",
+                    help="hz: measure in /clock time (default when /clock is published); bw: in /clock time")
     ap.add_argument("-r", "--rate", type=float, default=1.0,
                     help="pub: messages per second; bag play: speed factor")
     ap.add_argument("--clock", type=float, nargs="?", const=40.0, default=None,
