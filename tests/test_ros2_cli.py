@@ -83,6 +83,7 @@ def test_echo_yaml_is_ros2cli_yaml_for_every_published_type(ros):
 
 
 def test_the_command_line(ros, tmp_path):
+    from geometry_msgs.msg import Point
     p = ros.start("multibot_msg_probe", "--ros-args", "-r", "__ns:=/cli", "-p", "sample_period:=0.2")
     ros.wait_node("msg_probe", "/cli")
     assert "/cli/msg_probe" in ros2(ros, "node", "list").stdout.split()
@@ -137,6 +138,28 @@ def test_the_command_line(ros, tmp_path):
     rate, n = float(lines[-1].split()[0]), int(lines[-1].split()[3])
     assert n <= 5 and 28 * 5 * 0.7 < rate < 28 * 5 * 1.4, out
     assert "\tMessage size mean: 28 B min: 28 B max: 28 B" in out, out
+    # bag record: the topics a regex picks minus those another one excludes, wall receive times,
+    # the CDR as published (it deserializes to the probe's Point).
+    bag = tmp_path / "rec"
+    t0 = time.time()
+    rec = subprocess.Popen([ROS2, "bag", "record", "-e", "geometry_msgs_(Point|PoseStamped)$", "-x", "Stamped$",
+                            "-o", str(bag), "-s", "sqlite3"],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ros.env())
+    time.sleep(4.0)
+    rec.send_signal(2)
+    out, err = rec.communicate(timeout=15)
+    assert rec.returncode == 0 and "Subscribed to topic '/cli/probe/sample/geometry_msgs_Point'" in out, (out, err)
+    from rclpy.serialization import deserialize_message
+    from rosbags.rosbag2 import Reader
+    with Reader(bag) as r:
+        assert {c.topic for c in r.connections} <= {"/cli/probe/sample/geometry_msgs_Point",
+                                                    "/cli/probe/echo/geometry_msgs_Point"}
+        got = [(t, deserialize_message(bytes(d), Point)) for c, t, d in r.messages()
+               if c.topic.endswith("sample/geometry_msgs_Point")]
+    assert len(got) >= 8, out   # 5 Hz for about 3 s after the first discovery round
+    assert all(t0 < t * 1e-9 < time.time() for t, _ in got)
+    assert all(p.x == got[0][1].x for _, p in got)
+    assert "already exists" in ros2(ros, "bag", "record", "-a", "-o", str(bag), check=False).stderr
     call = ros2(ros, "service", "call", "/cli/probe/srv/multibot_msgs_Teleport", "multibot_msgs/srv/Teleport",
                 "{robot: robot7, x: 1.5, y: -2, yaw: 0.25}").stdout
     # The probe answers with the request as JSON in `message`.
@@ -145,7 +168,6 @@ def test_the_command_line(ros, tmp_path):
     assert ros2(ros, "service", "type", "/cli/msg_probe/list_parameters").stdout.strip() == \
         "rcl_interfaces/srv/ListParameters"
     # topic pub: the probe echoes what it receives on probe/in/... to probe/echo/...
-    from geometry_msgs.msg import Point
     echoed = []
     ros.node.create_subscription(Point, "/cli/probe/echo/geometry_msgs_Point", echoed.append, 10)
     ros.spin(0.5)

@@ -61,11 +61,12 @@ def clock_ns(data):
 
 
 class Recorder:
-    def __init__(self, path, exclude=(), subsample=None, storage="mcap", time_source="sim"):
+    def __init__(self, path, exclude=(), subsample=None, storage="mcap", time_source="sim", select=None):
         if time_source not in ("sim", "wall"):
             raise ValueError(f"time_source must be sim or wall, not {time_source!r}")
         self.path = Path(path)
         self.exclude = list(exclude)
+        self.select = select      # topic -> bool: only these (None: all that are not excluded)
         self.subsample = dict(subsample or {})
         self.time_source = time_source
         self.clock = 0          # ns: the last /clock (time: sim)
@@ -91,7 +92,7 @@ class Recorder:
         for topic, type_name in types.items():
             if topic in self.connections or topic in self.skipped:
                 continue
-            if matches_any(topic, self.exclude):
+            if matches_any(topic, self.exclude) or (self.select is not None and not self.select(topic)):
                 self.skipped[topic] = "excluded"
                 continue
             if type_name not in self.ts.types:

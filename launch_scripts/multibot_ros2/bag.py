@@ -1,5 +1,7 @@
-"""`ros2 bag info|play` on rosbags (rosbag2 has no wheel here): bags written by our recorder
-or by `ros2 bag record` (mcap or sqlite3). `play` publishes the recorded CDR bytes unchanged,
+"""`ros2 bag info|play|record` on rosbags (rosbag2 has no wheel here): bags written by our
+recorder or by `ros2 bag record` (mcap or sqlite3). `record` is the launcher's recorder
+(multibot_launch/record.py: raw CDR, message definitions, offered QoS) on the topics chosen as
+rosbag2 chooses them. `play` publishes the recorded CDR bytes unchanged,
 each topic with its recorded QoS (latched topics replay latched), at the recorded pace times
 `--rate`, and with `--clock` publishes /clock from the bag's time line, as rosbag2 does."""
 import time
@@ -83,3 +85,60 @@ def play(node, spin, path, rate=1.0, clock_hz=0.0, topics=None, delay=0.5, log=p
 def _time(ns):
     from builtin_interfaces.msg import Time
     return Time(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000))
+
+
+def record(topics=(), all_topics=False, regex=None, exclude_regex=None, output=None, storage="mcap",
+           use_sim_time=False, include_hidden=False, log=print):
+    """Records until SIGINT/SIGTERM; returns {topic: messages written}. Topics as rosbag2's
+    `record` selects them: those named, `-a` every one, `-e` those a regex matches (search),
+    minus `-x` ones; hidden names (a token starting with '_') only with --include-hidden-topics.
+    New topics are taken as they appear. Log times: receipt in wall time, or with
+    --use-sim-time simulated time (a message's header stamp, else the last /clock)."""
+    import re
+    import signal
+
+    from multibot_launch.observer import Observer
+    from multibot_launch.record import Recorder
+    if not (topics or all_topics or regex):
+        raise SystemExit("error: give topics, -a or -e REGEX")
+    try:
+        inc = re.compile(regex) if regex else None
+        exc = re.compile(exclude_regex) if exclude_regex else None
+    except re.error as e:
+        raise SystemExit(f"error: bad regular expression: {e}") from None
+    if storage not in ("mcap", "sqlite3"):
+        raise SystemExit(f"error: storage {storage!r}: mcap or sqlite3")
+    out = Path(output or time.strftime("rosbag2_%Y_%m_%d-%H_%M_%S"))
+    if out.exists():
+        raise SystemExit(f"error: output folder '{out}' already exists")
+
+    def wanted(t):
+        hidden = any(part.startswith("_") for part in t.split("/"))
+        chosen = t in topics or ((all_topics or (inc is not None and inc.search(t))) and
+                                 (include_hidden or not hidden))
+        return bool(chosen) and not (exc is not None and exc.search(t))
+    import os
+    obs = Observer(int(os.environ.get("ROS_DOMAIN_ID", "0")), name=f"_ros2bag_record_{os.getpid()}")
+    rec = Recorder(out, storage=storage, time_source="sim" if use_sim_time else "wall", select=wanted)
+    stop = []
+    old = {s: signal.signal(s, lambda *_: stop.append(1)) for s in (signal.SIGINT, signal.SIGTERM)}
+    announced = set()
+    try:
+        log(f"Recording to '{out}' ({storage}, {'simulated' if use_sim_time else 'wall'} time)", flush=True)
+        next_scan = 0.0
+        while not stop:
+            if time.monotonic() >= next_scan:  # the graph, once a second (rosbag2's discovery period)
+                rec.discover(obs)
+                for t in sorted(set(rec.connections) - announced):
+                    log(f"Subscribed to topic '{t}'", flush=True)
+                    announced.add(t)
+                next_scan = time.monotonic() + 1.0
+            obs.spin(0.1)
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+        rec.close()
+        obs.close()
+    counts = rec.counts()
+    log(f"Recording stopped: {sum(counts.values())} messages on {len(counts)} topics in '{out}'", flush=True)
+    return counts

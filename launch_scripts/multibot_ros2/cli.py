@@ -11,6 +11,7 @@ here), with ros2cli's syntax and output formats, on rclpy:
         | load NODE FILE [--no-use-wildcard]
   interface list [-m|-s] | show TYPE
   bag info BAG | play BAG [--rate R] [--clock HZ] [--topics T ...] [--delay S]
+      | record [TOPIC ... | -a | -e REGEX] [-x REGEX] [-o DIR] [-s mcap|sqlite3] [--use-sim-time]
   launch multibot SCENARIO [ARGS...]     (our launcher, launch_scripts/launch.py)
 
 Every service request is sent once (no retries). `. launch_scripts/env.sh` puts it on PATH."""
@@ -437,6 +438,10 @@ def bag_cmd(a):
     if a.verb == "info":
         print(bag.info(a.args[0]))
         return
+    if a.verb == "record":
+        bag.record(a.args, all_topics=a.all, regex=a.regex, exclude_regex=a.exclude_regex, output=a.output,
+                   storage=a.storage, use_sim_time=a.use_sim_time, include_hidden=a.include_hidden_topics)
+        return
     if a.verb != "play":
         raise SystemExit(f"unknown verb: bag {a.verb}")
     cli = Cli(settle=0.2)
@@ -468,7 +473,8 @@ def parser():
                     help=f"hz: samples in the window (default {WINDOW_DEFAULT}); bw: messages (default 100)")
     ap.add_argument("--no-use-wildcard", action="store_true", help="param load: leave out the '/**' section")
     ap.add_argument("--use-sim-time", action="store_true",
-                    help="hz: measure in /clock time (default when /clock is published); bw: in /clock time")
+                    help="hz: measure in /clock time (default when /clock is published); bw, bag record: "
+                         "in /clock time")
     ap.add_argument("-r", "--rate", type=float, default=1.0,
                     help="pub: messages per second; bag play: speed factor")
     ap.add_argument("--clock", type=float, nargs="?", const=40.0, default=None,
@@ -477,6 +483,12 @@ def parser():
     ap.add_argument("--delay", "-d", type=float, default=0.5,
                     help="bag play: seconds to wait for subscribers before the first message")
     ap.add_argument("--times", type=int, default=0, help="pub: publish this many times (0: until interrupted)")
+    ap.add_argument("-a", "--all", action="store_true", help="bag record: every topic")
+    ap.add_argument("-e", "--regex", help="bag record: topics this regular expression matches")
+    ap.add_argument("-x", "--exclude-regex", help="bag record: leave out topics this matches")
+    ap.add_argument("-o", "--output", help="bag record: the bag's folder (default rosbag2_DATE-TIME)")
+    ap.add_argument("--storage", default="mcap", help="bag record (also -s): mcap (default) or sqlite3")
+    ap.add_argument("--include-hidden-topics", action="store_true", help="bag record: hidden topics too")
     ap.add_argument("-m", "--only-msgs", action="store_true")
     ap.add_argument("-s", "--only-srvs", action="store_true")
     return ap
@@ -487,6 +499,8 @@ def main(argv=None):
     if argv[:1] == ["launch"]:  # ros2 launch multibot SCENARIO [args]: our launcher
         rest = argv[2:] if argv[1:2] == ["multibot"] else argv[1:]
         return subprocess.call([sys.executable, str(ROOT / "launch_scripts" / "launch.py"), *rest])
+    if argv[:2] == ["bag", "record"]:  # -s is --storage there, --only-srvs for `interface list`
+        argv = ["--storage" if x == "-s" else x for x in argv]
     a = parser().parse_intermixed_args(argv)
     if a.group == "interface":
         return interface_cmd(a)
