@@ -215,3 +215,35 @@ def test_a_teammate_in_the_corridor_is_avoided_and_bad_teammate_statuses_are_ign
     for warning in ("robot2's nav/status ignored: non-finite", "s old: ignored", "in frame 'odom'"):
         assert warning in log, (warning, log[-3000:])
     assert not team.contacts
+
+
+def test_a_goal_pose_is_planned_round_a_wall_on_the_map(ros, tmp_path):
+    """A user's goal (RViz's "2D Goal Pose" on the robot's `goal_pose`) behind a wall: the
+    controller plans on the world map (A*) over the wall's end, and the robot gets there
+    without contact; a goal deep in an obstacle is refused with a warning and changes nothing."""
+    # 10 x 6 m, a wall at x = 5 from the floor to y = 4.5 (the way is over its top), and a
+    # 2.5 m block in the north-east.
+    world = write_world(tmp_path / "wall", 10.0, 6.0, [[4.9, 0.0, 5.1, 4.5], [7.0, 3.0, 9.5, 5.5]])
+    starts = {"robot1": (2.0, 1.0, 0.0)}
+    team = Team(ros, world, starts, list(starts))
+    pub = ros.node.create_publisher(PoseStamped, "/robot1/goal_pose", RELIABLE)
+    ros.wait_for(lambda: pub.get_subscription_count() > 0, timeout=10, what="the controller on goal_pose")
+    ros.spin(1.0)   # the world map (latched) reaches the controller with its subscription
+
+    def goal(x, y):
+        g = PoseStamped()
+        g.header.frame_id = "map"
+        g.pose.position.x, g.pose.position.y, g.pose.orientation.w = x, y, 1.0
+        pub.publish(g)
+    goal(8.25, 4.25)   # inside the block, 1.25 m from free space
+    ros.spin(1.5)
+    assert math.hypot(team.pos("robot1")[0] - 2.0, team.pos("robot1")[1] - 1.0) < 0.05
+    goal(8.0, 1.0)
+    took = team.run_until(lambda: team.arrived("robot1"), 90, "robot1 at its goal_pose")
+    x, y = team.pos("robot1")
+    print(f"[test_navigation] goal_pose round the wall: {took:.1f} s, at ({x:.2f}, {y:.2f})")
+    assert team.arrived("robot1") and math.hypot(x - 8.0, y - 1.0) < 0.3, (x, y)
+    assert max(m.pose.pose.position.y for m in team.gt["robot1"]) > 4.5, "went over the wall's top"
+    assert not team.contacts, [(c.robot, c.obstacle) for c in team.contacts]
+    log = output(team.controllers["robot1"])
+    assert "not planned: the goal is in an obstacle" in log and "goal_pose (8.00, 1.00): planned" in log, log[-3000:]

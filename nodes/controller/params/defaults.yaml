@@ -50,6 +50,19 @@
     # Stop (zero effort) when odometry or the pose is older than this (s of message time against
     # the node clock).
     feedback_timeout: 0.5
+    global_planner:
+      # Extra cost, per metre of step, right at the robot's radius from a wall. (The global
+      # planner that turns a `goal_pose` into a plan on the map of `map_topic`)
+      cost_weight: 3.0
+      # How far from a goal in an obstacle the plan may end instead (m). (The global planner
+      # that turns a `goal_pose` into a plan on the map of `map_topic`)
+      goal_tolerance: 0.5
+      # Clearance below which a wall adds to a step's cost (m). (The global planner that turns a
+      # `goal_pose` into a plan on the map of `map_topic`)
+      inflation_radius: 0.55
+      # Spacing of the path's points (m). (The global planner that turns a `goal_pose` into a
+      # plan on the map of `map_topic`)
+      spacing: 0.2
     # Pure pursuit: lookahead (m), arrival radius (m), cruise and creep speeds (m/s), slow-down
     # distance (m), yaw-rate limit (rad/s), turn-in-place angle (rad).
     goal_tolerance: 0.1

@@ -1,8 +1,8 @@
 //! Parameters of the controller node (every field is a ROS parameter).
 
 use multibot_control::nav::{
-    LocalCostmapConfig, LocalPlannerConfig, NavigatorConfig, RecoveryConfig, SafetyConfig,
-    TeamConfig,
+    GlobalPlannerConfig, LocalCostmapConfig, LocalPlannerConfig, NavigatorConfig, RecoveryConfig,
+    SafetyConfig, TeamConfig,
 };
 use multibot_control::{ControllerKind, FollowerConfig, WheelLoopConfig};
 use multibot_ros::{require, require_namespace_names, ArrayKind, Invalid, NodeConfig};
@@ -72,6 +72,8 @@ pub struct Config {
     pub coordination: TeamConfig,
     /// `dwa`: progress checking and recoveries.
     pub recovery: RecoveryConfig,
+    /// The global planner that turns a `goal_pose` into a plan on the map of `map_topic`.
+    pub global_planner: GlobalPlannerConfig,
 }
 
 impl Default for Config {
@@ -108,6 +110,7 @@ impl Default for Config {
             safety: n.safety,
             coordination: n.team,
             recovery: n.recovery,
+            global_planner: GlobalPlannerConfig::default(),
         }
     }
 }
@@ -263,6 +266,9 @@ impl NodeConfig for Config {
         safety.validate().map_err(section("safety"))?;
         nav.team.validate().map_err(section("coordination"))?;
         nav.recovery.validate().map_err(section("recovery"))?;
+        self.global_planner
+            .validate()
+            .map_err(section("global_planner"))?;
         nav.validate().map_err(named)?;
         Ok(())
     }

@@ -7,6 +7,9 @@
 //! Publishes `tracking_error` (std_msgs/Float64MultiArray, labelled). Stale feedback or
 //! teleop, NaN and pose jumps stop or hold the robot with a warning; an empty `plan` is a
 //! stop; a `goal` equal to the current plan's end is that plan's goal (ignored).
+//! `goal_pose` (geometry_msgs/PoseStamped, as RViz and Foxglove send it; `/goal_pose` for a
+//! robot without a namespace) is planned on the map of `map_topic` (A*, `global_planner`)
+//! and followed through the navigation layer.
 //!
 //! With `local_planner:=dwa` (the default) the plan goes through the team navigation
 //! layer (`multibot_control::nav`): a rolling local costmap from `scan` (and `map_topic`,
@@ -195,6 +198,72 @@ impl Node {
                 self.follower.clear();
                 self.warnings
                     .warn("goal", format!("goal refused ({e}): stopping"));
+            }
+        }
+    }
+
+    /// A user's goal (RViz's or Foxglove's "2D Goal Pose", `ros2 topic pub`): planned on the
+    /// map (`map_topic`) by the global planner and followed through the navigation layer;
+    /// without a map, or without the navigation layer, driven to in a straight line as a
+    /// `goal`. The goal's heading is not taken (arrival is a position).
+    fn on_goal_pose(&mut self, m: PoseStamped) {
+        if !self.frame_ok(&m.header.frame_id, "goal_pose") {
+            return;
+        }
+        let g = (m.pose.position.x, m.pose.position.y);
+        let planned = match (&self.nav, &self.pose) {
+            (Some(n), Some((_, p, _))) => n.nav.map().map(|map| {
+                multibot_control::nav::global::plan(
+                    &self.cfg.global_planner,
+                    map,
+                    self.cfg.robot_radius,
+                    (p.x, p.y),
+                    g,
+                )
+            }),
+            _ => None,
+        };
+        match planned {
+            Some(Ok(path)) => {
+                let len: f64 = path
+                    .windows(2)
+                    .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+                    .sum();
+                let n = self.nav.as_mut().expect("planned with it");
+                match n.nav.set_path(&path, self.now) {
+                    Ok(()) => {
+                        self.teleop_cmd = None;
+                        log::info!(
+                            "goal_pose ({:.2}, {:.2}): planned {len:.1} m on the map, {} points",
+                            g.0,
+                            g.1,
+                            path.len()
+                        );
+                    }
+                    Err(e) => {
+                        n.nav.clear_path();
+                        self.warnings
+                            .warn("goal_pose", format!("goal_pose refused ({e}): stopping"));
+                    }
+                }
+            }
+            Some(Err(e)) => self.warnings.warn(
+                "goal_pose",
+                format!(
+                    "goal_pose ({:.2}, {:.2}) not planned: {e}; the robot keeps what it was doing",
+                    g.0, g.1
+                ),
+            ),
+            None => {
+                self.warnings.warn(
+                    "goal_pose: straight",
+                    if self.nav.is_none() {
+                        "goal_pose without the navigation layer (local_planner): driven to in a straight line"
+                    } else {
+                        "goal_pose before a map (map_topic) or a pose: driven to in a straight line"
+                    },
+                );
+                self.on_goal(m);
             }
         }
     }
@@ -524,6 +593,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     let mut odom = ros.subscription::<Odometry>("odom", qos::reliable(10))?;
     let mut plan = ros.subscription::<Path>("plan", qos::latched())?;
     let mut goal = ros.subscription::<PoseStamped>("goal", qos::reliable(10))?;
+    let mut goal_pose = ros.subscription::<PoseStamped>("goal_pose", qos::reliable(10))?;
     let mut teleop = if dynamic {
         Some(ros.subscription::<TwistStamped>("cmd_vel", qos::reliable(10))?)
     } else {
@@ -625,6 +695,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
             m = odom.recv() => node.on_odom(m),
             m = plan.recv() => node.on_plan(m),
             m = goal.recv() => node.on_goal(m),
+            m = goal_pose.recv() => node.on_goal_pose(m),
             m = next(&mut teleop) => node.on_cmd_vel(m),
             m = next(&mut pose_odom) => node.on_pose(m.header.stamp.as_secs_f64(), pose2(&m.pose.pose), &m.header.frame_id),
             m = next(&mut pose_cov) => node.on_pose(m.header.stamp.as_secs_f64(), pose2(&m.pose.pose), &m.header.frame_id),

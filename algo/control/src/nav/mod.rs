@@ -5,6 +5,7 @@
 //! * [`costmap`]: the rolling local costmap (laser marking and clearing, the global map
 //!   where the laser has not looked, teammates as discs) and its distance field;
 //! * [`dwa`]: the dynamic-window local planner over that costmap;
+//! * [`global`]: the global planner behind a user's goal (A* on the static map);
 //! * [`safety`]: the safety layer on the raw laser points (stop, slowdown, approach);
 //! * [`team`]: conflicts and right of way between teammates (ageing priority, waiting
 //!   cycles broken, making way);
@@ -14,6 +15,7 @@
 
 pub mod costmap;
 pub mod dwa;
+pub mod global;
 pub mod harness;
 pub mod navigator;
 pub mod safety;
@@ -21,6 +23,7 @@ pub mod team;
 
 pub use costmap::{LocalCostmap, LocalCostmapConfig, ScanPose, StaticMap};
 pub use dwa::{LocalPlanner, LocalPlannerConfig, PlanOutcome, PlanRequest, Trajectory};
+pub use global::{GlobalPlanError, GlobalPlannerConfig};
 pub use navigator::{
     NavInput, NavOutput, NavStats, Navigator, NavigatorConfig, Recovery, RecoveryConfig,
 };

@@ -348,6 +348,11 @@ impl Navigator {
         self.map = map;
     }
 
+    /// The static layer (the global map), if any.
+    pub fn map(&self) -> Option<&StaticMap> {
+        self.map.as_ref()
+    }
+
     /// Counters.
     pub fn stats(&self) -> &NavStats {
         &self.stats
