@@ -122,3 +122,53 @@ def test_bad_parameters_are_refused_by_name(ros):
     assert p.wait(20) == 2 and "forgetting" in output(p)
     p2 = ros.start("multibot_localizer", "--ros-args", "-p", "landmark_ids:=[A]")
     assert p2.wait(20) == 2 and "landmark_x" in output(p2)
+
+
+def test_an_initial_pose_restarts_both_estimates_where_it_says(ros):
+    """RViz's "2D Pose Estimate" on the robot's `initialpose`: the robot stands at (1, 1)
+    facing 1.2 rad, the localizer was told the odom frame's heading is 0 (and corrects none):
+    its estimates are far off; one initialpose with the true pose puts the Kalman filter there
+    at once and RTLS, solving anew with the right heading, follows. A pose in another frame is
+    refused with a warning."""
+    ros.start("multibot_sim", "--ros-args", "-p", "world:=lab", "-p", "robots:=[robot1]", "-p", "robot_x:=[1.0]",
+              "-p", "robot_y:=[1.0]", "-p", "robot_yaw:=[1.2]", "-p", "real_time_factor:=2.0")
+    loc = ros.start("multibot_localizer", "--ros-args", "-r", "__ns:=/robot1", "-p", "use_sim_time:=true",
+                    "-p", "initial_yaw:=0.0", "-p", "heading_gain:=0.0")
+    ros.wait_node("localizer", "/robot1")
+    est = {"rtls": [], "kf": []}
+    for k in est:
+        ros.node.create_subscription(PoseWithCovarianceStamped, f"/robot1/{k}/pose", est[k].append, RELIABLE)
+    pub = ros.node.create_publisher(PoseWithCovarianceStamped, "/robot1/initialpose", RELIABLE)
+    ros.wait_for(lambda: pub.get_subscription_count() > 0 and est["rtls"] and est["kf"], timeout=20,
+                 what="the localizer's estimates and its initialpose subscription")
+    ros.spin(2.0)
+
+    def err(m):
+        p = m.pose.pose.position
+        return math.hypot(p.x - 1.0, p.y - 1.0)
+    before = (err(est["rtls"][-1]), err(est["kf"][-1]))
+    print(f"[test_localizer] with the heading 1.2 rad off: rtls {before[0]:.2f} m, kf {before[1]:.2f} m off")
+    assert before[0] > 0.3, before
+
+    def initial(frame):
+        m = PoseWithCovarianceStamped()
+        m.header.frame_id = frame   # stamp 0: "now" (the newest odometry)
+        m.pose.pose.position.x, m.pose.pose.position.y = 1.0, 1.0
+        m.pose.pose.orientation.z, m.pose.pose.orientation.w = math.sin(0.6), math.cos(0.6)
+        m.pose.covariance[0] = m.pose.covariance[7] = 0.05
+        m.pose.covariance[35] = 0.01
+        pub.publish(m)
+    initial("robot1/odom")
+    ros.spin(1.0)
+    initial("map")
+    # (The estimates before it had a covariance of about 3e-5 m^2: the first with the given
+    # 0.05 is the restarted filter's.)
+    restarted = lambda: [m for m in est["kf"] if m.pose.covariance[0] >= 0.05]  # noqa: E731
+    ros.wait_for(restarted, timeout=10, what="the estimate restarted by the initialpose")
+    assert err(restarted()[0]) < 0.05, err(restarted()[0])
+    ros.spin(3.0)
+    after = (err(est["rtls"][-1]), err(est["kf"][-1]))
+    print(f"[test_localizer] after the initialpose: rtls {after[0]:.3f} m, kf {after[1]:.3f} m off")
+    assert after[0] < 0.15 and after[1] < 0.15, after
+    log = output(loc)
+    assert "initialpose in frame 'robot1/odom' ignored" in log and "initialpose (1.00, 1.00, 1.20 rad)" in log, log

@@ -116,6 +116,8 @@ pub struct Localizer {
     last_fix: Option<(f64, f64)>,
     /// Distance travelled at the previous KF update (process noise).
     kf_travelled: f64,
+    /// The KF was given a pose ([`Localizer::set_pose`]): its prior is an estimate.
+    seeded: bool,
 }
 
 impl Localizer {
@@ -133,6 +135,7 @@ impl Localizer {
             rows: 0,
             last_fix: None,
             kf_travelled: 0.0,
+            seeded: false,
             cfg,
         })
     }
@@ -145,6 +148,72 @@ impl Localizer {
     /// Forgets every measurement (a teleport, a reset, a clock jump).
     pub fn reset(&mut self) {
         *self = Localizer::new(self.cfg.clone()).expect("validated config");
+    }
+
+    /// A pose given from outside (RViz's "2D Pose Estimate", `initialpose`): the robot's map
+    /// pose `map_from_base` at time `t` (s) with the covariance of (x, y, yaw). Both
+    /// estimators restart, keeping the odometry: the heading offset `psi` becomes the given
+    /// yaw less the odometry's at `t` (variance the yaw's), the Kalman filter starts at the
+    /// `p0` that puts the robot there (covariance the position's plus what the yaw's variance
+    /// moves it by, `|d|^2 var(yaw)` across `d`), and is published at once; RTLS, which has no
+    /// prior in the paper, solves anew from the next bearings with the corrected heading.
+    /// `t` outside the odometry history (or 0, a stamp never set) takes the newest odometry.
+    /// Non-finite values or a covariance with a negative or non-finite diagonal are refused
+    /// and change nothing.
+    pub fn set_pose(
+        &mut self,
+        t: f64,
+        map_from_base: Isometry2<f64>,
+        covariance: Matrix3<f64>,
+    ) -> Result<(), Error> {
+        let v = map_from_base.translation.vector;
+        let yaw = map_from_base.rotation.angle();
+        let finite = t.is_finite()
+            && v.x.is_finite()
+            && v.y.is_finite()
+            && yaw.is_finite()
+            && covariance.iter().all(|c| c.is_finite());
+        if !finite || (0..3).any(|i| covariance[(i, i)] < 0.0)
+        {
+            return Err(Error::NonFinite);
+        }
+        if v.x.abs() > MAX_COORDINATE || v.y.abs() > MAX_COORDINATE {
+            return Err(Error::OutOfRange { x: v.x, y: v.y });
+        }
+        let (odom_pose, travelled) = match self.odom.at(t, self.cfg.max_time_offset) {
+            Some(at) => at,
+            None => match self.odom.latest() {
+                Some((_, p)) => (p, self.odom.travelled()),
+                None => return Err(Error::NoOdometry),
+            },
+        };
+        let psi = wrap(yaw - odom_pose.rotation.angle());
+        let d = UnitComplex::new(psi) * odom_pose.translation.vector;
+        let p0 = v - d;
+        // d p0 / d psi = -R'(psi) d_odom = (d_y, -d_x).
+        let j = Vector2::new(d.y, -d.x);
+        let min_var = 1e-6;
+        let mut p = covariance.fixed_view::<2, 2>(0, 0).into_owned();
+        p = 0.5 * (p + p.transpose()) + j * j.transpose() * covariance[(2, 2)];
+        p[(0, 0)] = p[(0, 0)].max(min_var);
+        p[(1, 1)] = p[(1, 1)].max(min_var);
+        // (A non-PSD off-diagonal: keep the variances only.)
+        if p.determinant() < 0.0 {
+            p[(0, 1)] = 0.0;
+            p[(1, 0)] = 0.0;
+        }
+        let odom = self.odom.clone();
+        self.reset();
+        self.odom = odom;
+        self.kf
+            .set_prior(p0, p)
+            .map_err(|e| Error::BadParameter("initial pose covariance", e))?;
+        self.yaw = psi;
+        self.yaw_var = covariance[(2, 2)];
+        self.seeded = true;
+        self.kf_travelled = travelled;
+        self.last_fix = Some((travelled, t));
+        Ok(())
     }
 
     /// Feeds an odometry pose (`odom_from_base`) at time `t` (s). A stamp older than the
@@ -266,8 +335,9 @@ impl Localizer {
 
     /// The estimate of `method` at the newest odometry; `None` before any odometry and
     /// before the method's first solution: for RTLS enough independent rows, for the KF
-    /// one bearing folded in (its prior alone is a guess, not an estimate: published, it
-    /// would read as the robot standing at the prior's mean).
+    /// one bearing folded in or a pose given ([`Localizer::set_pose`]; its configured prior
+    /// alone is a guess, not an estimate: published, it would read as the robot standing at
+    /// the prior's mean).
     pub fn estimate(&self, method: Method) -> Option<Estimate> {
         let (_, odom_pose) = self.odom.latest()?;
         let cap = self.cfg.max_stddev.powi(2);
@@ -282,11 +352,11 @@ impl Localizer {
                 None => return None,
             },
             Method::Kf => {
-                if self.rows == 0 {
+                if self.rows == 0 && !self.seeded {
                     return None;
                 }
                 let (x, p) = self.kf.state();
-                (x, p, self.rows < self.cfg.min_rows)
+                (x, p, !self.seeded && self.rows < self.cfg.min_rows)
             }
         };
         // Odometry drift since the last bearing (a long gap means a wide covariance).

@@ -79,6 +79,19 @@ impl KfSolver {
         KfSolver { kf }
     }
 
+    /// Restarts the filter at the prior `x` with covariance `p` (symmetric PSD).
+    pub fn set_prior(&mut self, x: Vector2<f64>, p: Matrix2<f64>) -> Result<(), String> {
+        let kf = KalmanFilter::new(
+            DVector::from_vec(vec![x.x, x.y]),
+            nalgebra::DMatrix::from_row_slice(2, 2, &[p[(0, 0)], p[(0, 1)], p[(1, 0)], p[(1, 1)]]),
+            nalgebra::DMatrix::zeros(2, 2),
+            1.0,
+        )
+        .map_err(|e| e.to_string())?;
+        self.kf = kf;
+        Ok(())
+    }
+
     /// State and covariance.
     pub fn state(&self) -> (Vector2<f64>, Matrix2<f64>) {
         let x = self.kf.state();

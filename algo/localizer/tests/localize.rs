@@ -247,3 +247,78 @@ fn in_the_simulator_both_estimates_follow_the_robot() {
         "odometry alone drifts: {sum_dead} vs {sum_rtls}"
     );
 }
+
+#[test]
+fn a_given_pose_restarts_both_estimators_with_the_right_heading() {
+    // The odom frame at (3, 2), rotated by 0.4 rad; the localizer told 0 (and no heading
+    // correction): on exact bearings its RTLS settles somewhere wrong.
+    let map_from_odom = Isometry2::new(Vector2::new(3.0, 2.0), 0.4);
+    let cfg = LocalizerConfig {
+        initial_yaw: 0.0,
+        heading_gain: 0.0,
+        ..LocalizerConfig::default()
+    };
+    let mut loc = Localizer::new(cfg).unwrap();
+    let no_odom = Localizer::new(LocalizerConfig::default())
+        .unwrap()
+        .set_pose(0.0, map_from_odom, nalgebra::Matrix3::identity());
+    assert_eq!(no_odom, Err(multibot_localizer::Error::NoOdometry));
+    let odom_at = |k: usize| {
+        Isometry2::new(
+            Vector2::new(0.05 * k as f64, 0.02 * k as f64),
+            0.03 * k as f64,
+        )
+    };
+    let run = |loc: &mut Localizer, ks: std::ops::Range<usize>| {
+        for k in ks {
+            let t = k as f64 * 0.1;
+            loc.on_odometry(t, odom_at(k)).unwrap();
+            if k % 2 == 0 {
+                loc.on_bearings(t, &exact_bearings(&(map_from_odom * odom_at(k))))
+                    .unwrap();
+            }
+        }
+    };
+    run(&mut loc, 0..20);
+    let truth = map_from_odom * odom_at(19);
+    let err = |loc: &Localizer, m| {
+        loc.estimate(m)
+            .map(|e| (e.map_from_base.translation.vector - truth.translation.vector).norm())
+    };
+    let wrong = err(&loc, Method::Rtls).unwrap();
+    assert!(wrong > 0.1, "a 0.4 rad heading error: {wrong} m");
+    // The true pose given (RViz's 2D Pose Estimate): the KF is there at once, with the
+    // covariance given plus what the yaw's variance moves p0 by; RTLS starts again.
+    let cov = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(0.01, 0.02, 0.001));
+    loc.set_pose(1.9, truth, cov).unwrap();
+    let kf = loc.estimate(Method::Kf).unwrap();
+    assert!(err(&loc, Method::Kf).unwrap() < 1e-9);
+    assert!((kf.map_from_base.rotation.angle() - truth.rotation.angle()).abs() < 1e-9);
+    let d = (map_from_odom.rotation * odom_at(19).translation.vector).norm();
+    assert!(
+        kf.covariance[(0, 0)] + kf.covariance[(1, 1)] >= 0.03 + d * d * 0.001 - 1e-9,
+        "{:?}",
+        kf.covariance
+    );
+    assert!(!kf.degenerate && (kf.covariance[(2, 2)] - 0.001).abs() < 1e-12);
+    assert!(loc.estimate(Method::Rtls).is_none(), "RTLS restarts");
+    // With the heading right, RTLS solves exactly from the next bearings, the KF stays.
+    run(&mut loc, 20..40);
+    let truth39 = map_from_odom * odom_at(39);
+    let e = loc.estimate(Method::Rtls).unwrap();
+    assert!((e.map_from_base.translation.vector - truth39.translation.vector).norm() < 1e-6);
+    let k = loc.estimate(Method::Kf).unwrap();
+    assert!((k.map_from_base.translation.vector - truth39.translation.vector).norm() < 1e-3);
+    // A pose at an older stamp in the history is composed with the odometry since.
+    loc.set_pose(2.5, map_from_odom * odom_at(25), cov).unwrap();
+    let k = loc.estimate(Method::Kf).unwrap();
+    assert!((k.map_from_base.translation.vector - truth39.translation.vector).norm() < 1e-9);
+    // Bad input changes nothing.
+    let before = loc.estimate(Method::Kf);
+    let nan = Isometry2::new(Vector2::new(f64::NAN, 0.0), 0.0);
+    assert!(loc.set_pose(3.9, nan, cov).is_err());
+    let mut negative = cov;
+    negative[(1, 1)] = -1.0;
+    assert!(loc.set_pose(3.9, truth39, negative).is_err());
+    assert_eq!(loc.estimate(Method::Kf), before);
+}

@@ -4,7 +4,9 @@
 //! Subscribes `odom` (nav_msgs/Odometry) and `landmarks` (multibot_msgs/LandmarkBearings);
 //! publishes `rtls/pose` and `kf/pose` (geometry_msgs/PoseWithCovarianceStamped, map frame)
 //! after every camera frame and at `publish_rate` in message time between them, and
-//! `map -> <odom frame>` on /tf from the estimator named by `tf_authority`.
+//! `map -> <odom frame>` on /tf from the estimator named by `tf_authority`. `initialpose`
+//! (geometry_msgs/PoseWithCovarianceStamped, map frame: RViz's and Foxglove's "2D Pose
+//! Estimate", relative as in Nav2) restarts both estimators at the given pose.
 
 mod config;
 
@@ -193,6 +195,53 @@ impl Node {
         }
     }
 
+    /// A pose given from outside (RViz's or Foxglove's "2D Pose Estimate" on the robot's
+    /// `initialpose`, as Nav2's AMCL takes it): both estimators restart there
+    /// ([`Localizer::set_pose`]) and the estimates go out at once. A pose in another frame
+    /// than `map_frame`, NaN, a covariance with a negative diagonal or a quaternion that is
+    /// no rotation is refused with a warning and changes nothing.
+    fn on_initial_pose(&mut self, m: PoseWithCovarianceStamped) {
+        if m.header.frame_id != self.cfg.map_frame {
+            self.warnings.warn(
+                "initialpose frame",
+                format!(
+                    "initialpose in frame '{}' ignored: it must be in '{}'",
+                    m.header.frame_id, self.cfg.map_frame
+                ),
+            );
+            return;
+        }
+        let q = &m.pose.pose.orientation;
+        let norm = (q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w).sqrt();
+        if norm.is_nan() || (norm - 1.0).abs() >= 0.1 {
+            self.warnings.warn(
+                "initialpose",
+                format!(
+                    "initialpose ignored: its orientation quaternion has norm {norm:.3}, not 1"
+                ),
+            );
+            return;
+        }
+        let pose: Isometry2<f64> = (&m.pose.pose).into();
+        let cov = multibot_msgs::convert::planar_covariance(&m.pose.covariance);
+        let t = m.header.stamp.as_secs_f64();
+        match self.loc.set_pose(t, pose, cov) {
+            Ok(()) => {
+                log::info!(
+                    "initialpose ({:.2}, {:.2}, {:.2} rad): estimates restarted there",
+                    pose.translation.x,
+                    pose.translation.y,
+                    pose.rotation.angle()
+                );
+                self.stale_warned = false;
+                self.publish();
+            }
+            Err(e) => self
+                .warnings
+                .warn("initialpose", format!("initialpose ignored: {e}")),
+        }
+    }
+
     fn publish(&mut self) {
         let Some(stamp) = self.last_odom.clone() else {
             return;
@@ -231,6 +280,8 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     let cfg = ros.config();
     let mut odom = ros.subscription::<Odometry>("odom", qos::reliable(50))?;
     let mut frames = ros.subscription::<LandmarkBearings>("landmarks", qos::reliable(10))?;
+    let mut initial =
+        ros.subscription::<PoseWithCovarianceStamped>("initialpose", qos::reliable(10))?;
     let rtls = ros.publisher::<PoseWithCovarianceStamped>("rtls/pose", qos::reliable(10))?;
     let kf = ros.publisher::<PoseWithCovarianceStamped>("kf/pose", qos::reliable(10))?;
     let tf = ros.tf_broadcaster()?;
@@ -271,6 +322,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         tokio::select! {
             m = odom.recv() => node.on_odom(m),
             m = frames.recv() => node.on_bearings(m),
+            m = initial.recv() => node.on_initial_pose(m),
             Ok(()) = updates.changed() => {
                 let cfg = updates.borrow_and_update().clone();
                 match node.configure(cfg) {
