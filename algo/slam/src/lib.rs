@@ -3,7 +3,8 @@
 //!
 //! - [`Slam`]: the facade (odometry and scans in; poses with covariance, graph, map out).
 //! - [`PoseGraph`]: SE(2) pose graph, sparse Levenberg-Marquardt with robust kernels
-//!   ([`PoseGraph::optimize`]), marginal covariances ([`PoseGraph::marginal`]); also the
+//!   ([`PoseGraph::optimize`]), rotation-first (LAGO) initialisation
+//!   ([`PoseGraph::initialize_rotation_first`]), marginal covariances ([`PoseGraph::marginal`]); also the
 //!   planner's covariance predictor.
 //! - [`match_scan`]: point-to-line ICP with covariance; [`verify_closure`]: loop-closure test.
 //! - [`OccupancyGrid`]: log-odds map, map_server save/load; [`merge_maps`]: team map fusion
@@ -13,12 +14,14 @@
 
 pub mod error;
 pub mod graph;
+mod init;
 pub mod optimize;
 pub mod se2;
 mod sparse;
 
 pub use error::{Result, SlamError};
 pub use graph::{Edge, EdgeKind, NodeId, OdometryNoiseModel, PoseGraph, Prior};
+pub use init::InitReport;
 pub use optimize::{OptimizeReport, OptimizerConfig, RobustKernel};
 pub use se2::Pose2;
 pub mod g2o;

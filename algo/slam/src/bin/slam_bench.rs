@@ -3,8 +3,8 @@
 //! (`--g2o FILE ...`: g2o, TORO or iSAM text, the format from the records or `--format`):
 //! per file its size, the initial and final cost on both scales (the sum of squared
 //! Mahalanobis errors, and half of it as g2o and GTSAM print), iterations, why it stopped,
-//! time, and the incremental update time per pose (median, p95, max) when the last poses
-//! are added in order.
+//! time, the same from the rotation-first (LAGO) start, and the incremental update time per
+//! pose (median, p95, max) when the last poses are added in order.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -37,10 +37,40 @@ struct Args {
     /// Smaller runs (< 30 s).
     #[arg(long)]
     quick: bool,
+    /// Write a generated Manhattan graph (g2o; the composed odometry as its estimates) to
+    /// this file and stop: a test input with a known world (`--nodes`,
+    /// `--rotation-stddev`, `--seed`).
+    #[arg(long)]
+    write_manhattan: Option<PathBuf>,
+    /// --write-manhattan: poses (M3500 has 3500).
+    #[arg(long, default_value_t = 3500)]
+    nodes: usize,
+    /// --write-manhattan: odometry heading noise per step (rad; 0.1 makes LM from
+    /// odometry fail).
+    #[arg(long, default_value_t = 0.01)]
+    rotation_stddev: f64,
 }
 
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
+    if let Some(path) = &args.write_manhattan {
+        let cfg = ManhattanConfig {
+            nodes: args.nodes,
+            rotation_stddev: args.rotation_stddev,
+            ..ManhattanConfig::default()
+        };
+        let m = manhattan(&cfg, &mut ChaCha8Rng::seed_from_u64(args.seed))?;
+        write_g2o(&m.graph, path)?;
+        println!(
+            "{}: a Manhattan graph of {} poses, {} edges (seed {}, heading noise {} rad per step)",
+            path.display(),
+            m.graph.len(),
+            m.graph.edges().len(),
+            args.seed,
+            args.rotation_stddev
+        );
+        return Ok(());
+    }
     let t0 = Instant::now();
     let clock = move || t0.elapsed().as_secs_f64();
     if args.files_only {
@@ -184,6 +214,34 @@ fn bench_file(
             );
         }
         Err(e) => println!("  batch LM failed after {took:.3} s: {e}"),
+    }
+    // The same from the rotation-first (LAGO) start: orientations, then positions, linear.
+    let mut lago = full.clone();
+    let t = Instant::now();
+    match lago.initialize_rotation_first() {
+        Ok(init) => {
+            let init_took = t.elapsed().as_secs_f64();
+            let start = lago.total_cost(RobustKernel::None);
+            let t = Instant::now();
+            match lago.optimize(&OptimizerConfig::default()) {
+                Ok(rep) => {
+                    let last = lago.total_cost(RobustKernel::None);
+                    println!(
+                        "  rotation-first start ({:.3} s, {} edges unwound): cost {:.6e}; then LM: {} iterations, {:.3} s, {}; cost {:.6e} (half {:.6e})",
+                        init_took,
+                        init.wound_edges,
+                        start,
+                        rep.iterations,
+                        t.elapsed().as_secs_f64(),
+                        if rep.converged { "converged" } else { "stopped at the iteration limit" },
+                        last,
+                        last / 2.0
+                    );
+                }
+                Err(e) => println!("  LM from the rotation-first start failed: {e}"),
+            }
+        }
+        Err(e) => println!("  rotation-first initialisation failed: {e}"),
     }
     if incremental == 0 {
         return Ok(());
