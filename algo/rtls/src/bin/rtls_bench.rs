@@ -50,6 +50,10 @@ struct Args {
     /// Skip the timing.
     #[arg(long)]
     no_timing: bool,
+    /// Also run the three experiments over a range of Kalman priors (1 to 1e5 per start
+    /// coordinate; the paper gives none): does "RTLS converges faster" hinge on it?
+    #[arg(long)]
+    kf_prior_sweep: bool,
 }
 
 fn main() -> Result<()> {
@@ -78,11 +82,48 @@ fn main() -> Result<()> {
         println!("{}", format_experiment(&e2));
         let e3 = experiment3(&with_trials(19)).context("experiment 3")?;
         println!("{}", format_experiment(&e3));
+        if args.kf_prior_sweep {
+            prior_sweep(&base)?;
+        }
     }
     if !args.no_timing {
         timing(&args)?;
     }
     println!("total time {:.1} s", start.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// The experiments' comparison (groups where RTLS converged at an earlier measurement, and
+/// where it ended closer) for each Kalman prior standard deviation.
+fn prior_sweep(base: &ExperimentOptions) -> Result<()> {
+    let priors = [1.0, 10.0, 100.0, 1e3, 1e4, 1e5];
+    println!(
+        "== Kalman prior sweep ({} trials per group, seed {}): groups where RTLS converged faster / ended closer",
+        base.trials, base.seed
+    );
+    print!("{:>14}", "KF initial sd");
+    for name in ["experiment 1", "experiment 2", "experiment 3"] {
+        print!(" {name:>20}");
+    }
+    println!();
+    for &sd in &priors {
+        let o = ExperimentOptions {
+            kf_initial_std: sd,
+            ..*base
+        };
+        print!("{sd:>14.0e}");
+        for run in [experiment1, experiment2, experiment3] {
+            let c = run(&o)?.comparison();
+            print!(
+                " {:>20}",
+                format!(
+                    "{}/{} faster, {}/{} closer",
+                    c.rtls_faster, c.groups, c.rtls_closer, c.groups
+                )
+            );
+        }
+        println!();
+    }
     Ok(())
 }
 
