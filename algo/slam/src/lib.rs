@@ -22,7 +22,7 @@ mod sparse;
 pub use error::{Result, SlamError};
 pub use graph::{Edge, EdgeKind, NodeId, OdometryNoiseModel, PoseGraph, Prior};
 pub use init::InitReport;
-pub use optimize::{OptimizeReport, OptimizerConfig, RobustKernel};
+pub use optimize::{OptimizeReport, OptimizerConfig, RobustKernel, StopReason};
 pub use se2::Pose2;
 pub mod g2o;
 pub mod manhattan;

@@ -70,6 +70,13 @@ pub struct OptimizerConfig {
     pub initial_lambda: f64,
     /// Kernel for robust edges; DCS with phi = 1.
     pub kernel: RobustKernel,
+    /// Powell's dogleg (a trust region between the Gauss-Newton and the steepest-descent
+    /// steps) instead of Levenberg-Marquardt damping; false. `levenberg_marquardt` is then
+    /// not used.
+    pub dogleg: bool,
+    /// Dogleg: the first trust radius (max-norm of the step over x, y in m and theta in
+    /// rad); 1.
+    pub initial_trust_radius: f64,
 }
 
 impl Default for OptimizerConfig {
@@ -80,6 +87,8 @@ impl Default for OptimizerConfig {
             levenberg_marquardt: true,
             initial_lambda: 1e-6,
             kernel: RobustKernel::Dcs { phi: 1.0 },
+            dogleg: false,
+            initial_trust_radius: 1.0,
         }
     }
 }
@@ -96,6 +105,7 @@ impl OptimizerConfig {
             || format!("must be >= 0, got {}", self.relative_tolerance),
         )?;
         positive(self.initial_lambda, "initial_lambda")?;
+        positive(self.initial_trust_radius, "initial_trust_radius")?;
         match self.kernel {
             RobustKernel::None => Ok(()),
             RobustKernel::Huber { delta } => positive(delta, "kernel.delta"),
@@ -115,6 +125,37 @@ pub struct OptimizeReport {
     pub final_cost: f64,
     /// Whether the tolerance was reached (rather than the iteration limit).
     pub converged: bool,
+    /// Why it stopped.
+    pub stop: StopReason,
+}
+
+/// Why an optimisation stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// Every node is fixed (or the gauge node): nothing to solve.
+    NothingToSolve,
+    /// An accepted step decreased the cost by less than `relative_tolerance` of it.
+    RelativeDecrease,
+    /// An accepted step moved no variable by more than 1e-12.
+    SmallStep,
+    /// No step decreases the cost any more (LM damping above 1e12, or the dogleg's trust
+    /// radius below 1e-12): at a minimum to working precision.
+    NoDescent,
+    /// `max_iterations` ran out first.
+    IterationLimit,
+}
+
+impl StopReason {
+    /// In words, for reports.
+    pub fn describe(&self) -> &'static str {
+        match self {
+            StopReason::NothingToSolve => "nothing to solve",
+            StopReason::RelativeDecrease => "converged (relative decrease below tolerance)",
+            StopReason::SmallStep => "converged (step below 1e-12)",
+            StopReason::NoDescent => "converged (no step decreases the cost)",
+            StopReason::IterationLimit => "stopped at the iteration limit",
+        }
+    }
 }
 
 impl PoseGraph {
@@ -263,12 +304,17 @@ impl PoseGraph {
             initial_cost,
             final_cost: cost,
             converged: false,
+            stop: StopReason::IterationLimit,
         };
         if index.iter().all(|&i| i == usize::MAX) {
             report.converged = true;
+            report.stop = StopReason::NothingToSolve;
             return Ok(report);
         }
         let pattern = self.pattern()?;
+        if config.dogleg {
+            return self.dogleg(config, &index, &pattern, report);
+        }
         while report.iterations < config.max_iterations {
             report.iterations += 1;
             let (values, mut b, _) = self.linearize(&index, lambda)?;
@@ -302,6 +348,11 @@ impl PoseGraph {
                 });
                 if decrease <= config.relative_tolerance * cost.max(1e-300) || step < 1e-12 {
                     report.converged = true;
+                    report.stop = if step < 1e-12 {
+                        StopReason::SmallStep
+                    } else {
+                        StopReason::RelativeDecrease
+                    };
                     break;
                 }
             } else {
@@ -309,6 +360,7 @@ impl PoseGraph {
                 lambda *= 10.0;
                 if lambda > 1e12 {
                     report.converged = true; // no descent possible: at a minimum
+                    report.stop = StopReason::NoDescent;
                     break;
                 }
             }
@@ -316,6 +368,144 @@ impl PoseGraph {
         report.final_cost = cost;
         self.estimate_version += 1;
         Ok(report)
+    }
+
+    /// Powell's dogleg on `F = cost / 2` (Madsen, Nielsen and Tingleff, "Methods for
+    /// non-linear least squares problems", 2004, section 3.3): the Gauss-Newton step
+    /// `h_gn = -H^-1 g` when it lies inside the trust radius; else the steepest-descent
+    /// step to the Cauchy point `h_sd = -(g^T g / g^T H g) g`, cut at the radius when it
+    /// reaches it; else the point of the segment from `h_sd` to `h_gn` on the radius.
+    /// The gain ratio `rho` (actual over predicted decrease, `-(g^T h + h^T H h / 2)`)
+    /// accepts the step (`rho > 0`) and resizes the radius: at least 3 |h| when
+    /// `rho > 0.75`, halved when `rho < 0.25`.
+    fn dogleg(
+        &mut self,
+        config: &OptimizerConfig,
+        index: &[usize],
+        pattern: &Pattern,
+        mut report: OptimizeReport,
+    ) -> Result<OptimizeReport> {
+        let mut cost = report.initial_cost;
+        let mut radius = config.initial_trust_radius;
+        let max_norm = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        while report.iterations < config.max_iterations {
+            report.iterations += 1;
+            let (values, g, _) = self.linearize(index, 0.0)?;
+            let factor = pattern.factorize(&values)?;
+            let mut h_gn = g.clone();
+            factor.solve(&mut h_gn);
+            h_gn.iter_mut().for_each(|v| *v = -*v);
+            let gg: f64 = g.iter().map(|v| v * v).sum();
+            let ghg = self.quadratic_form(index, &g);
+            let h = if max_norm(&h_gn) <= radius {
+                h_gn
+            } else {
+                let alpha = if ghg > 0.0 { gg / ghg } else { 0.0 };
+                let h_sd: Vec<f64> = g.iter().map(|v| -alpha * v).collect();
+                let sd_norm = max_norm(&h_sd);
+                if sd_norm >= radius || sd_norm == 0.0 {
+                    let gmax = max_norm(&g).max(1e-300);
+                    g.iter().map(|v| -radius / gmax * v).collect()
+                } else {
+                    // Largest beta in [0, 1] with |h_sd + beta (h_gn - h_sd)|_inf <= radius.
+                    let mut beta = 1.0f64;
+                    for (a, b) in h_sd.iter().zip(&h_gn) {
+                        let d = b - a;
+                        if d.abs() > 1e-300 {
+                            let lim = if d > 0.0 {
+                                (radius - a) / d
+                            } else {
+                                (-radius - a) / d
+                            };
+                            beta = beta.min(lim.max(0.0));
+                        }
+                    }
+                    h_sd.iter()
+                        .zip(&h_gn)
+                        .map(|(a, b)| a + beta * (b - a))
+                        .collect()
+                }
+            };
+            let predicted = -(g.iter().zip(&h).map(|(a, b)| a * b).sum::<f64>()
+                + 0.5 * self.quadratic_form(index, &h));
+            let saved = self.poses.clone();
+            for (node, &k) in index.iter().enumerate() {
+                if k == usize::MAX {
+                    continue;
+                }
+                let v = to_vector(&self.poses[node])
+                    + Vector3::new(h[3 * k], h[3 * k + 1], h[3 * k + 2]);
+                self.poses[node] = crate::se2::pose(v.x, v.y, wrap_angle(v.z));
+            }
+            let (new_cost, new_w) = self.cost(config.kernel);
+            if !new_cost.is_finite() {
+                self.poses = saved;
+                return Err(SlamError::NotFinite {
+                    what: "cost after a step".into(),
+                });
+            }
+            let actual = 0.5 * (cost - new_cost);
+            let rho = if predicted > 0.0 {
+                actual / predicted
+            } else {
+                -1.0
+            };
+            let step = max_norm(&h);
+            if rho > 0.0 {
+                let decrease = cost - new_cost;
+                cost = new_cost;
+                self.weights = new_w;
+                if decrease <= config.relative_tolerance * cost.max(1e-300) || step < 1e-12 {
+                    report.converged = true;
+                    report.stop = if step < 1e-12 {
+                        StopReason::SmallStep
+                    } else {
+                        StopReason::RelativeDecrease
+                    };
+                    break;
+                }
+            } else {
+                self.poses = saved;
+            }
+            if rho > 0.75 {
+                radius = radius.max(3.0 * step);
+            } else if rho < 0.25 {
+                radius *= 0.5;
+                if radius < 1e-12 {
+                    report.converged = true;
+                    report.stop = StopReason::NoDescent;
+                    break;
+                }
+            }
+        }
+        report.final_cost = cost;
+        self.estimate_version += 1;
+        Ok(report)
+    }
+
+    /// `v^T H v` for the Gauss-Newton `H` (with the stored robust weights), from the edges'
+    /// Jacobians: `sum w (J_a v_a + J_b v_b)^T Omega (J_a v_a + J_b v_b)` plus the priors.
+    fn quadratic_form(&self, index: &[usize], v: &[f64]) -> f64 {
+        let at = |k: usize| {
+            if k == usize::MAX {
+                Vector3::zeros()
+            } else {
+                Vector3::new(v[3 * k], v[3 * k + 1], v[3 * k + 2])
+            }
+        };
+        let mut total = 0.0;
+        for (k, e) in self.edges.iter().enumerate() {
+            let (_, ja, jb) =
+                relative_error(&self.poses[e.from], &self.poses[e.to], &e.measurement);
+            let w = self.weights.get(k).copied().unwrap_or(1.0);
+            let jv = ja * at(index[e.from]) + jb * at(index[e.to]);
+            total += w * jv.dot(&(e.information * jv));
+        }
+        for p in &self.priors {
+            let x = at(index[p.node]);
+            total += x.dot(&(p.information * x));
+        }
+        total
     }
 
     /// The (x, y, theta) error of every edge at the current estimate (for diagnostics).

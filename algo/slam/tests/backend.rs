@@ -450,3 +450,74 @@ fn bad_or_truncated_graph_files_are_errors_naming_the_line() {
     }
     assert!(Format::detect("# nothing\n\n").is_none());
 }
+
+#[test]
+fn dogleg_reaches_the_same_optimum_as_lm_and_says_why_it_stopped() {
+    let plain = |dogleg: bool| OptimizerConfig {
+        kernel: RobustKernel::None,
+        max_iterations: 100,
+        dogleg,
+        ..Default::default()
+    };
+    for seed in 1..=3u64 {
+        let m = small(400, seed);
+        let mut lm = m.graph.clone();
+        let a = lm.optimize(&plain(false)).unwrap();
+        let mut dl = m.graph.clone();
+        let b = dl.optimize(&plain(true)).unwrap();
+        assert!(a.converged && b.converged, "{a:?} {b:?}");
+        assert_ne!(b.stop, StopReason::IterationLimit);
+        let rel = (b.final_cost - a.final_cost).abs() / a.final_cost;
+        assert!(
+            rel < 1e-6,
+            "seed {seed}: dogleg {} vs LM {}",
+            b.final_cost,
+            a.final_cost
+        );
+        assert!(b.final_cost < b.initial_cost);
+    }
+    // A noise-free graph: the known optimum, cost 0.
+    let (mut g, truth) = noise_free(200, 4);
+    let r = g.optimize(&plain(true)).unwrap();
+    assert!(r.final_cost < 1e-12, "{r:?}");
+    for (e, t) in g.poses().iter().zip(&truth) {
+        assert!((e.translation.vector - t.translation.vector).norm() < 1e-6);
+    }
+    // A tiny first radius grows; one iteration allowed stops at the limit, and says so.
+    let m = small(200, 5);
+    let best = m.graph.clone().optimize(&plain(false)).unwrap().final_cost;
+    let mut g = m.graph.clone();
+    let r = g
+        .optimize(&OptimizerConfig {
+            initial_trust_radius: 1e-3,
+            ..plain(true)
+        })
+        .unwrap();
+    assert!(
+        r.converged && (r.final_cost - best).abs() < 1e-6 * best,
+        "{r:?} vs {best}"
+    );
+    let mut g = m.graph.clone();
+    let r = g
+        .optimize(&OptimizerConfig {
+            max_iterations: 1,
+            ..plain(true)
+        })
+        .unwrap();
+    assert!(!r.converged && r.stop == StopReason::IterationLimit);
+    assert!(OptimizerConfig {
+        initial_trust_radius: 0.0,
+        ..plain(true)
+    }
+    .validate()
+    .is_err());
+    // Nothing to solve: every node fixed.
+    let mut g = m.graph.clone();
+    for k in 0..g.len() {
+        g.set_fixed(k, true).unwrap();
+    }
+    assert_eq!(
+        g.optimize(&plain(true)).unwrap().stop,
+        StopReason::NothingToSolve
+    );
+}

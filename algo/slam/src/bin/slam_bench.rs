@@ -202,11 +202,7 @@ fn bench_file(
                 "  batch LM from the file's poses: {} iterations, {:.3} s, {}; cost (sum of squared errors) {:.6e} -> {:.6e}, half (g2o/GTSAM scale) {:.6e} -> {:.6e}",
                 rep.iterations,
                 took,
-                if rep.converged {
-                    "converged (relative decrease below tolerance)"
-                } else {
-                    "stopped at the iteration limit"
-                },
+                rep.stop.describe(),
                 initial,
                 last,
                 initial / 2.0,
@@ -214,6 +210,23 @@ fn bench_file(
             );
         }
         Err(e) => println!("  batch LM failed after {took:.3} s: {e}"),
+    }
+    // Powell's dogleg from the file's poses.
+    let mut dl = full.clone();
+    let t = Instant::now();
+    match dl.optimize(&OptimizerConfig {
+        dogleg: true,
+        ..OptimizerConfig::default()
+    }) {
+        Ok(rep) => println!(
+            "  batch dogleg from the file's poses: {} iterations, {:.3} s, {}; cost {:.6e} (half {:.6e})",
+            rep.iterations,
+            t.elapsed().as_secs_f64(),
+            rep.stop.describe(),
+            dl.total_cost(RobustKernel::None),
+            dl.total_cost(RobustKernel::None) / 2.0
+        ),
+        Err(e) => println!("  batch dogleg failed: {e}"),
     }
     // The same from the rotation-first (LAGO) start: orientations, then positions, linear.
     let mut lago = full.clone();
@@ -233,7 +246,7 @@ fn bench_file(
                         start,
                         rep.iterations,
                         t.elapsed().as_secs_f64(),
-                        if rep.converged { "converged" } else { "stopped at the iteration limit" },
+                        rep.stop.describe(),
                         last,
                         last / 2.0
                     );
