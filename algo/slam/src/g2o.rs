@@ -10,8 +10,11 @@
 //!   `R` (information = R^T R), row by row, and no vertices: poses start from the odometry
 //!   chained from the first one, which is held fixed (as iSAM's prior on it does).
 //!
-//! Landmark records (g2o `VERTEX_XY` and `EDGE_SE2_XY`, iSAM `LANDMARK`) are refused with a
-//! clear error: the optimiser has pose variables only. Comments (`#`) and blank lines are
+//! Landmarks: g2o `VERTEX_XY id x y` and `EDGE_SE2_XY pose point dx dy i11 i12 i22` (the
+//! point in the pose's frame, the upper triangle of its 2 x 2 information), iSAM
+//! `LANDMARK pose point dx dy r11 r12 r22` (square-root information; points numbered apart
+//! from poses, each starting at its first observation). TORO has no landmark records.
+//! Comments (`#`) and blank lines are
 //! skipped; anything else, a short or non-numeric record, a non-finite number, a duplicate
 //! vertex or an edge to an unknown one is an error naming the file and the line, never a
 //! panic.
@@ -107,6 +110,8 @@ pub struct G2oGraph {
     pub graph: PoseGraph,
     /// The file's id of each node.
     pub file_ids: Vec<i64>,
+    /// The file's id of each landmark (`point_file_ids[point]`).
+    pub point_file_ids: Vec<i64>,
 }
 
 /// The records of a pose-graph text: (0-based line index, whitespace-separated fields, at
@@ -138,6 +143,8 @@ pub fn parse_graph(text: &str, path: &str, format: Format) -> Result<G2oGraph> {
     let mut graph = PoseGraph::new();
     let mut ids: HashMap<i64, usize> = HashMap::new();
     let mut file_ids = Vec::new();
+    let mut point_ids: HashMap<i64, usize> = HashMap::new();
+    let mut point_file_ids = Vec::new();
     let mut fixes = Vec::new();
     for (k, fields) in records(text) {
         let err = |reason: String| SlamError::Parse {
@@ -209,10 +216,36 @@ pub fn parse_graph(text: &str, path: &str, format: Format) -> Result<G2oGraph> {
                     fixes.push((id_of(s)?, k + 1));
                 }
             }
+            "VERTEX_XY" if format == Format::G2o => {
+                let v = nums(3)?;
+                let id = id_of(rest[0])?;
+                if ids.contains_key(&id) || point_ids.contains_key(&id) {
+                    return Err(err(format!("vertex {id} defined twice")));
+                }
+                let pt = graph.add_point(nalgebra::Vector2::new(v[1], v[2]))?;
+                point_ids.insert(id, pt);
+                point_file_ids.push(id);
+            }
+            "EDGE_SE2_XY" if format == Format::G2o => {
+                let v = nums(7)?;
+                let (a, b) = (id_of(rest[0])?, id_of(rest[1])?);
+                let na = ids
+                    .get(&a)
+                    .copied()
+                    .ok_or_else(|| err(format!("landmark edge from unknown pose vertex {a}")))?;
+                let nb = point_ids
+                    .get(&b)
+                    .copied()
+                    .ok_or_else(|| err(format!("landmark edge to unknown point vertex {b}")))?;
+                let info = nalgebra::Matrix2::new(v[4], v[5], v[5], v[6]);
+                graph
+                    .add_point_edge(na, nb, nalgebra::Vector2::new(v[2], v[3]), info)
+                    .map_err(|e| err(e.to_string()))?;
+            }
             "VERTEX_XY" | "EDGE_SE2_XY" | "LANDMARK" => {
                 return Err(err(format!(
-                    "`{tag}`: landmark records are not supported (the optimiser has pose \
-                     variables only)"
+                    "`{tag}`: a landmark record in a {} file (TORO has none)",
+                    format.name()
                 )))
             }
             _ => {
@@ -235,8 +268,21 @@ pub fn parse_graph(text: &str, path: &str, format: Format) -> Result<G2oGraph> {
         // TORO has no FIX record: the first vertex holds the gauge.
         graph.set_fixed(0, true)?;
     }
-    Ok(G2oGraph { graph, file_ids })
+    Ok(G2oGraph {
+        graph,
+        file_ids,
+        point_file_ids,
+    })
 }
+
+/// An iSAM `LANDMARK` record: its line, pose id, point id, measurement and information.
+type Mark = (
+    usize,
+    i64,
+    i64,
+    nalgebra::Vector2<f64>,
+    nalgebra::Matrix2<f64>,
+);
 
 /// iSAM text: edges only; vertices appear in the order their ids are first met and start
 /// from the odometry chained from the first (fixed, at the origin).
@@ -250,6 +296,8 @@ fn parse_isam(text: &str, path: &str) -> Result<G2oGraph> {
         kind: EdgeKind,
     }
     let mut recs = Vec::new();
+    // LANDMARK records: (line, pose id, point id, measurement, information).
+    let mut marks: Vec<Mark> = Vec::new();
     for (k, fields) in records(text) {
         let err = |reason: String| SlamError::Parse {
             path: path.to_string(),
@@ -261,11 +309,33 @@ fn parse_isam(text: &str, path: &str) -> Result<G2oGraph> {
             "ODOMETRY" => EdgeKind::Odometry,
             "EDGE2" => EdgeKind::LoopClosure,
             "LANDMARK" => {
-                return Err(err(
-                    "`LANDMARK`: landmark records are not supported (the optimiser has pose \
-                     variables only)"
-                        .into(),
-                ))
+                if fields.len() != 8 {
+                    return Err(err(format!(
+                        "LANDMARK needs 7 fields, got {}",
+                        fields.len() - 1
+                    )));
+                }
+                let id = |s: &str| {
+                    s.parse::<i64>()
+                        .map_err(|_| err(format!("not a vertex id: `{s}`")))
+                };
+                let mut v = [0.0; 5];
+                for (o, s) in v.iter_mut().zip(&fields[3..]) {
+                    *o = s
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| err(format!("not a finite number: `{s}`")))?;
+                }
+                let r = nalgebra::Matrix2::new(v[2], v[3], 0.0, v[4]);
+                marks.push((
+                    k + 1,
+                    id(fields[1])?,
+                    id(fields[2])?,
+                    nalgebra::Vector2::new(v[0], v[1]),
+                    r.transpose() * r,
+                ));
+                continue;
             }
             _ => return Err(err(format!("unsupported record `{tag}` in an isam file"))),
         };
@@ -338,7 +408,37 @@ fn parse_isam(text: &str, path: &str) -> Result<G2oGraph> {
             .map_err(|e| err(e.to_string()))?;
         graph.set_robust(e, false)?;
     }
-    Ok(G2oGraph { graph, file_ids })
+    // Landmarks: numbered apart from the poses, each placed at its first observation.
+    let mut point_ids: HashMap<i64, usize> = HashMap::new();
+    let mut point_file_ids = Vec::new();
+    for (line, pose_id, point_id, z, info) in marks {
+        let err = |reason: String| SlamError::Parse {
+            path: path.to_string(),
+            line,
+            reason,
+        };
+        let node = *ids
+            .get(&pose_id)
+            .ok_or_else(|| err(format!("LANDMARK from unknown pose {pose_id}")))?;
+        let pt = match point_ids.get(&point_id) {
+            Some(&p) => p,
+            None => {
+                let at = graph.poses()[node] * nalgebra::Point2::from(z);
+                let p = graph.add_point(at.coords)?;
+                point_ids.insert(point_id, p);
+                point_file_ids.push(point_id);
+                p
+            }
+        };
+        graph
+            .add_point_edge(node, pt, z, info)
+            .map_err(|e| err(e.to_string()))?;
+    }
+    Ok(G2oGraph {
+        graph,
+        file_ids,
+        point_file_ids,
+    })
 }
 
 /// Reads a g2o file.
@@ -367,7 +467,8 @@ pub fn read_graph(path: &Path, format: Option<Format>) -> Result<G2oGraph> {
     parse_graph(&text, &name, format)
 }
 
-/// The TORO text of a graph (fixed nodes are not recorded: TORO holds the first one).
+/// The TORO text of a graph (fixed nodes are not recorded: TORO holds the first one;
+/// landmarks cannot be: [`write_graph`] refuses a graph with any).
 pub fn to_toro(graph: &PoseGraph) -> String {
     vertex_edge_lines(graph, "VERTEX2", "EDGE2", |i| {
         [
@@ -406,6 +507,25 @@ pub fn to_isam(graph: &PoseGraph) -> Result<String> {
             e.from, e.to, v.x, v.y, v.z, r[0], r[1], r[2], r[3], r[4], r[5]
         );
     }
+    for (k, pe) in graph.point_edges().iter().enumerate() {
+        let l = nalgebra::Cholesky::new(pe.information).ok_or_else(|| {
+            SlamError::Singular(format!(
+                "landmark edge {k}: information not positive definite, no square root for iSAM"
+            ))
+        })?;
+        let r = l.l().transpose();
+        let _ = writeln!(
+            s,
+            "LANDMARK {} {} {:e} {:e} {:e} {:e} {:e}",
+            pe.pose,
+            pe.point,
+            pe.measurement.x,
+            pe.measurement.y,
+            r[(0, 0)],
+            r[(0, 1)],
+            r[(1, 1)]
+        );
+    }
     Ok(s)
 }
 
@@ -413,6 +533,13 @@ pub fn to_isam(graph: &PoseGraph) -> Result<String> {
 pub fn write_graph(graph: &PoseGraph, path: &Path, format: Format) -> Result<()> {
     let text = match format {
         Format::G2o => to_g2o(graph),
+        Format::Toro if !graph.points().is_empty() => {
+            return Err(SlamError::BadEdge(format!(
+                "{}: TORO has no landmark records ({} landmarks)",
+                path.display(),
+                graph.points().len()
+            )))
+        }
         Format::Toro => to_toro(graph),
         Format::Isam => to_isam(graph)?,
     };
@@ -460,6 +587,25 @@ pub fn to_g2o(graph: &PoseGraph) -> String {
             i[(2, 2)],
         ]
     });
+    // Landmarks: vertex ids after the poses'.
+    let n = graph.len();
+    for (k, p) in graph.points().iter().enumerate() {
+        let _ = writeln!(s, "VERTEX_XY {} {:e} {:e}", n + k, p.x, p.y);
+    }
+    for pe in graph.point_edges() {
+        let i = &pe.information;
+        let _ = writeln!(
+            s,
+            "EDGE_SE2_XY {} {} {:e} {:e} {:e} {:e} {:e}",
+            pe.pose,
+            n + pe.point,
+            pe.measurement.x,
+            pe.measurement.y,
+            i[(0, 0)],
+            i[(0, 1)],
+            i[(1, 1)]
+        );
+    }
     for k in 0..graph.len() {
         if graph.is_fixed(k) {
             let _ = writeln!(s, "FIX {k}");

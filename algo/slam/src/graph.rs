@@ -56,6 +56,23 @@ pub struct Prior {
     pub information: Matrix3<f64>,
 }
 
+/// Index of a landmark (a 2D point) in its graph, numbered 0, 1, ... apart from the nodes.
+pub type PointId = usize;
+
+/// A landmark observation (g2o's `EDGE_SE2_XY`): `measurement` is the point's position in
+/// node `pose`'s frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointEdge {
+    /// The observing node.
+    pub pose: NodeId,
+    /// The landmark.
+    pub point: PointId,
+    /// The point in the node's frame (m).
+    pub measurement: nalgebra::Vector2<f64>,
+    /// Information (inverse covariance) of the (x, y) error, symmetric positive definite.
+    pub information: nalgebra::Matrix2<f64>,
+}
+
 /// Wheel-odometry noise (the simulator's model: variances grow linearly with the distance
 /// travelled and the angle turned).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -127,6 +144,10 @@ pub struct PoseGraph {
     pub(crate) estimate_version: u64,
     pub(crate) pattern: Option<(u64, Pattern)>,
     pub(crate) linearization: Option<Linearization>,
+    /// Landmark estimates (map frame).
+    pub(crate) points: Vec<nalgebra::Vector2<f64>>,
+    /// Landmark observations.
+    pub(crate) point_edges: Vec<PointEdge>,
 }
 
 impl PoseGraph {
@@ -259,6 +280,89 @@ impl PoseGraph {
         Ok(())
     }
 
+    /// Adds a landmark at the initial estimate `xy` (map frame); returns its id.
+    pub fn add_point(&mut self, xy: nalgebra::Vector2<f64>) -> Result<PointId> {
+        if !(xy.x.is_finite() && xy.y.is_finite()) {
+            return Err(SlamError::NotFinite {
+                what: "landmark position".into(),
+            });
+        }
+        self.points.push(xy);
+        self.structure_version += 1;
+        Ok(self.points.len() - 1)
+    }
+
+    /// Adds an observation of landmark `point` from node `pose`: the point at `measurement`
+    /// in the node's frame, with `information` (2 x 2, symmetric positive definite).
+    pub fn add_point_edge(
+        &mut self,
+        pose: NodeId,
+        point: PointId,
+        measurement: nalgebra::Vector2<f64>,
+        information: nalgebra::Matrix2<f64>,
+    ) -> Result<usize> {
+        self.check_node(pose)?;
+        if point >= self.points.len() {
+            return Err(SlamError::BadEdge(format!("no landmark {point}")));
+        }
+        if !(measurement.x.is_finite() && measurement.y.is_finite()) {
+            return Err(SlamError::NotFinite {
+                what: "landmark measurement".into(),
+            });
+        }
+        let sym = (information[(0, 1)] - information[(1, 0)]).abs()
+            <= 1e-9 * information.abs().max().max(1.0);
+        if !(information.iter().all(|v| v.is_finite())
+            && sym
+            && information[(0, 0)] > 0.0
+            && information.determinant() > 0.0)
+        {
+            return Err(SlamError::BadEdge(format!(
+                "landmark information must be symmetric positive definite, got {information}"
+            )));
+        }
+        self.point_edges.push(PointEdge {
+            pose,
+            point,
+            measurement,
+            information,
+        });
+        self.structure_version += 1;
+        Ok(self.point_edges.len() - 1)
+    }
+
+    /// All landmark estimates, by id.
+    pub fn points(&self) -> &[nalgebra::Vector2<f64>] {
+        &self.points
+    }
+
+    /// All landmark observations.
+    pub fn point_edges(&self) -> &[PointEdge] {
+        &self.point_edges
+    }
+
+    /// Overwrites a landmark's estimate.
+    pub fn set_point(&mut self, point: PointId, xy: nalgebra::Vector2<f64>) -> Result<()> {
+        if point >= self.points.len() {
+            return Err(SlamError::BadEdge(format!("no landmark {point}")));
+        }
+        if !(xy.x.is_finite() && xy.y.is_finite()) {
+            return Err(SlamError::NotFinite {
+                what: "landmark position".into(),
+            });
+        }
+        self.points[point] = xy;
+        self.estimate_version += 1;
+        Ok(())
+    }
+
+    /// The optimiser's variable slot of each landmark: after the node variables, one
+    /// 3-wide slot per landmark (its third entry an identity with no gradient, so that
+    /// every block stays 3 x 3).
+    pub(crate) fn point_slots(&self, index: &[usize]) -> usize {
+        index.iter().filter(|&&i| i != usize::MAX).count()
+    }
+
     /// The current estimate of a node (`map_from_node`).
     pub fn pose(&self, node: NodeId) -> Option<&Pose2> {
         self.poses.get(node)
@@ -368,7 +472,7 @@ impl PoseGraph {
             self.check_node(n)?;
         }
         let index = self.variables();
-        let nvars = index.iter().filter(|&&i| i != usize::MAX).count();
+        let nvars = index.iter().filter(|&&i| i != usize::MAX).count() + self.points.len();
         let mut cols = faer::Mat::<f64>::zeros(3 * nvars, 3 * nodes.len());
         if nvars == 0 {
             return Ok(cols);

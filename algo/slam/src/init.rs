@@ -20,7 +20,8 @@
 //!
 //! Anchors are the fixed nodes, else the nodes with a prior, else node 0, held at their
 //! current estimates; a component of the graph that reaches none of them is anchored at its
-//! first node.
+//! first node. Landmarks take no part in the linear solves (LAGO is for pose graphs): each is
+//! placed at the mean of its observations from the placed poses.
 
 use nalgebra::{Matrix2, Vector2};
 
@@ -325,6 +326,18 @@ impl PoseGraph {
             let k = var[i];
             if k != usize::MAX {
                 self.poses[i] = pose(xy[2 * k], xy[2 * k + 1], wrap_angle(theta[i]));
+            }
+        }
+        // Landmarks: the mean of their observations from the placed poses.
+        let mut sum = vec![(nalgebra::Vector2::zeros(), 0usize); self.points.len()];
+        for pe in &self.point_edges {
+            let at = self.poses[pe.pose] * nalgebra::Point2::from(pe.measurement);
+            sum[pe.point].0 += at.coords;
+            sum[pe.point].1 += 1;
+        }
+        for (p, (s, c)) in self.points.iter_mut().zip(sum) {
+            if c > 0 {
+                *p = s / c as f64;
             }
         }
         self.estimate_version += 1;

@@ -20,7 +20,7 @@ pub mod se2;
 mod sparse;
 
 pub use error::{Result, SlamError};
-pub use graph::{Edge, EdgeKind, NodeId, OdometryNoiseModel, PoseGraph, Prior};
+pub use graph::{Edge, EdgeKind, NodeId, OdometryNoiseModel, PointEdge, PointId, PoseGraph, Prior};
 pub use init::InitReport;
 pub use optimize::{OptimizeReport, OptimizerConfig, RobustKernel, StopReason};
 pub use se2::Pose2;

@@ -167,7 +167,8 @@ impl PoseGraph {
             }
         }
         let index = self.variables();
-        let nvars = index.iter().filter(|&&i| i != usize::MAX).count();
+        let npose = self.point_slots(&index);
+        let nvars = npose + self.points.len();
         let mut entries = Vec::with_capacity(6 * nvars + 9 * self.edges.len());
         for k in 0..nvars {
             for c in 0..3 {
@@ -185,6 +186,18 @@ impl PoseGraph {
             for c in 0..3 {
                 for r in 0..3 {
                     entries.push((3 * lo + r, 3 * hi + c));
+                }
+            }
+        }
+        for pe in &self.point_edges {
+            let a = index[pe.pose];
+            if a == usize::MAX {
+                continue;
+            }
+            let b = npose + pe.point;
+            for c in 0..3 {
+                for r in 0..3 {
+                    entries.push((3 * a + r, 3 * b + c));
                 }
             }
         }
@@ -209,6 +222,10 @@ impl PoseGraph {
             total += rho;
             weights.push(w);
         }
+        for pe in &self.point_edges {
+            let (err, _, _) = point_error(&self.poses[pe.pose], &self.points[pe.point], pe);
+            total += err.dot(&(pe.information * err));
+        }
         for p in &self.priors {
             let err = prior_error(&self.poses[p.node], &p.mean);
             total += err.dot(&(p.information * err));
@@ -223,7 +240,8 @@ impl PoseGraph {
         index: &[usize],
         lambda: f64,
     ) -> Result<(Vec<f64>, Vec<f64>, usize)> {
-        let nvars = index.iter().filter(|&&i| i != usize::MAX).count();
+        let npose = self.point_slots(index);
+        let nvars = npose + self.points.len();
         let mut diag = vec![Matrix3::<f64>::zeros(); nvars];
         let mut b = vec![0.0; 3 * nvars];
         let mut off = Vec::with_capacity(9 * self.edges.len());
@@ -255,6 +273,28 @@ impl PoseGraph {
                 }
             }
         }
+        let mut off_points = Vec::with_capacity(9 * self.point_edges.len());
+        for pe in &self.point_edges {
+            let (err, jp, jl) = point_error(&self.poses[pe.pose], &self.points[pe.point], pe);
+            let om = pe.information;
+            let ia = index[pe.pose];
+            let slot = npose + pe.point;
+            if ia != usize::MAX {
+                diag[ia] += jp.transpose() * om * jp;
+                add3(&mut b, ia, &(jp.transpose() * om * err));
+                let h = jp.transpose() * om * jl;
+                for c in 0..3 {
+                    for r in 0..3 {
+                        off_points.push(h[(r, c)]);
+                    }
+                }
+            }
+            diag[slot] += jl.transpose() * om * jl;
+            add3(&mut b, slot, &(jl.transpose() * om * err));
+        }
+        for d in diag.iter_mut().skip(npose) {
+            d[(2, 2)] += 1.0; // a landmark slot's unused third entry
+        }
         for p in &self.priors {
             let i = index[p.node];
             if i == usize::MAX {
@@ -271,11 +311,15 @@ impl PoseGraph {
                     let mut v = d[(r, c)];
                     if r == c {
                         if v <= 0.0 {
-                            return Err(SlamError::Singular(format!(
-                                "variable {} of node {} is unconstrained",
-                                c,
-                                index.iter().position(|&i| i == k).unwrap_or(0)
-                            )));
+                            return Err(SlamError::Singular(if k >= npose {
+                                format!("landmark {} is never observed", k - npose)
+                            } else {
+                                format!(
+                                    "variable {} of node {} is unconstrained",
+                                    c,
+                                    index.iter().position(|&i| i == k).unwrap_or(0)
+                                )
+                            }));
                         }
                         v *= 1.0 + lambda;
                     }
@@ -284,6 +328,7 @@ impl PoseGraph {
             }
         }
         values.extend(off);
+        values.extend(off_points);
         Ok((values, b, nvars))
     }
 
@@ -306,7 +351,7 @@ impl PoseGraph {
             converged: false,
             stop: StopReason::IterationLimit,
         };
-        if index.iter().all(|&i| i == usize::MAX) {
+        if index.iter().all(|&i| i == usize::MAX) && self.points.is_empty() {
             report.converged = true;
             report.stop = StopReason::NothingToSolve;
             return Ok(report);
@@ -330,6 +375,14 @@ impl PoseGraph {
                 step = step.max(d.amax());
                 let v = to_vector(&self.poses[node]) + d;
                 self.poses[node] = crate::se2::pose(v.x, v.y, wrap_angle(v.z));
+            }
+            let saved_points = self.points.clone();
+            let npose = self.point_slots(&index);
+            for (p, xy) in self.points.iter_mut().enumerate() {
+                let k = npose + p;
+                let d = nalgebra::Vector2::new(-b[3 * k], -b[3 * k + 1]);
+                step = step.max(d.amax());
+                *xy += d;
             }
             let (new_cost, new_w) = self.cost(config.kernel);
             if !new_cost.is_finite() {
@@ -357,6 +410,7 @@ impl PoseGraph {
                 }
             } else {
                 self.poses = saved;
+                self.points = saved_points;
                 lambda *= 10.0;
                 if lambda > 1e12 {
                     report.converged = true; // no descent possible: at a minimum
@@ -429,6 +483,7 @@ impl PoseGraph {
             let predicted = -(g.iter().zip(&h).map(|(a, b)| a * b).sum::<f64>()
                 + 0.5 * self.quadratic_form(index, &h));
             let saved = self.poses.clone();
+            let saved_points = self.points.clone();
             for (node, &k) in index.iter().enumerate() {
                 if k == usize::MAX {
                     continue;
@@ -437,9 +492,15 @@ impl PoseGraph {
                     + Vector3::new(h[3 * k], h[3 * k + 1], h[3 * k + 2]);
                 self.poses[node] = crate::se2::pose(v.x, v.y, wrap_angle(v.z));
             }
+            let npose = self.point_slots(index);
+            for (p, xy) in self.points.iter_mut().enumerate() {
+                let k = npose + p;
+                *xy += nalgebra::Vector2::new(h[3 * k], h[3 * k + 1]);
+            }
             let (new_cost, new_w) = self.cost(config.kernel);
             if !new_cost.is_finite() {
                 self.poses = saved;
+                self.points = saved_points;
                 return Err(SlamError::NotFinite {
                     what: "cost after a step".into(),
                 });
@@ -466,6 +527,7 @@ impl PoseGraph {
                 }
             } else {
                 self.poses = saved;
+                self.points = saved_points;
             }
             if rho > 0.75 {
                 radius = radius.max(3.0 * step);
@@ -501,6 +563,12 @@ impl PoseGraph {
             let jv = ja * at(index[e.from]) + jb * at(index[e.to]);
             total += w * jv.dot(&(e.information * jv));
         }
+        let npose = self.point_slots(index);
+        for pe in &self.point_edges {
+            let (_, jp, jl) = point_error(&self.poses[pe.pose], &self.points[pe.point], pe);
+            let jv = jp * at(index[pe.pose]) + jl * at(npose + pe.point);
+            total += jv.dot(&(pe.information * jv));
+        }
         for p in &self.priors {
             let x = at(index[p.node]);
             total += x.dot(&(p.information * x));
@@ -522,6 +590,29 @@ impl PoseGraph {
     }
 }
 
+/// A landmark observation's error `R(theta)^T (l - t) - z` at node pose `(t, theta)` and
+/// landmark `l`, with its Jacobians: 2 x 3 in the node's (x, y, theta) and 2 x 3 in the
+/// landmark's slot (x, y, unused).
+pub(crate) fn point_error(
+    node: &crate::se2::Pose2,
+    l: &nalgebra::Vector2<f64>,
+    pe: &crate::graph::PointEdge,
+) -> (
+    nalgebra::Vector2<f64>,
+    nalgebra::Matrix2x3<f64>,
+    nalgebra::Matrix2x3<f64>,
+) {
+    let v = to_vector(node);
+    let (s, c) = v.z.sin_cos();
+    let d = nalgebra::Vector2::new(l.x - v.x, l.y - v.y);
+    let local = nalgebra::Vector2::new(c * d.x + s * d.y, -s * d.x + c * d.y);
+    let err = local - pe.measurement;
+    // d/dtheta of R^T d: (-s dx + c dy, -c dx - s dy).
+    let jp = nalgebra::Matrix2x3::new(-c, -s, -s * d.x + c * d.y, s, -c, -c * d.x - s * d.y);
+    let jl = nalgebra::Matrix2x3::new(c, s, 0.0, -s, c, 0.0);
+    (err, jp, jl)
+}
+
 /// Error of a prior: (x, y) difference and wrapped heading difference, in map coordinates.
 fn prior_error(x: &crate::se2::Pose2, mean: &crate::se2::Pose2) -> Vector3<f64> {
     let d = to_vector(x) - to_vector(mean);
@@ -532,4 +623,43 @@ fn add3(b: &mut [f64], k: usize, v: &Vector3<f64>) {
     b[3 * k] += v.x;
     b[3 * k + 1] += v.y;
     b[3 * k + 2] += v.z;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::graph::PointEdge;
+
+    #[test]
+    fn landmark_jacobians_match_finite_differences() {
+        let pe = PointEdge {
+            pose: 0,
+            point: 0,
+            measurement: nalgebra::Vector2::new(0.7, -0.4),
+            information: nalgebra::Matrix2::identity(),
+        };
+        let node = crate::se2::pose(1.2, -0.5, 2.9);
+        let l = nalgebra::Vector2::new(-0.3, 2.2);
+        let (e0, jp, jl) = point_error(&node, &l, &pe);
+        let h = 1e-7;
+        for c in 0..3 {
+            let mut v = to_vector(&node);
+            v[c] += h;
+            let (e, _, _) = point_error(&crate::se2::pose(v.x, v.y, v.z), &l, &pe);
+            let fd = (e - e0) / h;
+            for r in 0..2 {
+                assert!((fd[r] - jp[(r, c)]).abs() < 1e-6, "pose ({r}, {c})");
+            }
+        }
+        for c in 0..2 {
+            let mut m = l;
+            m[c] += h;
+            let (e, _, _) = point_error(&node, &m, &pe);
+            let fd = (e - e0) / h;
+            for r in 0..2 {
+                assert!((fd[r] - jl[(r, c)]).abs() < 1e-6, "point ({r}, {c})");
+            }
+        }
+        assert_eq!(jl.column(2).norm(), 0.0);
+    }
 }

@@ -376,9 +376,15 @@ fn bad_or_truncated_graph_files_are_errors_naming_the_line() {
         ),
         (
             Format::Isam,
-            "ODOMETRY 0 1 1 0 0 1 0 0 1 0 1\nLANDMARK 1 7 1 2 1 0 1\n",
+            "ODOMETRY 0 1 1 0 0 1 0 0 1 0 1\nLANDMARK 9 7 1 2 1 0 1\n",
             2,
-            "landmark",
+            "LANDMARK from unknown pose 9",
+        ),
+        (
+            Format::Isam,
+            "ODOMETRY 0 1 1 0 0 1 0 0 1 0 1\nLANDMARK 1 7 1 2 1 0\n",
+            2,
+            "LANDMARK needs 7 fields",
         ),
         (
             Format::Isam,
@@ -394,15 +400,27 @@ fn bad_or_truncated_graph_files_are_errors_naming_the_line() {
         ),
         (
             Format::G2o,
-            "VERTEX_SE2 0 0 0 0\nVERTEX_XY 1 2 3\n",
+            "VERTEX_SE2 0 0 0 0\nVERTEX_XY 0 2 3\n",
             2,
-            "landmark",
+            "vertex 0 defined twice",
         ),
         (
             Format::G2o,
             "VERTEX_SE2 0 0 0 0\nEDGE_SE2_XY 0 1 1 1 1 0 1\n",
             2,
-            "landmark",
+            "unknown point vertex 1",
+        ),
+        (
+            Format::G2o,
+            "VERTEX_SE2 0 0 0 0\nVERTEX_XY 1 2 3\nEDGE_SE2_XY 0 1 1 1 1 2 1\n",
+            3,
+            "positive definite",
+        ),
+        (
+            Format::Toro,
+            "VERTEX2 0 0 0 0\nVERTEX_XY 1 2 3\n",
+            2,
+            "TORO has none",
         ),
         (
             Format::G2o,
@@ -520,4 +538,179 @@ fn dogleg_reaches_the_same_optimum_as_lm_and_says_why_it_stopped() {
         g.optimize(&plain(true)).unwrap().stop,
         StopReason::NothingToSolve
     );
+}
+
+/// A noise-free graph with landmarks: the Manhattan walk's true poses, its edges exact, and
+/// points on a 2 m grid, each observed exactly from the poses within 2.5 m of it.
+fn with_landmarks(nodes: usize, seed: u64) -> (PoseGraph, Vec<Pose2>, Vec<nalgebra::Vector2<f64>>) {
+    let (mut g, truth) = noise_free(nodes, seed);
+    let mut points = Vec::new();
+    for gx in -6..=6 {
+        for gy in -6..=6 {
+            let l = nalgebra::Vector2::new(2.0 * gx as f64 + 0.5, 2.0 * gy as f64 + 0.5);
+            let seen: Vec<usize> = (0..truth.len())
+                .filter(|&k| (truth[k].translation.vector - l).norm() < 2.5)
+                .collect();
+            if seen.len() < 2 {
+                continue;
+            }
+            let id = g.add_point(l + nalgebra::Vector2::new(0.4, -0.3)).unwrap();
+            for k in seen {
+                let z = truth[k].inverse() * nalgebra::Point2::from(l);
+                let info = nalgebra::Matrix2::new(50.0, 5.0, 5.0, 80.0);
+                g.add_point_edge(k, id, z.coords, info).unwrap();
+            }
+            points.push(l);
+        }
+    }
+    (g, truth, points)
+}
+
+#[test]
+fn landmarks_reach_the_known_optimum_and_round_trip_through_g2o_and_isam() {
+    use multibot_slam::g2o::{parse_graph, to_isam, Format};
+    let (g, truth, points) = with_landmarks(300, 22);
+    assert!(points.len() > 10 && g.point_edges().len() > 50);
+    for dogleg in [false, true] {
+        let mut start = g.clone();
+        for k in 1..start.len() {
+            let v = to_vector(&start.poses()[k]);
+            let d = 0.2 * ((k * 7919 % 13) as f64 / 13.0 - 0.5);
+            start
+                .set_pose(k, pose(v.x + d, v.y - d, v.z + 0.1 * d))
+                .unwrap();
+        }
+        let rep = start
+            .optimize(&OptimizerConfig {
+                dogleg,
+                max_iterations: 100,
+                ..OptimizerConfig::default()
+            })
+            .unwrap();
+        assert!(rep.initial_cost > 1.0);
+        assert!(
+            start.total_cost(RobustKernel::None) < 1e-12,
+            "dogleg {dogleg}: {rep:?}"
+        );
+        for (p, t) in start.points().iter().zip(&points) {
+            assert!((p - t).norm() < 1e-6, "{p} vs {t}");
+        }
+        for (p, t) in start.poses().iter().zip(&truth) {
+            assert!(to_vector(&(t.inverse() * p)).norm() < 1e-6);
+        }
+    }
+    // Marginals still come out (landmark slots in the system): positive definite, and a
+    // node's covariance with landmarks is no larger than without.
+    let mut a = g.clone();
+    let with = a.marginal(150).unwrap();
+    let (mut b, _) = noise_free(300, 22);
+    let without = b.marginal(150).unwrap();
+    assert!(with.trace() > 0.0 && with.trace() <= without.trace() + 1e-12);
+    // g2o and iSAM carry the landmarks.
+    for (format, text) in [
+        (Format::G2o, to_g2o(&g)),
+        (Format::Isam, to_isam(&g).unwrap()),
+    ] {
+        let back = parse_graph(&text, "mem", format).unwrap();
+        assert_eq!(back.graph.points().len(), g.points().len(), "{format:?}");
+        assert_eq!(back.point_file_ids.len(), g.points().len());
+        for (x, y) in back.graph.point_edges().iter().zip(g.point_edges()) {
+            assert_eq!((x.pose, x.point), (y.pose, y.point), "{format:?}");
+            assert!((x.measurement - y.measurement).norm() < 1e-15);
+            assert!((x.information - y.information).norm() < 1e-9 * y.information.norm());
+        }
+        if format == Format::G2o {
+            assert_eq!(back.graph.points(), g.points());
+        }
+        let mut o = back.graph.clone();
+        o.optimize(&OptimizerConfig::default()).unwrap();
+        assert!(o.total_cost(RobustKernel::None) < 1e-12, "{format:?}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    assert!(write_graph(&g, &dir.path().join("g.toro"), Format::Toro).is_err());
+    // A landmark nobody observes is a clear error; bad landmark data is refused.
+    let mut lonely = g.clone();
+    lonely.add_point(nalgebra::Vector2::new(1.0, 1.0)).unwrap();
+    let e = lonely
+        .optimize(&OptimizerConfig::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("never observed"), "{e}");
+    let mut bad = g.clone();
+    assert!(bad
+        .add_point(nalgebra::Vector2::new(f64::NAN, 0.0))
+        .is_err());
+    assert!(bad
+        .add_point_edge(
+            0,
+            999,
+            nalgebra::Vector2::zeros(),
+            nalgebra::Matrix2::identity()
+        )
+        .is_err());
+    assert!(bad
+        .add_point_edge(
+            0,
+            0,
+            nalgebra::Vector2::zeros(),
+            -nalgebra::Matrix2::identity()
+        )
+        .is_err());
+}
+
+#[test]
+fn landmark_observations_pull_an_odometry_only_graph_towards_the_truth() {
+    // Noisy odometry, no loop closures: the composed estimate drifts. Exact-ish landmark
+    // observations (2 cm) from the poses near each point bring it back.
+    let m = small(300, 23);
+    let mut odo = PoseGraph::new();
+    for p in m.graph.poses() {
+        odo.add_node(*p).unwrap();
+    }
+    odo.set_fixed(0, true).unwrap();
+    for e in m
+        .graph
+        .edges()
+        .iter()
+        .filter(|e| e.kind == EdgeKind::Odometry)
+    {
+        odo.add_edge(e.from, e.to, e.measurement, e.information, e.kind)
+            .unwrap();
+    }
+    let mut lm = odo.clone();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    for gx in -6..=6 {
+        for gy in -6..=6 {
+            let l = nalgebra::Vector2::new(2.0 * gx as f64 + 0.5, 2.0 * gy as f64 + 0.5);
+            let seen: Vec<usize> = (0..m.truth.len())
+                .filter(|&k| (m.truth[k].translation.vector - l).norm() < 2.5)
+                .collect();
+            if seen.len() < 2 {
+                continue;
+            }
+            let first =
+                odo.poses()[seen[0]] * (m.truth[seen[0]].inverse() * nalgebra::Point2::from(l));
+            let id = lm.add_point(first.coords).unwrap();
+            for k in seen {
+                let z = m.truth[k].inverse() * nalgebra::Point2::from(l);
+                let noise = nalgebra::Vector2::new(
+                    rng.random_range(-0.02..0.02),
+                    rng.random_range(-0.02..0.02),
+                );
+                lm.add_point_edge(
+                    k,
+                    id,
+                    z.coords + noise,
+                    nalgebra::Matrix2::identity() * 2500.0,
+                )
+                .unwrap();
+            }
+        }
+    }
+    odo.optimize(&OptimizerConfig::default()).unwrap();
+    lm.optimize(&OptimizerConfig::default()).unwrap();
+    let (e_odo, _) = rms_error(odo.poses(), &m.truth);
+    let (e_lm, _) = rms_error(lm.poses(), &m.truth);
+    println!("odometry only: rms {e_odo:.3} m; with landmarks: {e_lm:.3} m");
+    assert!(e_lm < 0.5 * e_odo && e_lm < 0.1, "{e_lm} vs {e_odo}");
 }

@@ -189,11 +189,13 @@ fn bench_file(
     let rep = graph.optimize(&OptimizerConfig::default());
     let took = t.elapsed().as_secs_f64();
     println!(
-        "{}: {} poses, {} edges ({} loop closures){note}",
+        "{}: {} poses, {} edges ({} loop closures), {} landmarks, {} landmark observations{note}",
         path.display(),
         graph.len(),
         graph.edges().len(),
-        closures
+        closures,
+        graph.points().len(),
+        graph.point_edges().len()
     );
     match rep {
         Ok(rep) => {
