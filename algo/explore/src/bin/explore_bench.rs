@@ -44,6 +44,66 @@ struct Args {
     /// Directory for the PNG plots and the markdown / JSON result tables.
     #[arg(long, default_value = "target/bench/explore")]
     out: PathBuf,
+    /// A start pose `X,Y,YAW` (m, m, rad; repeat for several) instead of the world's spawn
+    /// poses. A world without spawn poses and no --start gets free starts spread over its
+    /// largest free region.
+    #[arg(long, value_name = "X,Y,YAW")]
+    start: Vec<String>,
+}
+
+/// Clearance (m) a start must have from every obstacle.
+const START_CLEARANCE: f64 = 0.35;
+
+/// `X,Y,YAW` as numbers.
+fn parse_start(s: &str) -> Result<(f64, f64, f64)> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
+        .with_context(|| format!("--start {s}: three numbers X,Y,YAW"))?;
+    anyhow::ensure!(
+        v.len() == 3 && v.iter().all(|x| x.is_finite()),
+        "--start {s}: three finite numbers X,Y,YAW"
+    );
+    Ok((v[0], v[1], v[2]))
+}
+
+/// `n` starts spread over the world's largest free region (farthest-point sampling from the
+/// free cell farthest from its centroid; each facing the centroid): deterministic, for
+/// worlds without spawn poses.
+fn free_starts(world: &World, n: usize) -> Vec<(f64, f64, f64)> {
+    let region = world.largest_free_region(START_CLEARANCE);
+    let g = &world.grid;
+    let (nx, (ox, oy), r) = (g.width(), g.origin(), g.resolution());
+    let cells: Vec<(f64, f64)> = (0..region.len())
+        .filter(|&k| region[k])
+        .map(|k| {
+            (
+                ox + ((k % nx) as f64 + 0.5) * r,
+                oy + ((k / nx) as f64 + 0.5) * r,
+            )
+        })
+        .collect();
+    if cells.is_empty() {
+        return vec![];
+    }
+    let c = cells.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0, a.1 + p.1));
+    let c = (c.0 / cells.len() as f64, c.1 / cells.len() as f64);
+    let d = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).hypot(a.1 - b.1);
+    let mut near: Vec<f64> = cells.iter().map(|&p| -d(p, c)).collect();
+    let mut out = Vec::new();
+    for _ in 0..n {
+        let k = (0..cells.len())
+            .max_by(|&a, &b| near[a].total_cmp(&near[b]))
+            .expect("cells");
+        let p = cells[k];
+        out.push((p.0, p.1, (c.1 - p.1).atan2(c.0 - p.0)));
+        for (j, q) in cells.iter().enumerate() {
+            let dj = d(*q, p);
+            near[j] = if out.len() == 1 { dj } else { near[j].min(dj) };
+        }
+    }
+    out
 }
 
 fn strategies() -> Vec<Utility> {
@@ -62,6 +122,9 @@ fn strategies() -> Vec<Utility> {
 
 fn starts(world: &World, n: usize) -> Vec<(f64, f64, f64)> {
     let s = &world.spawn_poses;
+    if s.is_empty() {
+        return free_starts(world, n);
+    }
     // Spread over the spawn list (the office's first four are all in the corridor).
     let picks: Vec<usize> = if world.name == "office" && s.len() >= 8 {
         vec![1, 6, 4, 7, 0]
@@ -75,7 +138,15 @@ fn main() -> Result<()> {
     let args = Args::parse();
     let wall = Instant::now();
     let clock = move || wall.elapsed().as_secs_f64();
-    let (n_starts, duration) = if args.quick { (2, 60.0) } else { (5, 180.0) };
+    let (mut n_starts, duration) = if args.quick { (2, 60.0) } else { (5, 180.0) };
+    let given: Vec<(f64, f64, f64)> = args
+        .start
+        .iter()
+        .map(|s| parse_start(s))
+        .collect::<Result<_>>()?;
+    if !given.is_empty() {
+        n_starts = given.len();
+    }
     let worlds: Vec<World> = match &args.map {
         Some(p) => {
             vec![World::load_map_server(p).with_context(|| format!("loading {}", p.display()))?]
@@ -88,7 +159,36 @@ fn main() -> Result<()> {
     let mut maps = vec![];
     for world in &worlds {
         let mut jobs = vec![];
-        for (si, &start) in starts(world, n_starts).iter().enumerate() {
+        let world_starts = if given.is_empty() {
+            starts(world, n_starts)
+        } else {
+            given.clone()
+        };
+        for &(x, y, _) in &world_starts {
+            anyhow::ensure!(
+                !world.grid.disc_collides(x, y, START_CLEARANCE),
+                "{}: start ({x:.2}, {y:.2}) is not free ({START_CLEARANCE} m clearance)",
+                world.name
+            );
+        }
+        anyhow::ensure!(
+            !world_starts.is_empty(),
+            "{}: no free place for a start ({START_CLEARANCE} m clearance)",
+            world.name
+        );
+        if world.spawn_poses.is_empty() && given.is_empty() {
+            println!(
+                "{}: no spawn poses; starts spread over the free space: {}",
+                world.name,
+                world_starts
+                    .iter()
+                    .map(|s| format!("({:.2}, {:.2}, {:.2})", s.0, s.1, s.2))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        let n_starts = world_starts.len();
+        for (si, &start) in world_starts.iter().enumerate() {
             for seed in 0..args.seeds {
                 for (ui, u) in strategies().into_iter().enumerate() {
                     jobs.push((
@@ -148,6 +248,12 @@ fn main() -> Result<()> {
                     }
                 })
                 .collect();
+            anyhow::ensure!(
+                !recs.is_empty(),
+                "{}: every run of {} failed (the errors above): no table",
+                world.name,
+                u.label()
+            );
             let summary = StrategySummary::from_runs(&u.label(), &recs, failed, &file_marks);
             println!("{}", table_row(&summary));
             summaries.push(summary);
@@ -338,4 +444,30 @@ fn cycle_timing(config: &PlannerConfig) -> Result<Vec<CycleTiming>> {
         rows.push(row);
     }
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_world_without_spawn_poses_gets_free_starts_spread_apart() {
+        let mut w = World::embedded("office").unwrap();
+        w.spawn_poses.clear();
+        let s = starts(&w, 5);
+        assert_eq!(s.len(), 5);
+        for (i, a) in s.iter().enumerate() {
+            assert!(!w.grid.disc_collides(a.0, a.1, START_CLEARANCE), "{a:?}");
+            for b in &s[i + 1..] {
+                assert!((a.0 - b.0).hypot(a.1 - b.1) > 2.0, "{a:?} {b:?}");
+            }
+        }
+        assert_eq!(s, starts(&w, 5), "deterministic");
+        // The embedded spawn poses are kept when there are some.
+        let office = World::embedded("office").unwrap();
+        assert_eq!(starts(&office, 2)[0], office.spawn_poses[1]);
+        assert_eq!(parse_start("1,2.5,-0.5").unwrap(), (1.0, 2.5, -0.5));
+        assert!(parse_start("1,2").is_err() && parse_start("1,x,0").is_err());
+        assert!(parse_start("1,nan,0").is_err());
+    }
 }
