@@ -173,8 +173,7 @@ impl Localizer {
             && v.y.is_finite()
             && yaw.is_finite()
             && covariance.iter().all(|c| c.is_finite());
-        if !finite || (0..3).any(|i| covariance[(i, i)] < 0.0)
-        {
+        if !finite || (0..3).any(|i| covariance[(i, i)] < 0.0) {
             return Err(Error::NonFinite);
         }
         if v.x.abs() > MAX_COORDINATE || v.y.abs() > MAX_COORDINATE {
