@@ -399,13 +399,9 @@ impl PoseGraph {
                 } else {
                     0.0
                 });
-                if decrease <= config.relative_tolerance * cost.max(1e-300) || step < 1e-12 {
+                if let Some(stop) = converged(config, decrease, cost, step) {
                     report.converged = true;
-                    report.stop = if step < 1e-12 {
-                        StopReason::SmallStep
-                    } else {
-                        StopReason::RelativeDecrease
-                    };
+                    report.stop = stop;
                     break;
                 }
             } else {
@@ -516,13 +512,9 @@ impl PoseGraph {
                 let decrease = cost - new_cost;
                 cost = new_cost;
                 self.weights = new_w;
-                if decrease <= config.relative_tolerance * cost.max(1e-300) || step < 1e-12 {
+                if let Some(stop) = converged(config, decrease, cost, step) {
                     report.converged = true;
-                    report.stop = if step < 1e-12 {
-                        StopReason::SmallStep
-                    } else {
-                        StopReason::RelativeDecrease
-                    };
+                    report.stop = stop;
                     break;
                 }
             } else {
@@ -587,6 +579,18 @@ impl PoseGraph {
     /// The total cost `sum rho(chi2)` at the current estimate under `kernel`.
     pub fn total_cost(&self, kernel: RobustKernel) -> f64 {
         self.cost(kernel).0
+    }
+}
+
+/// After an accepted step (the cost decreased by `decrease` to `cost`, no variable moved
+/// more than `step`): why to stop, if the step says the optimisation has converged.
+fn converged(config: &OptimizerConfig, decrease: f64, cost: f64, step: f64) -> Option<StopReason> {
+    if step < 1e-12 {
+        Some(StopReason::SmallStep)
+    } else if decrease <= config.relative_tolerance * cost.max(1e-300) {
+        Some(StopReason::RelativeDecrease)
+    } else {
+        None
     }
 }
 
