@@ -20,7 +20,7 @@ PROFILE = os.environ.get("MULTIBOT_PROFILE", "release")
 BIN = ROOT / "target" / PROFILE
 
 # Safe domain ids (0..101 and 215..232, clear of the kernel's ephemeral ports; see
-# multibot_launch/domains.py), each claimed with a lock file held for the rest of the run, so
+# multibot_launch/domains.py), each claimed with a lock file held until its test ends, so
 # that two test runs on one machine never share one (messages of another run would be seen
 # as this run's).
 _domains = itertools.count((os.getpid() * 17) % len(domains.SAFE))
@@ -169,3 +169,6 @@ def ros(tmp_path, monkeypatch):
     r = Ros(next_domain())
     yield r
     r.close()
+    # The next tests take the following ids (a counter), so giving this one back cannot
+    # mix two tests' traffic; holding every one would run out after 119 tests.
+    domains.release(r.domain)

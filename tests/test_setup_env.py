@@ -80,6 +80,12 @@ def test_a_claimed_domain_is_held_against_other_processes_but_not_children():
     assert other.stdout.strip() == "False", "another process must not get a held domain"
     # A second claim in this process gets another domain.
     assert domains.claim() != d
+    # Released (a test that ended), another process may take it; releasing again is nothing.
+    domains.release(d)
+    assert str(d) not in os.environ.get(domains.HELD_VAR, "").split(",")
+    other = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=30, env=env)
+    assert other.stdout.strip() == "True", "a released domain is free again"
+    domains.release(d)
 
 
 def test_the_launcher_warns_about_an_unsafe_or_busy_domain(tmp_path):

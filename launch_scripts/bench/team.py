@@ -132,6 +132,7 @@ def run_one(world_opt, poses, seed, n, a, out_dir, label, duration=None):
            "--domain", str(domain)]
     t0 = time.monotonic()
     r = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    domains.release(domain)
     metrics = run_dir / "metrics.json"
     if r.returncode not in (0,) or not metrics.exists():
         print(f"  {label}: FAILED (exit {r.returncode}); see {run_dir}")

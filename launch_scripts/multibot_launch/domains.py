@@ -8,7 +8,8 @@ participant then moves to another id or fails to bind. Safe are 0..101 and 215..
 the largest id whose ports fit below 65536); this is what ROS 2's own docs recommend.
 
 Runs that share a machine claim their domain with a lock file (held while the process
-lives), so that two test runs or benchmarks never see each other's messages.
+lives, or until `release`), so that two test runs or benchmarks never see each other's
+messages.
 """
 import fcntl
 import os
@@ -18,7 +19,7 @@ from pathlib import Path
 SAFE = tuple(range(1, 102)) + tuple(range(215, 233))
 LOCKS = Path(os.environ.get("MULTIBOT_DOMAIN_LOCKS", "/tmp/multibot-domains"))
 
-_claims = []
+_claims = {}   # domain -> the open, locked file
 # Domains claimed by this process or a parent (children inherit it: a launcher started by a
 # test runs in the test's domain).
 HELD_VAR = "MULTIBOT_DOMAINS_HELD"
@@ -48,7 +49,7 @@ def claim(start=None):
         except OSError:
             f.close()
             continue
-        _claims.append(f)
+        _claims[d] = f
         _note_held(d)
         return d
     raise RuntimeError(f"every safe ROS domain id ({len(SAFE)}) is claimed by a running process")
@@ -67,9 +68,23 @@ def hold(domain):
     except OSError:
         f.close()
         return False
-    _claims.append(f)
+    _claims[domain] = f
     _note_held(domain)
     return True
+
+
+def release(domain):
+    """Gives back a domain this process claimed (a test or a benchmark run that ended: a
+    session of 120 tests would otherwise hold every safe id). Nothing if it holds none."""
+    f = _claims.pop(domain, None)
+    if f is None:
+        return
+    try:
+        fcntl.flock(f, fcntl.LOCK_UN)
+    finally:
+        f.close()
+    held = [d for d in os.environ.get(HELD_VAR, "").split(",") if d and d != str(domain)]
+    os.environ[HELD_VAR] = ",".join(held)
 
 
 if __name__ == "__main__":
