@@ -403,40 +403,14 @@ impl LocalCostmap {
         out
     }
 
-    /// Exact squared-Euclidean distance transform (Felzenszwalb and Huttenlocher 2012),
-    /// columns then rows, in cells; stored in metres.
+    /// Exact squared-Euclidean distance transform ([`squared_distance_transform`]), stored
+    /// in metres.
     fn distance_transform(&mut self) {
-        let n = self.n;
-        const BIG: f64 = 1e20;
         if !self.any_obstacle {
             self.dist.fill(f64::INFINITY);
             return;
         }
-        let mut g: Vec<f64> = self
-            .occupied
-            .iter()
-            .map(|&o| if o { 0.0 } else { BIG })
-            .collect();
-        let mut f = vec![0.0; n];
-        let mut d = vec![0.0; n];
-        let mut v = vec![0usize; n];
-        let mut z = vec![0.0; n + 1];
-        // Columns.
-        for i in 0..n {
-            for j in 0..n {
-                f[j] = g[j * n + i];
-            }
-            edt_1d(&f, &mut d, &mut v, &mut z);
-            for j in 0..n {
-                g[j * n + i] = d[j];
-            }
-        }
-        // Rows.
-        for j in 0..n {
-            f.copy_from_slice(&g[j * n..(j + 1) * n]);
-            edt_1d(&f, &mut d, &mut v, &mut z);
-            g[j * n..(j + 1) * n].copy_from_slice(&d);
-        }
+        let g = squared_distance_transform(&self.occupied, self.n, self.n);
         let r = self.cfg.resolution;
         for (d, g) in self.dist.iter_mut().zip(&g) {
             *d = g.sqrt() * r;
@@ -503,6 +477,44 @@ impl LocalCostmap {
         &self.occupied
     }
 }
+
+/// The squared distance (in cells) from every cell centre of a `width` x `height` grid
+/// (row-major) to the nearest `occupied` cell centre, exactly (Felzenszwalb and
+/// Huttenlocher 2012: columns, then rows); at least [`NO_OBSTACLE`] where there is none.
+pub(crate) fn squared_distance_transform(
+    occupied: &[bool],
+    width: usize,
+    height: usize,
+) -> Vec<f64> {
+    let mut g: Vec<f64> = occupied
+        .iter()
+        .map(|&o| if o { 0.0 } else { NO_OBSTACLE })
+        .collect();
+    let m = width.max(height);
+    let mut f = vec![0.0; m];
+    let mut d = vec![0.0; m];
+    let mut v = vec![0usize; m];
+    let mut z = vec![0.0; m + 1];
+    for i in 0..width {
+        for j in 0..height {
+            f[j] = g[j * width + i];
+        }
+        edt_1d(&f[..height], &mut d[..height], &mut v, &mut z);
+        for j in 0..height {
+            g[j * width + i] = d[j];
+        }
+    }
+    for j in 0..height {
+        f[..width].copy_from_slice(&g[j * width..(j + 1) * width]);
+        edt_1d(&f[..width], &mut d[..width], &mut v, &mut z);
+        g[j * width..(j + 1) * width].copy_from_slice(&d[..width]);
+    }
+    g
+}
+
+/// [`squared_distance_transform`]'s "no obstacle" value: finite, so that the parabolas'
+/// intersections stay defined.
+pub(crate) const NO_OBSTACLE: f64 = 1e20;
 
 /// 1-D squared distance transform of `f` into `d` (lower envelope of parabolas).
 fn edt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {

@@ -15,7 +15,7 @@ use std::collections::BinaryHeap;
 
 use serde::{Deserialize, Serialize};
 
-use super::costmap::StaticMap;
+use super::costmap::{squared_distance_transform, StaticMap, NO_OBSTACLE};
 use crate::error::{invalid, positive, ControlError};
 
 /// Global planner parameters.
@@ -86,75 +86,20 @@ pub enum GlobalPlanError {
 }
 
 /// Clearance of every cell (m): its centre's distance to the nearest occupied cell centre
-/// less half a cell (0 for occupied cells), by an exact Euclidean distance transform
-/// (Felzenszwalb and Huttenlocher, two 1-D passes of lower envelopes of parabolas).
+/// less half a cell (0 for occupied cells; infinite with no obstacle), from the local
+/// costmap's exact distance transform.
 pub fn clearance(map: &StaticMap) -> Vec<f64> {
-    let (w, h) = (map.width, map.height);
-    let big = ((w * w + h * h) as f64) + 1.0;
-    let mut f: Vec<f64> = map
-        .occupied
-        .iter()
-        .map(|&o| if o { 0.0 } else { big })
-        .collect();
-    let mut line = Vec::new();
-    for x in 0..w {
-        line.clear();
-        line.extend((0..h).map(|y| f[y * w + x]));
-        let d = edt_1d(&line);
-        for (y, v) in d.into_iter().enumerate() {
-            f[y * w + x] = v;
-        }
-    }
-    for y in 0..h {
-        let d = edt_1d(&f[y * w..(y + 1) * w]);
-        f[y * w..(y + 1) * w].copy_from_slice(&d);
-    }
     let r = map.resolution;
-    f.into_iter()
+    squared_distance_transform(&map.occupied, map.width, map.height)
+        .into_iter()
         .map(|d2| {
-            if d2 >= big {
+            if d2 >= NO_OBSTACLE {
                 f64::INFINITY
             } else {
                 (d2.sqrt() * r - 0.5 * r).max(0.0)
             }
         })
         .collect()
-}
-
-/// Squared distance transform of one line of squared distances (cells).
-fn edt_1d(f: &[f64]) -> Vec<f64> {
-    let n = f.len();
-    let mut d = vec![0.0; n];
-    let mut v = vec![0usize; n];
-    let mut z = vec![0.0f64; n + 1];
-    let mut k = 0usize;
-    z[0] = f64::NEG_INFINITY;
-    z[1] = f64::INFINITY;
-    let sep = |q: usize, p: usize| {
-        ((f[q] + (q * q) as f64) - (f[p] + (p * p) as f64)) / (2.0 * (q as f64 - p as f64))
-    };
-    for q in 1..n {
-        // (z[0] is -inf and every f finite: k never goes below 0.)
-        let mut s = sep(q, v[k]);
-        while s <= z[k] {
-            k -= 1;
-            s = sep(q, v[k]);
-        }
-        k += 1;
-        v[k] = q;
-        z[k] = s;
-        z[k + 1] = f64::INFINITY;
-    }
-    k = 0;
-    for (q, out) in d.iter_mut().enumerate() {
-        while z[k + 1] < q as f64 {
-            k += 1;
-        }
-        let p = v[k];
-        let dq = q as f64 - p as f64;
-        *out = dq * dq + f[p];
-    }
-    d
 }
 
 /// A plan from `start` to `goal` for a robot of `radius` (see the module docs).
