@@ -356,10 +356,10 @@ impl PoseGraph {
         Ok(())
     }
 
-    /// The optimiser's variable slot of each landmark: after the node variables, one
-    /// 3-wide slot per landmark (its third entry an identity with no gradient, so that
-    /// every block stays 3 x 3).
-    pub(crate) fn point_slots(&self, index: &[usize]) -> usize {
+    /// The optimiser's slot of landmark 0 (the number of node variables in `index`):
+    /// landmark `p` has slot `first + p`, 3 wide (its third entry an identity with no
+    /// gradient, so that every block stays 3 x 3).
+    pub(crate) fn first_point_slot(&self, index: &[usize]) -> usize {
         index.iter().filter(|&&i| i != usize::MAX).count()
     }
 

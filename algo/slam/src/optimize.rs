@@ -167,7 +167,7 @@ impl PoseGraph {
             }
         }
         let index = self.variables();
-        let npose = self.point_slots(&index);
+        let npose = self.first_point_slot(&index);
         let nvars = npose + self.points.len();
         let mut entries = Vec::with_capacity(6 * nvars + 9 * self.edges.len());
         for k in 0..nvars {
@@ -240,7 +240,7 @@ impl PoseGraph {
         index: &[usize],
         lambda: f64,
     ) -> Result<(Vec<f64>, Vec<f64>, usize)> {
-        let npose = self.point_slots(index);
+        let npose = self.first_point_slot(index);
         let nvars = npose + self.points.len();
         let mut diag = vec![Matrix3::<f64>::zeros(); nvars];
         let mut b = vec![0.0; 3 * nvars];
@@ -366,24 +366,8 @@ impl PoseGraph {
             let factor = pattern.factorize(&values)?;
             factor.solve(&mut b);
             let saved = self.poses.clone();
-            let mut step = 0.0f64;
-            for (node, &k) in index.iter().enumerate() {
-                if k == usize::MAX {
-                    continue;
-                }
-                let d = Vector3::new(-b[3 * k], -b[3 * k + 1], -b[3 * k + 2]);
-                step = step.max(d.amax());
-                let v = to_vector(&self.poses[node]) + d;
-                self.poses[node] = crate::se2::pose(v.x, v.y, wrap_angle(v.z));
-            }
             let saved_points = self.points.clone();
-            let npose = self.point_slots(&index);
-            for (p, xy) in self.points.iter_mut().enumerate() {
-                let k = npose + p;
-                let d = nalgebra::Vector2::new(-b[3 * k], -b[3 * k + 1]);
-                step = step.max(d.amax());
-                *xy += d;
-            }
+            let step = self.apply_step(&index, &b, -1.0);
             let (new_cost, new_w) = self.cost(config.kernel);
             if !new_cost.is_finite() {
                 return Err(SlamError::NotFinite {
@@ -480,19 +464,7 @@ impl PoseGraph {
                 + 0.5 * self.quadratic_form(index, &h));
             let saved = self.poses.clone();
             let saved_points = self.points.clone();
-            for (node, &k) in index.iter().enumerate() {
-                if k == usize::MAX {
-                    continue;
-                }
-                let v = to_vector(&self.poses[node])
-                    + Vector3::new(h[3 * k], h[3 * k + 1], h[3 * k + 2]);
-                self.poses[node] = crate::se2::pose(v.x, v.y, wrap_angle(v.z));
-            }
-            let npose = self.point_slots(index);
-            for (p, xy) in self.points.iter_mut().enumerate() {
-                let k = npose + p;
-                *xy += nalgebra::Vector2::new(h[3 * k], h[3 * k + 1]);
-            }
+            let step = self.apply_step(index, &h, 1.0);
             let (new_cost, new_w) = self.cost(config.kernel);
             if !new_cost.is_finite() {
                 self.poses = saved;
@@ -507,7 +479,6 @@ impl PoseGraph {
             } else {
                 -1.0
             };
-            let step = max_norm(&h);
             if rho > 0.0 {
                 let decrease = cost - new_cost;
                 cost = new_cost;
@@ -537,6 +508,29 @@ impl PoseGraph {
         Ok(report)
     }
 
+    /// Moves every variable by `scale` times its entries of `d` (nodes additively on
+    /// (x, y, theta), the heading wrapped; landmarks on (x, y)); returns the largest move.
+    fn apply_step(&mut self, index: &[usize], d: &[f64], scale: f64) -> f64 {
+        let mut step = 0.0f64;
+        for (node, &k) in index.iter().enumerate() {
+            if k == usize::MAX {
+                continue;
+            }
+            let dv = Vector3::new(d[3 * k], d[3 * k + 1], d[3 * k + 2]) * scale;
+            step = step.max(dv.amax());
+            let v = to_vector(&self.poses[node]) + dv;
+            self.poses[node] = crate::se2::pose(v.x, v.y, wrap_angle(v.z));
+        }
+        let first = self.first_point_slot(index);
+        for (p, xy) in self.points.iter_mut().enumerate() {
+            let k = first + p;
+            let dv = nalgebra::Vector2::new(d[3 * k], d[3 * k + 1]) * scale;
+            step = step.max(dv.amax());
+            *xy += dv;
+        }
+        step
+    }
+
     /// `v^T H v` for the Gauss-Newton `H` (with the stored robust weights), from the edges'
     /// Jacobians: `sum w (J_a v_a + J_b v_b)^T Omega (J_a v_a + J_b v_b)` plus the priors.
     fn quadratic_form(&self, index: &[usize], v: &[f64]) -> f64 {
@@ -555,7 +549,7 @@ impl PoseGraph {
             let jv = ja * at(index[e.from]) + jb * at(index[e.to]);
             total += w * jv.dot(&(e.information * jv));
         }
-        let npose = self.point_slots(index);
+        let npose = self.first_point_slot(index);
         for pe in &self.point_edges {
             let (_, jp, jl) = point_error(&self.poses[pe.pose], &self.points[pe.point], pe);
             let jv = jp * at(index[pe.pose]) + jl * at(npose + pe.point);
