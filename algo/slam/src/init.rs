@@ -70,6 +70,26 @@ impl System {
         }
     }
 
+    /// Adds the 2 x 2 block `blk` at block row `a`, block column `b` (`a <= b`).
+    fn add_block2(&mut self, a: usize, b: usize, blk: &Matrix2<f64>) {
+        for r in 0..2 {
+            for c in 0..2 {
+                let (row, col) = (2 * a + r, 2 * b + c);
+                if row == col {
+                    self.values[row] += blk[(r, c)];
+                } else {
+                    self.add(row, col, blk[(r, c)]);
+                }
+            }
+        }
+    }
+
+    /// Adds `v` to the right-hand side of block `a`.
+    fn add_g2(&mut self, a: usize, v: Vector2<f64>) {
+        self.g[2 * a] += v.x;
+        self.g[2 * a + 1] += v.y;
+    }
+
     fn solve(mut self) -> Result<Vec<f64>> {
         if self.n == 0 {
             return Ok(vec![]);
@@ -241,44 +261,24 @@ impl PoseGraph {
             let m = to_vector(&e.measurement);
             let t = rm * Vector2::new(m.x, m.y);
             let (i, j) = (var[e.from], var[e.to]);
-            let add_block = |sys: &mut System, a: usize, b: usize, blk: &Matrix2<f64>| {
-                for r in 0..2 {
-                    for cc in 0..2 {
-                        let (row, col) = (2 * a + r, 2 * b + cc);
-                        if row == col {
-                            sys.values[row] += blk[(r, cc)];
-                        } else {
-                            sys.add(row, col, blk[(r, cc)]);
-                        }
-                    }
-                }
-            };
             match (i != usize::MAX, j != usize::MAX) {
                 (true, true) => {
-                    add_block(&mut pos, i, i, &w);
-                    add_block(&mut pos, j, j, &w);
-                    let (lo, hi) = (i.min(j), i.max(j));
-                    add_block(&mut pos, lo, hi, &(-w));
-                    let g = w * t;
-                    pos.g[2 * i] -= g.x;
-                    pos.g[2 * i + 1] -= g.y;
-                    pos.g[2 * j] += g.x;
-                    pos.g[2 * j + 1] += g.y;
+                    pos.add_block2(i, i, &w);
+                    pos.add_block2(j, j, &w);
+                    pos.add_block2(i.min(j), i.max(j), &(-w));
+                    pos.add_g2(i, -(w * t));
+                    pos.add_g2(j, w * t);
                 }
                 (true, false) => {
                     // p_j known: (p_i - (p_j - t))^T W (...)
-                    add_block(&mut pos, i, i, &w);
+                    pos.add_block2(i, i, &w);
                     let pj = at(e.to);
-                    let g = w * (Vector2::new(pj.x, pj.y) - t);
-                    pos.g[2 * i] += g.x;
-                    pos.g[2 * i + 1] += g.y;
+                    pos.add_g2(i, w * (Vector2::new(pj.x, pj.y) - t));
                 }
                 (false, true) => {
-                    add_block(&mut pos, j, j, &w);
+                    pos.add_block2(j, j, &w);
                     let pi = at(e.from);
-                    let g = w * (Vector2::new(pi.x, pi.y) + t);
-                    pos.g[2 * j] += g.x;
-                    pos.g[2 * j + 1] += g.y;
+                    pos.add_g2(j, w * (Vector2::new(pi.x, pi.y) + t));
                 }
                 (false, false) => {}
             }
@@ -295,38 +295,26 @@ impl PoseGraph {
                 .try_inverse()
                 .ok_or_else(|| SlamError::Singular("a prior's position covariance".into()))?;
             let m = to_vector(&p.mean);
-            let g = w * Vector2::new(m.x, m.y);
-            for r in 0..2 {
-                for cc in 0..2 {
-                    let (row, col) = (2 * i + r, 2 * i + cc);
-                    if row == col {
-                        pos.values[row] += w[(r, cc)];
-                    } else {
-                        pos.add(row, col, w[(r, cc)]);
-                    }
-                }
-            }
-            pos.g[2 * i] += g.x;
-            pos.g[2 * i + 1] += g.y;
+            pos.add_block2(i, i, &w);
+            pos.add_g2(i, w * Vector2::new(m.x, m.y));
         }
         let xy = pos.solve()?;
-        for i in 0..n {
-            let k = var[i];
-            if k == usize::MAX {
-                continue;
-            }
-            let p = pose(xy[2 * k], xy[2 * k + 1], wrap_angle(theta[i]));
-            if !crate::se2::is_finite(&p) {
-                return Err(SlamError::NotFinite {
-                    what: "rotation-first initial estimate".into(),
-                });
-            }
+        let placed: Vec<(usize, crate::se2::Pose2)> = (0..n)
+            .filter(|&i| var[i] != usize::MAX)
+            .map(|i| {
+                (
+                    i,
+                    pose(xy[2 * var[i]], xy[2 * var[i] + 1], wrap_angle(theta[i])),
+                )
+            })
+            .collect();
+        if !placed.iter().all(|(_, p)| crate::se2::is_finite(p)) {
+            return Err(SlamError::NotFinite {
+                what: "rotation-first initial estimate".into(),
+            });
         }
-        for i in 0..n {
-            let k = var[i];
-            if k != usize::MAX {
-                self.poses[i] = pose(xy[2 * k], xy[2 * k + 1], wrap_angle(theta[i]));
-            }
+        for (i, p) in placed {
+            self.poses[i] = p;
         }
         // Landmarks: the mean of their observations from the placed poses.
         let mut sum = vec![(nalgebra::Vector2::zeros(), 0usize); self.points.len()];
