@@ -252,10 +252,8 @@ pub struct Navigator {
     yielding_to: Option<String>,
     /// Since when the conflict of the current yield has been gone (s).
     clear_since: Option<f64>,
-    /// Making way: for whom, along which path (its last point is the goal), since when (s).
+    /// Making way, while it lasts.
     making_way: Option<MakeWayPlan>,
-    /// Making way: the least path left to the goal (m) and when (s).
-    make_way_best: (f64, f64),
     /// The teammate I failed to make way for, and when (s).
     gave_up: Option<(String, f64)>,
     /// Since when I have been in a waiting cycle of three or more (s).
@@ -311,7 +309,6 @@ impl Navigator {
             yielding_to: None,
             clear_since: None,
             making_way: None,
-            make_way_best: (f64::INFINITY, 0.0),
             gave_up: None,
             cycle_since: None,
             last_safety: SafetyAction::None,
@@ -628,39 +625,38 @@ impl Navigator {
         let (mut v, mut w);
         match decision {
             RightOfWay::Yield(to) | RightOfWay::MakeWay(to)
-                if self.making_way.as_ref().is_some_and(|m| m.0 == to) =>
+                if self.making_way.as_ref().is_some_and(|m| m.to == to) =>
             {
                 // Keep driving to the make-way point.
-                let (_, path, since) = self.making_way.clone().expect("checked");
-                let goal = *path.last().expect("a make-way path has its goal");
-                let (left, carrot) = along(&path, (pose.x, pose.y));
+                let mut plan = self.making_way.take().expect("checked");
+                let goal = *plan.path.last().expect("a make-way path has its goal");
+                let (left, carrot) = along(&plan.path, (pose.x, pose.y));
                 // Turning towards the path counts as progress: a robot nose to nose with a
                 // teammate turns in place (slowly, near it) before it moves at all.
                 let effort = left + MAKE_WAY_TURN_WEIGHT * heading_error(pose, carrot);
-                if effort < self.make_way_best.0 - 0.1 {
-                    self.make_way_best = (effort, t);
+                if effort < plan.best.0 - 0.1 {
+                    plan.best = (effort, t);
                 }
                 let reached = left < 0.12;
-                if !reached && t - self.make_way_best.1 > MAKE_WAY_PATIENCE {
+                if !reached && t - plan.best.1 > MAKE_WAY_PATIENCE {
                     // Stuck: say so (blocked by the teammate) and leave it to give room.
                     out.event = Some(format!(
                         "cannot make way for {to} (no closer to ({:.2}, {:.2}) in {:.1} s): \
                          waiting for it to give room",
                         goal.0,
                         goal.1,
-                        t - since
+                        t - plan.since
                     ));
                     self.gave_up = Some((to.clone(), t));
-                    self.making_way = None;
                     (v, w) = (0.0, 0.0);
                     out.state = NavState::Blocked;
-                } else if reached || t - since > make_way_time(&path) {
-                    self.making_way = None;
+                } else if reached || t > plan.until {
                     (v, w) = (0.0, 0.0);
                     out.state = NavState::Yielding;
                 } else {
-                    (v, w) = self.drive_to(pose, carrot, &path, true, t);
+                    (v, w) = self.drive_to(pose, carrot, &plan.path, true, t);
                     out.state = NavState::MakingWay;
+                    self.making_way = Some(plan);
                 }
                 self.stats.yield_time += dt;
                 self.yielding_to = Some(to.clone());
@@ -688,11 +684,15 @@ impl Navigator {
                             "{to} is blocked by me: making way to ({:.2}, {:.2}), {left:.1} m away",
                             g.0, g.1
                         ));
-                        self.make_way_best =
-                            (left + MAKE_WAY_TURN_WEIGHT * heading_error(pose, carrot), t);
                         self.recovery = None;
                         (v, w) = self.drive_to(pose, carrot, &path, true, t);
-                        self.making_way = Some((to.clone(), path, t));
+                        self.making_way = Some(MakeWayPlan {
+                            to: to.clone(),
+                            until: t + make_way_time(&path),
+                            best: (left + MAKE_WAY_TURN_WEIGHT * heading_error(pose, carrot), t),
+                            path,
+                            since: t,
+                        });
                         out.state = NavState::MakingWay;
                     }
                     None => {
@@ -954,8 +954,20 @@ fn make_way_time(path: &[(f64, f64)]) -> f64 {
     8.0 + len / 0.15
 }
 
-/// Making way: for whom, along which path (its last point is the goal), since when (s).
-type MakeWayPlan = (String, Vec<(f64, f64)>, f64);
+/// Making way for a teammate.
+#[derive(Debug, Clone)]
+struct MakeWayPlan {
+    /// For whom.
+    to: String,
+    /// Along which path (its last point is the goal).
+    path: Vec<(f64, f64)>,
+    /// Since when (s).
+    since: f64,
+    /// Until when at most ([`make_way_time`] after `since`, s).
+    until: f64,
+    /// The least effort so far (path left, m, plus the turn weighted) and when (s).
+    best: (f64, f64),
+}
 
 #[cfg(test)]
 mod tests;
