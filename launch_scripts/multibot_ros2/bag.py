@@ -4,6 +4,9 @@ recorder or by `ros2 bag record` (mcap or sqlite3). `record` is the launcher's r
 rosbag2 chooses them. `play` publishes the recorded CDR bytes unchanged,
 each topic with its recorded QoS (latched topics replay latched), at the recorded pace times
 `--rate`, and with `--clock` publishes /clock from the bag's time line, as rosbag2 does."""
+import os
+import re
+import signal
 import time
 from pathlib import Path
 
@@ -94,9 +97,6 @@ def record(topics=(), all_topics=False, regex=None, exclude_regex=None, output=N
     minus `-x` ones; hidden names (a token starting with '_') only with --include-hidden-topics.
     New topics are taken as they appear. Log times: receipt in wall time, or with
     --use-sim-time simulated time (a message's header stamp, else the last /clock)."""
-    import re
-    import signal
-
     from multibot_launch.observer import Observer
     from multibot_launch.record import Recorder
     if not (topics or all_topics or regex):
@@ -117,7 +117,6 @@ def record(topics=(), all_topics=False, regex=None, exclude_regex=None, output=N
         chosen = t in topics or ((all_topics or (inc is not None and inc.search(t))) and
                                  (include_hidden or not hidden))
         return bool(chosen) and not (exc is not None and exc.search(t))
-    import os
     obs = Observer(int(os.environ.get("ROS_DOMAIN_ID", "0")), name=f"_ros2bag_record_{os.getpid()}")
     rec = Recorder(out, storage=storage, time_source="sim" if use_sim_time else "wall", select=wanted)
     stop = []

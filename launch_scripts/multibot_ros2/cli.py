@@ -30,7 +30,7 @@ from . import spin as spinning
 from .qos import matching_policies
 
 ROOT = Path(__file__).resolve().parent.parent.parent
-WINDOW_DEFAULT = 10000  # ros2cli's hz window
+WINDOW_DEFAULTS = {"hz": 10000, "bw": 100}  # ros2cli's, per verb
 QOS_NAMES = {"reliability": {"reliable": "RELIABLE", "best_effort": "BEST_EFFORT"},
              "durability": {"volatile": "VOLATILE", "transient_local": "TRANSIENT_LOCAL"}}
 
@@ -215,7 +215,7 @@ def topic_cmd(cli, a):
             from rclpy.parameter import Parameter
             cli.node.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         clock = cli.node.get_clock()
-        stamps = deque(maxlen=a.window)
+        stamps = deque(maxlen=a.window or WINDOW_DEFAULTS["hz"])
         print(f"(rates in {'simulated time, /clock' if sim else 'wall time'})", flush=True)
 
         def cb(_m):
@@ -275,7 +275,7 @@ def topic_bw(cli, a):
         cli.node.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
     clock = cli.node.get_clock()
     now = (lambda: clock.now().nanoseconds * 1e-9) if a.use_sim_time else time.monotonic
-    window = a.window if a.window != WINDOW_DEFAULT else 100  # ros2cli's bw default
+    window = WINDOW_DEFAULTS["bw"] if a.window is None else a.window
     if window <= 0:
         raise SystemExit("error: --window must be a positive integer")
     seen = deque(maxlen=window)  # (time, bytes)
@@ -469,8 +469,9 @@ def parser():
     ap.add_argument("--qos-reliability", choices=["reliable", "best_effort"])
     ap.add_argument("--qos-durability", choices=["volatile", "transient_local"])
     ap.add_argument("--qos-depth", type=int, default=10)
-    ap.add_argument("--window", "-w", type=int, default=WINDOW_DEFAULT,
-                    help=f"hz: samples in the window (default {WINDOW_DEFAULT}); bw: messages (default 100)")
+    ap.add_argument("--window", "-w", type=int, default=None,
+                    help=f"hz: samples in the window (default {WINDOW_DEFAULTS['hz']}); "
+                         f"bw: messages (default {WINDOW_DEFAULTS['bw']})")
     ap.add_argument("--no-use-wildcard", action="store_true", help="param load: leave out the '/**' section")
     ap.add_argument("--use-sim-time", action="store_true",
                     help="hz: measure in /clock time (default when /clock is published); bw, bag record: "
