@@ -225,6 +225,25 @@ impl Costmap {
         found.then(|| self.unwind(&parent, self.idx(goal)))
     }
 
+    /// The passable cell nearest to `cell` (Euclidean, ties to the lowest row then column)
+    /// within `radius` cells, `cell` itself first; `None` if there is none.
+    pub fn nearest_passable(&self, cell: (i64, i64), radius: i64) -> Option<(i64, i64)> {
+        let mut best: Option<((i64, i64), i64)> = None;
+        for dy in -radius..=radius {
+            for dx in -radius..=radius {
+                let d2 = dx * dx + dy * dy;
+                let c = (cell.0 + dx, cell.1 + dy);
+                if d2 <= radius * radius
+                    && self.passable(c.0, c.1)
+                    && best.is_none_or(|(_, b)| d2 < b)
+                {
+                    best = Some((c, d2));
+                }
+            }
+        }
+        best.map(|(c, _)| c)
+    }
+
     /// Dijkstra from `start`: cost to every cell (cells; infinity if unreachable) and parents.
     pub fn dijkstra(&self, start: (i64, i64)) -> DistanceField {
         let n = self.width * self.height;
@@ -328,6 +347,27 @@ mod tests {
             }
         }
         false
+    }
+
+    #[test]
+    fn the_nearest_passable_cell_known_answers() {
+        // 5 x 3, passable only at (4, 0) and (1, 2).
+        let mut mask = vec![false; 15];
+        mask[4] = true;
+        mask[2 * 5 + 1] = true;
+        let cm = Costmap::from_mask(5, 3, mask).unwrap();
+        assert_eq!(cm.nearest_passable((4, 0), 0), Some((4, 0)));
+        assert_eq!(cm.nearest_passable((1, 1), 1), Some((1, 2)));
+        // A diagonal neighbour is sqrt(2) away: outside a radius of 1, inside one of 2.
+        assert_eq!(cm.nearest_passable((3, 1), 1), None);
+        assert_eq!(cm.nearest_passable((3, 1), 2), Some((4, 0)));
+        assert_eq!(cm.nearest_passable((2, 0), 1), None);
+        assert_eq!(
+            cm.nearest_passable((2, 0), 2),
+            Some((4, 0)),
+            "2 cells, before (1, 2) at 2.24"
+        );
+        assert_eq!(cm.nearest_passable((-9, -9), 3), None);
     }
 
     #[test]

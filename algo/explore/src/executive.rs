@@ -27,7 +27,11 @@
 //!   as seen (Burgard et al.'s discounting: a candidate is worth only what nobody else is
 //!   about to reveal), and candidates whose goal lies within `team_radius` of a teammate's
 //!   goal are ranked after all others (robots do not chase the same frontier unless
-//!   nothing else is left).
+//!   nothing else is left). The frontier is also divided by the teammates' current
+//!   positions (MinPos, Bautin et al. 2012): a candidate nearer, along the path on the same
+//!   map, to a teammate than to this robot belongs to that teammate's region and ranks after
+//!   this robot's own, so the robots fan out from a common start instead of taking turns
+//!   in one doorway. Within each group the paper's utility keeps its order ([`deconflict`]).
 
 use crate::error::{check, positive, Result};
 use crate::grid::ProbabilityGrid;
@@ -51,6 +55,10 @@ pub struct ExecutiveConfig {
     pub early_failure: f64,
     /// Goals within this distance of a teammate's goal are ranked last (m); 2.
     pub team_radius: f64,
+    /// A candidate nearer to `n` teammates than to this robot (a teammate's region) is worth
+    /// `region_weight^n` of its utility in the ranking ([`region_value`]); 0.5. 1 ignores the
+    /// teammates' positions (the papers' order), near 0 is MinPos's strict division.
+    pub region_weight: f64,
     /// A new cycle keeps the current goal unless another candidate's utility is higher by
     /// this share of the current one's magnitude; 0 (always the best: no commitment).
     pub switch_margin: f64,
@@ -68,6 +76,7 @@ impl Default for ExecutiveConfig {
             progress_timeout: 6.0,
             early_failure: 10.0,
             team_radius: 2.0,
+            region_weight: 0.5,
             switch_margin: 0.0,
             commit_radius: 1.0,
         }
@@ -86,6 +95,11 @@ impl ExecutiveConfig {
             self.team_radius >= 0.0 && self.team_radius.is_finite(),
             "team_radius",
             || format!("must be finite and >= 0, got {}", self.team_radius),
+        )?;
+        check(
+            self.region_weight > 0.0 && self.region_weight <= 1.0,
+            "region_weight",
+            || format!("must be in (0, 1], got {}", self.region_weight),
         )?;
         check(
             self.switch_margin >= 0.0 && self.switch_margin.is_finite(),
@@ -370,8 +384,9 @@ impl Executive {
     }
 
     /// One planning cycle at `t`: plans with what `teammate_goals` will reveal discounted
-    /// ([`Planner::plan_claimed`]), ranks candidates near those goals last, and starts the
-    /// best candidate (or no action). Errors only on invalid input.
+    /// and the frontier divided by the `teammate_positions` ([`Planner::plan_team`]),
+    /// orders the candidates for the team ([`deconflict`]), and starts the best candidate
+    /// (or no action). Errors only on invalid input.
     pub fn cycle(
         &mut self,
         t: f64,
@@ -379,14 +394,16 @@ impl Executive {
         robot: &RobotEstimate,
         nodes: &[NodeEstimate],
         teammate_goals: &[(f64, f64)],
+        teammate_positions: &[(f64, f64)],
     ) -> Result<&PlanResult> {
-        let mut result = self
-            .planner
-            .plan_claimed(grid, robot, nodes, teammate_goals)?;
+        let mut result =
+            self.planner
+                .plan_team(grid, robot, nodes, teammate_goals, teammate_positions)?;
         deconflict(
             &mut result.candidates,
             teammate_goals,
             self.config.team_radius,
+            self.config.region_weight,
         );
         let here = (robot.pose.translation.x, robot.pose.translation.y);
         settle_reached(
@@ -466,22 +483,45 @@ pub fn settle_reached(
     candidates.extend(old);
 }
 
-/// Stable partition: candidates farther than `radius` from every teammate goal first (in
-/// their order), then the others (in their order).
-pub fn deconflict(candidates: &mut Vec<Candidate>, teammate_goals: &[(f64, f64)], radius: f64) {
-    if teammate_goals.is_empty() || radius <= 0.0 {
-        return;
+/// A candidate's utility for the team: worth `weight` of itself per teammate nearer to its
+/// goal (a positive utility is multiplied by `weight^n`, a negative one, a cost such as the
+/// nearest frontier's minus path length, divided by it).
+pub fn region_value(utility: f64, nearer_teammates: usize, weight: f64) -> f64 {
+    let f = weight.powi(nearer_teammates.min(i32::MAX as usize) as i32);
+    if utility >= 0.0 {
+        utility * f
+    } else {
+        utility / f
     }
+}
+
+/// The team's order: first the candidates farther than `radius` from every teammate goal,
+/// then the others (a claimed neighbourhood only when nothing else is left); within each, by
+/// [`region_value`] (best first, the shorter path on a tie). With `region_weight` 1 that is the
+/// paper's utility order; as it goes to 0, each robot takes the best frontier of its own
+/// region (no teammate nearer) whatever a teammate's region holds, and MinPos's strict
+/// division. In between, a frontier of a teammate's region wins only by a clear margin: a
+/// robot does not cross the building for what a teammate is nearer to, nor circle in a
+/// room for leftovers while a region worth far more lies unclaimed.
+pub fn deconflict(
+    candidates: &mut [Candidate],
+    teammate_goals: &[(f64, f64)],
+    radius: f64,
+    region_weight: f64,
+) {
     let near = |c: &Candidate| {
-        teammate_goals
-            .iter()
-            .any(|g| (g.0 - c.goal.0).hypot(g.1 - c.goal.1) <= radius)
+        radius > 0.0
+            && teammate_goals
+                .iter()
+                .any(|g| (g.0 - c.goal.0).hypot(g.1 - c.goal.1) <= radius)
     };
-    let (far, close): (Vec<Candidate>, Vec<Candidate>) = std::mem::take(candidates)
-        .into_iter()
-        .partition(|c| !near(c));
-    candidates.extend(far);
-    candidates.extend(close);
+    let value = |c: &Candidate| region_value(c.utility, c.nearer_teammates, region_weight);
+    candidates.sort_by(|a, b| {
+        near(a)
+            .cmp(&near(b))
+            .then(value(b).total_cmp(&value(a)))
+            .then(a.length.total_cmp(&b.length))
+    });
 }
 
 #[cfg(test)]
@@ -529,7 +569,7 @@ mod tests {
         let mut e = exec();
         assert!(e.cycle_due(0.0));
         let g = room();
-        let r = e.cycle(0.0, &g, &robot(1.0, 1.5), &[], &[]).unwrap();
+        let r = e.cycle(0.0, &g, &robot(1.0, 1.5), &[], &[], &[]).unwrap();
         assert_eq!(r.status, crate::Status::Exploring);
         let a = e.action().unwrap().clone();
         assert!(
@@ -551,11 +591,11 @@ mod tests {
         // the robot to the spot it stands on, and goals reached before rank last.
         let mut e = exec();
         let g = room();
-        e.cycle(0.0, &g, &robot(1.0, 1.5), &[], &[]).unwrap();
+        e.cycle(0.0, &g, &robot(1.0, 1.5), &[], &[], &[]).unwrap();
         let first = e.action().unwrap().goal;
         assert_eq!(e.on_position(3.0, first), Progress::Reached);
         assert_eq!(e.reached_goals(), &[first]);
-        e.cycle(3.0, &g, &robot(first.0, first.1), &[], &[])
+        e.cycle(3.0, &g, &robot(first.0, first.1), &[], &[], &[])
             .unwrap();
         let second = e.action().unwrap().goal;
         let d = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).hypot(a.1 - b.1);
@@ -565,7 +605,7 @@ mod tests {
         );
         // Back at the start, the first goal (still the nearest frontier) ranks after the
         // other region's.
-        e.cycle(6.0, &g, &robot(1.0, 1.5), &[], &[]).unwrap();
+        e.cycle(6.0, &g, &robot(1.0, 1.5), &[], &[], &[]).unwrap();
         let plan = e.last_plan().unwrap();
         let last = plan.candidates.iter().rposition(|c| d(c.goal, first) < 0.3);
         let fresh = plan.candidates.iter().position(|c| d(c.goal, first) >= 0.3);
@@ -591,7 +631,7 @@ mod tests {
     fn no_progress_fails_over_to_the_next_best_then_blacklists() {
         let mut e = exec();
         let g = room();
-        e.cycle(0.0, &g, &robot(1.0, 1.5), &[], &[]).unwrap();
+        e.cycle(0.0, &g, &robot(1.0, 1.5), &[], &[], &[]).unwrap();
         let first = e.action().unwrap().clone();
         let n = e.last_plan().unwrap().candidates.len();
         assert_eq!(e.on_position(0.0, (1.0, 1.5)), Progress::Running);
@@ -606,7 +646,7 @@ mod tests {
         assert_eq!(e.failures(), 1);
         // A late failure: no fallback, a cycle, the goal blacklisted.
         let mut e = exec();
-        e.cycle(0.0, &g, &robot(1.0, 1.5), &[], &[]).unwrap();
+        e.cycle(0.0, &g, &robot(1.0, 1.5), &[], &[], &[]).unwrap();
         e.on_position(0.0, (1.0, 1.5));
         e.on_position(5.0, (1.0, 1.5));
         // Progress at 5 s, then none until 20 s (after early_failure).
@@ -621,7 +661,7 @@ mod tests {
     fn a_blocked_path_is_replanned_or_dropped() {
         let mut e = exec();
         let mut g = room();
-        e.cycle(0.0, &g, &robot(0.5, 1.5), &[], &[]).unwrap();
+        e.cycle(0.0, &g, &robot(0.5, 1.5), &[], &[], &[]).unwrap();
         let v0 = e.action().unwrap().version;
         assert!(!e.check_path(&g, 1.0, (0.5, 1.5)), "nothing changed");
         // A wall across the room with a gap at the top: replanned through the gap.
@@ -656,7 +696,7 @@ mod tests {
         let mut e = Executive::new(pc, ExecutiveConfig::default()).unwrap();
         let g = room();
         let r = robot(1.0, 1.5);
-        let free = e.cycle(0.0, &g, &r, &[], &[]).unwrap().clone();
+        let free = e.cycle(0.0, &g, &r, &[], &[], &[]).unwrap().clone();
         let best = free.candidates[0].clone();
         let plain = e.planner.plan(&g, &r, &[]).unwrap();
         assert_eq!(
@@ -691,7 +731,7 @@ mod tests {
     fn a_higher_ranked_teammates_nearby_goal_makes_a_cycle_due() {
         let mut e = exec();
         let g = room();
-        e.cycle(0.0, &g, &robot(1.0, 1.5), &[], &[]).unwrap();
+        e.cycle(0.0, &g, &robot(1.0, 1.5), &[], &[], &[]).unwrap();
         let goal = e.action().unwrap().goal;
         assert!(!e.cycle_due(1.0));
         assert!(
@@ -708,7 +748,8 @@ mod tests {
         // Replanned with that claim: its re-announcements (or a goal moved a little within
         // the same region) make no new cycle, whatever goal the plan kept.
         let claim = (goal.0, goal.1 + 0.5);
-        e.cycle(2.0, &g, &robot(1.0, 1.5), &[], &[claim]).unwrap();
+        e.cycle(2.0, &g, &robot(1.0, 1.5), &[], &[claim], &[])
+            .unwrap();
         assert!(!e.cycle_due(2.5));
         assert!(!e.on_teammate_goal(claim, true));
         assert!(!e.on_teammate_goal((claim.0 + 0.3, claim.1 - 0.3), true));
@@ -726,6 +767,61 @@ mod tests {
         assert!(e.on_teammate_goal((now.0 + ux, now.1 + uy), true));
     }
 
+    /// A 10 m x 1.5 m corridor at 5 cm, walls along both sides, known free from x = 1 m to
+    /// x = 9 m and unknown at both ends: two frontier regions, 8 m apart.
+    fn corridor() -> ProbabilityGrid {
+        let (w, h) = (200, 30);
+        let mut p = vec![0.1; w * h];
+        for j in 0..h {
+            for i in 0..w {
+                if j == 0 || j == h - 1 {
+                    p[j * w + i] = 0.95;
+                } else if !(20..180).contains(&i) {
+                    p[j * w + i] = 0.5;
+                }
+            }
+        }
+        ProbabilityGrid::new(w, h, 0.05, (0.0, 0.0), p).unwrap()
+    }
+
+    #[test]
+    fn each_robot_takes_the_frontier_of_its_own_region() {
+        // Alone at x = 5.5 the nearest frontier is the east end (3.5 m against 4.5 m). With a
+        // teammate at x = 8 the east end is its region (1 m away): this robot goes west,
+        // though the west end is farther. A teammate with no passable cell near it (off the
+        // map's edge, far outside it, at NaN) is nearer to nothing.
+        let g = corridor();
+        let me = robot(5.5, 0.75);
+        let mut e = exec();
+        let alone = e.cycle(0.0, &g, &me, &[], &[], &[]).unwrap().clone();
+        assert!(alone.best().unwrap().goal.0 > 8.0, "{:?}", alone.best());
+        assert!(alone.candidates.iter().all(|c| c.nearer_teammates == 0));
+        let mut e = exec();
+        let team = e
+            .cycle(0.0, &g, &me, &[], &[], &[(8.0, 0.75)])
+            .unwrap()
+            .clone();
+        let best = team.best().unwrap();
+        assert!(best.goal.0 < 2.0, "west end: {best:?}");
+        assert_eq!(best.nearer_teammates, 0);
+        let east = team.candidates.iter().find(|c| c.goal.0 > 8.0).unwrap();
+        assert_eq!(east.nearer_teammates, 1);
+        // Teammates at both ends: the nearer of the two regions' teammates counts once
+        // each; this robot is nearest to neither, so the utility order decides.
+        let mut e = exec();
+        let both = e
+            .cycle(0.0, &g, &me, &[], &[], &[(8.0, 0.75), (2.0, 0.75)])
+            .unwrap()
+            .clone();
+        assert!(both.candidates.iter().all(|c| c.nearer_teammates == 1));
+        assert!(both.best().unwrap().goal.0 > 8.0);
+        for odd in [(5.5, -0.5), (50.0, 0.75), (f64::NAN, 0.75)] {
+            let mut e = exec();
+            let r = e.cycle(0.0, &g, &me, &[], &[], &[odd]).unwrap().clone();
+            assert!(r.best().unwrap().goal.0 > 8.0, "teammate at {odd:?}");
+        }
+    }
+
     #[test]
     fn candidates_near_teammate_goals_go_last() {
         let c = |x: f64| Candidate {
@@ -738,14 +834,52 @@ mod tests {
             sigma: None,
             alpha: None,
             closures: 0,
+            nearer_teammates: 0,
         };
         let mut v = vec![c(1.0), c(2.0), c(5.0), c(9.0)];
-        deconflict(&mut v, &[(1.5, 0.0)], 1.0);
+        deconflict(&mut v, &[(1.5, 0.0)], 1.0, 0.5);
         let order: Vec<f64> = v.iter().map(|c| c.goal.0).collect();
         assert_eq!(order, vec![5.0, 9.0, 1.0, 2.0]);
         let mut w = vec![c(1.0), c(2.0)];
-        deconflict(&mut w, &[], 1.0);
+        deconflict(&mut w, &[], 1.0, 0.5);
         assert_eq!(w[0].goal.0, 1.0);
+        // Regions: utility (here positive) times 0.5 per nearer teammate; a claimed
+        // neighbourhood after all of them, whatever its value.
+        let r = |x: f64, u: f64, n: usize| Candidate {
+            utility: u,
+            nearer_teammates: n,
+            ..c(x)
+        };
+        let mut v = vec![
+            r(1.0, 100.0, 1), // 50
+            r(2.0, 60.0, 0),  // 60
+            r(3.0, 300.0, 2), // 75
+            r(4.0, 40.0, 0),  // 40
+            r(5.0, 900.0, 0), // claimed
+        ];
+        deconflict(&mut v, &[(5.0, 0.0)], 0.5, 0.5);
+        let order: Vec<f64> = v.iter().map(|c| c.goal.0).collect();
+        assert_eq!(order, vec![3.0, 2.0, 1.0, 4.0, 5.0]);
+        // Weight 1: the utility order; a tiny weight: the own region first.
+        deconflict(&mut v, &[], 0.5, 1.0);
+        let order: Vec<f64> = v.iter().map(|c| c.goal.0).collect();
+        assert_eq!(order, vec![5.0, 3.0, 1.0, 2.0, 4.0]);
+        deconflict(&mut v, &[], 0.5, 1e-3);
+        let order: Vec<f64> = v.iter().map(|c| c.goal.0).collect();
+        assert_eq!(order, vec![5.0, 2.0, 4.0, 1.0, 3.0]);
+        // Costs (negative utilities, the nearest frontier): divided, so a teammate's region
+        // counts as twice as far per nearer teammate.
+        assert_eq!(region_value(-3.0, 1, 0.5), -6.0);
+        assert_eq!(region_value(-3.0, 0, 0.5), -3.0);
+        assert_eq!(region_value(8.0, 3, 0.5), 1.0);
+        for bad in [0.0, -0.5, 1.5, f64::NAN] {
+            assert!(ExecutiveConfig {
+                region_weight: bad,
+                ..Default::default()
+            }
+            .validate()
+            .is_err());
+        }
         assert!(ExecutiveConfig {
             team_radius: f64::NAN,
             ..Default::default()
@@ -766,6 +900,7 @@ mod tests {
             sigma: None,
             alpha: None,
             closures: 0,
+            nearer_teammates: 0,
         };
         let cfg = ExecutiveConfig {
             switch_margin: 0.25,

@@ -25,7 +25,7 @@ pub mod utility;
 pub use costmap::{Costmap, CostmapConfig, DistanceField};
 pub use entropy::{alpha_from_sigma, pose_entropy, renyi, renyi_gain, shannon, Optimality};
 pub use error::{ExploreError, Result};
-pub use executive::{deconflict, Action, Executive, ExecutiveConfig, Progress};
+pub use executive::{deconflict, region_value, Action, Executive, ExecutiveConfig, Progress};
 pub use frontier::{frontier_cells, frontier_regions, FrontierConfig, FrontierRegion};
 pub use grid::{CellState, CellThresholds, ProbabilityGrid};
 pub use planner::{

@@ -5,7 +5,7 @@
 use multibot_slam::Pose2;
 use nalgebra::Matrix3;
 
-use crate::costmap::{Costmap, CostmapConfig};
+use crate::costmap::{Costmap, CostmapConfig, DistanceField};
 use crate::error::{check, ExploreError, Result};
 use crate::frontier::{frontier_regions, region_goal, FrontierConfig};
 use crate::grid::{CellState, CellThresholds, ProbabilityGrid};
@@ -117,6 +117,9 @@ pub struct Candidate {
     pub alpha: Option<f64>,
     /// Potential loop closures in the prediction.
     pub closures: usize,
+    /// Teammates nearer to its goal than this robot along their paths on the same map
+    /// (0: the goal lies in this robot's share of the frontier; see [`Planner::plan_team`]).
+    pub nearer_teammates: usize,
 }
 
 /// What the planner concluded.
@@ -282,6 +285,24 @@ impl Planner {
         nodes: &[NodeEstimate],
         claims: &[(f64, f64)],
     ) -> Result<PlanResult> {
+        self.plan_team(grid, robot, nodes, claims, &[])
+    }
+
+    /// [`Planner::plan_claimed`] that also counts, per candidate, the teammates at
+    /// `teammates` (m, their current positions) whose path to its goal on the same map is
+    /// shorter than this robot's: the division of the frontier into the robots' regions of
+    /// MinPos (Bautin, Simonin and Charpillet, ICTAI 2012), a Voronoi partition by path
+    /// distance. A teammate whose cell is blocked on the map (a robot's cell next to a
+    /// wall lies in the inflation) starts from the nearest passable cell within
+    /// `start_free_radius`; one with none, or outside the map, is nearer to nothing.
+    pub fn plan_team(
+        &mut self,
+        grid: &ProbabilityGrid,
+        robot: &RobotEstimate,
+        nodes: &[NodeEstimate],
+        claims: &[(f64, f64)],
+        teammates: &[(f64, f64)],
+    ) -> Result<PlanResult> {
         let sensor = self.config.sensor;
         let thresholds = self.config.thresholds;
         self.scratch.claim(grid, &thresholds, &sensor, claims);
@@ -320,6 +341,13 @@ impl Planner {
         }
         let cm = Costmap::build(grid, &t, &self.config.costmap, rc);
         let field = cm.dijkstra(rc);
+        let reach = (self.config.costmap.start_free_radius / grid.resolution()).ceil() as i64;
+        let team_fields: Vec<_> = teammates
+            .iter()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .filter_map(|&(tx, ty)| cm.nearest_passable(grid.cell_of(tx, ty), reach))
+            .map(|c| cm.dijkstra(c))
+            .collect();
         let mut goals = vec![];
         for r in &regions {
             if self.blacklisted(r.mean) {
@@ -407,6 +435,7 @@ impl Planner {
                 sigma: e.sigma,
                 alpha: e.alpha,
                 closures: prediction.closures,
+                nearer_teammates: nearer(&team_fields, g, field.cost(g.0, g.1)),
             });
         }
         candidates.sort_by(|a, b| {
@@ -420,7 +449,14 @@ impl Planner {
             regions: regions.len(),
         })
     }
+}
 
+/// How many of the teammates' distance fields reach cell `g` for less than `mine`.
+fn nearer(fields: &[DistanceField], g: (i64, i64), mine: f64) -> usize {
+    fields.iter().filter(|f| f.cost(g.0, g.1) < mine).count()
+}
+
+impl Planner {
     /// SLAM nodes with their structure (occupied cells in a square of half-side
     /// `structure_radius` around them, by a summed-area table). Nodes with NaN are dropped.
     fn structure(&self, grid: &ProbabilityGrid, nodes: &[NodeEstimate]) -> Vec<SlamNode> {

@@ -311,7 +311,7 @@ pub fn run(
             pose: estimate,
             covariance: est.covariance,
         };
-        let status = exec.cycle(t, &grid, &robot, &nodes, &[])?.status;
+        let status = exec.cycle(t, &grid, &robot, &nodes, &[], &[])?.status;
         rec.planning_seconds += clock() - t0;
         rec.final_status = Some(status);
         rec.explored
