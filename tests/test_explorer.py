@@ -193,6 +193,48 @@ def test_bad_maps_and_poses_give_a_clear_status(ros):
     assert explorer.poll() is None
 
 
+def test_a_frontier_nearer_to_a_teammate_is_left_to_it(ros):
+    """Division of the frontier by the teammates' poses: in a 10 m corridor unknown at both
+    ends, robot1 at x = 5.5 alone heads for the east end (the nearer); with robot2 at x = 8
+    the east end is robot2's region and robot1 goes west. A stale teammate pose, a NaN one
+    and one in another frame are ignored with a warning (robot1 takes the east end again)."""
+    explorer = ros.start("multibot_explorer", "--ros-args", "-r", "__ns:=/robot1", "-p", "utility:=nearest",
+                         "-p", "replan_period:=1.0", "-p", "team:=[robot2]")
+    ros.wait_node("explorer", "/robot1")
+    statuses = []
+    ros.node.create_subscription(ExplorationStatus, "/robot1/exploration/status", statuses.append, RELIABLE)
+    maps = ros.node.create_publisher(OccupancyGrid, "/robot1/map", LATCHED)
+    poses = ros.node.create_publisher(PoseWithCovarianceStamped, "/robot1/slam/pose", RELIABLE)
+    mate = ros.node.create_publisher(PoseWithCovarianceStamped, "/robot2/slam/pose", RELIABLE)
+    ros.wait_for(lambda: all(p.get_subscription_count() > 0 for p in (maps, poses, mate)),
+                 what="the explorer's subscriptions")
+    corridor = ["#" * 100] + ["?" * 10 + "." * 80 + "?" * 10] * 13 + ["#" * 100]
+    maps.publish(grid_msg(corridor))
+    ros.spin(0.5)
+
+    def goal_x(t, teammate=None):
+        if teammate is not None:
+            mate.publish(teammate)
+            ros.spin(0.5)
+        n = len(statuses)
+        poses.publish(pose_msg(5.5, 0.75, t))
+        ros.wait_for(lambda: len(statuses) > n and statuses[-1].message.startswith("goal ("),
+                     what=f"a planning cycle at t {t}")
+        return float(statuses[-1].message.split("(")[1].split(",")[0])
+
+    assert goal_x(2.0) > 8.0, statuses[-1].message
+    assert goal_x(4.0, pose_msg(8.0, 0.75, 4.0)) < 2.0, statuses[-1].message
+    assert goal_x(6.0) < 2.0, "2 s old: still robot2's region"
+    assert goal_x(20.0) > 8.0, "16 s old: stale"
+    assert goal_x(22.0, pose_msg(float("nan"), 0.75, 22.0)) > 8.0
+    assert goal_x(24.0, pose_msg(8.0, 0.75, 24.0, frame="robot2/odom")) > 8.0
+    assert goal_x(26.0, pose_msg(8.0, 0.75, 26.0)) < 2.0, "a good pose again"
+    ros.wait_for(lambda: all(w in output(explorer) for w in ("pose is 16.0 s from mine", "robot2's pose ignored",
+                                                              "frame 'robot2/odom'")),
+                 what="warnings for the stale, NaN and wrong-frame teammate poses")
+    assert explorer.poll() is None
+
+
 def test_bad_parameters_are_refused():
     r = subprocess.run([binary("multibot_explorer"), "--ros-args", "-p", "utility:=bogus"],
                        capture_output=True, text=True, timeout=30)

@@ -26,6 +26,10 @@
     plan_spacing: 0.25
     # Seconds without 0.2 m of progress along the path that make the goal a failure; 6.
     progress_timeout: 6.0
+    # A frontier nearer (along the path) to `n` teammates than to this robot is a teammate's
+    # region and worth `region_weight^n` of its utility in the ranking (a cost such as the
+    # nearest frontier's is divided by it); 0.5. 1 ignores the teammates' positions.
+    region_weight: 0.5
     # Seconds between planning cycles while a goal is pursued; 8.
     replan_period: 8.0
     # Goal commitment: a cycle keeps the current goal unless another candidate's utility is
@@ -33,8 +37,16 @@
     # the papers; 0.25 was tried against goals of close utility taking turns, see README).
     switch_margin: 0.0
     # Other robots' namespaces (e.g. `[robot2, robot3]`): their `goal` topics are read and
-    # frontiers within `team_radius` of those goals are ranked last.
+    # frontiers within `team_radius` of those goals are ranked last; their poses
+    # (`team_pose_topic`) divide the frontier: a frontier nearer (along the path on the map) to
+    # a teammate than to this robot is its region and ranks after this robot's own.
     team: []
+    # A teammate's pose older than this (s, message time, against this robot's own pose) is
+    # ignored with a warning: no region is left to a robot that went silent; 5.
+    team_pose_timeout: 5.0
+    # The teammates' pose topic under their namespace (PoseWithCovarianceStamped in the map
+    # frame); `slam/pose`.
+    team_pose_topic: "slam/pose"
     # Goals within this distance of a teammate's goal are ranked last (m); 2.
     team_radius: 2.0
     # Use the /clock topic's time (simulated) instead of the system clock; the timers and

@@ -22,10 +22,22 @@ pub struct Config {
     /// The map frame (the map, the pose and the plan must be in it).
     pub map_frame: String,
     /// Other robots' namespaces (e.g. `[robot2, robot3]`): their `goal` topics are read and
-    /// frontiers within `team_radius` of those goals are ranked last.
+    /// frontiers within `team_radius` of those goals are ranked last; their poses
+    /// (`team_pose_topic`) divide the frontier: a frontier nearer (along the path on the map)
+    /// to a teammate than to this robot is its region and ranks after this robot's own.
     pub team: Vec<String>,
+    /// The teammates' pose topic under their namespace (PoseWithCovarianceStamped in the map
+    /// frame); `slam/pose`.
+    pub team_pose_topic: String,
+    /// A teammate's pose older than this (s, message time, against this robot's own pose)
+    /// is ignored with a warning: no region is left to a robot that went silent; 5.
+    pub team_pose_timeout: f64,
     /// Goals within this distance of a teammate's goal are ranked last (m); 2.
     pub team_radius: f64,
+    /// A frontier nearer (along the path) to `n` teammates than to this robot is a teammate's
+    /// region and worth `region_weight^n` of its utility in the ranking (a cost such as the
+    /// nearest frontier's is divided by it); 0.5. 1 ignores the teammates' positions.
+    pub region_weight: f64,
     /// Seconds between planning cycles while a goal is pursued; 8.
     pub replan_period: f64,
     /// Distance to the goal that counts as reached (m); 0.3.
@@ -59,7 +71,10 @@ impl Default for Config {
             covariance: "full".into(),
             map_frame: "map".into(),
             team: vec![],
+            team_pose_topic: "slam/pose".into(),
+            team_pose_timeout: 5.0,
             team_radius: e.team_radius,
+            region_weight: e.region_weight,
             replan_period: e.replan_period,
             goal_tolerance: e.goal_tolerance,
             progress_timeout: e.progress_timeout,
@@ -118,6 +133,7 @@ impl Config {
             progress_timeout: self.progress_timeout,
             early_failure: self.early_failure,
             team_radius: self.team_radius,
+            region_weight: self.region_weight,
             switch_margin: self.switch_margin,
             ..ExecutiveConfig::default()
         }
@@ -165,6 +181,16 @@ impl NodeConfig for Config {
         )?;
         require(!self.map_frame.is_empty(), "map_frame", "must not be empty")?;
         require_namespace_names(&self.team, "team")?;
+        require(
+            !self.team_pose_topic.is_empty() && !self.team_pose_topic.starts_with('/'),
+            "team_pose_topic",
+            "must be a relative topic name (under each teammate's namespace)",
+        )?;
+        require(
+            self.team_pose_timeout > 0.0 && self.team_pose_timeout.is_finite(),
+            "team_pose_timeout",
+            "must be a positive number",
+        )?;
         require(
             self.plan_spacing > 0.0 && self.plan_spacing.is_finite(),
             "plan_spacing",

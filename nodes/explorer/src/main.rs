@@ -1,7 +1,8 @@
 //! `multibot_explorer`: one robot's exploration planner (`multibot-explore`). Subscribes
 //! `map` (nav_msgs/OccupancyGrid, latched), `slam/pose` (geometry_msgs/PoseWithCovarianceStamped)
 //! and `slam/pose_graph` (multibot_msgs/PoseGraph, for the predicted covariance), and the
-//! teammates' `goal`s; publishes `plan` (nav_msgs/Path, latched; empty = stop), `goal`
+//! teammates' `goal`s and poses (`team_pose_topic`, dividing the frontier between the
+//! robots); publishes `plan` (nav_msgs/Path, latched; empty = stop), `goal`
 //! (geometry_msgs/PoseStamped), `frontiers` (visualization_msgs/MarkerArray) and
 //! `exploration/status` (multibot_msgs/ExplorationStatus: state, reason, candidates with
 //! their utilities, sigma, alpha, explored share).
@@ -36,6 +37,10 @@ use config::Config;
 /// dashboards see the state even when nothing happens.
 const STATUS_PERIOD: Duration = Duration::from_secs(1);
 
+/// A new goal farther than this from the last one is logged (m): frontier goals creep as the
+/// map grows, and every periodic cycle republishes.
+const GOAL_LOG_DISTANCE: f64 = 0.5;
+
 struct Node {
     cfg: Config,
     /// This robot's name (the namespace's last part): the fixed order between teammates.
@@ -48,10 +53,14 @@ struct Node {
     robot: Option<(f64, RobotEstimate)>,
     last_t: f64,
     teammates: BTreeMap<String, (f64, f64)>,
+    /// The teammates' latest positions (stamp s, (x, y) m).
+    team_poses: BTreeMap<String, (f64, (f64, f64))>,
     plan_pub: Publisher<Path>,
     goal_pub: Publisher<PoseStamped>,
     frontiers_pub: Publisher<MarkerArray>,
     status_pub: Publisher<ExplorationStatus>,
+    /// The goal last published (logged when it moves by more than `GOAL_LOG_DISTANCE`).
+    last_goal: Option<(f64, f64)>,
     /// Version of the action last published (0: none yet).
     published: u64,
     /// Whether the last published plan was the empty (stop) one.
@@ -133,6 +142,50 @@ impl Node {
         self.teammates.insert(robot, (x, y));
     }
 
+    fn on_teammate_pose(&mut self, robot: String, m: PoseWithCovarianceStamped) {
+        let p = &m.pose.pose.position;
+        let t = m.header.stamp.as_secs_f64();
+        if !(p.x.is_finite() && p.y.is_finite() && t.is_finite()) {
+            self.warnings.warn(
+                &format!("team pose nan {robot}"),
+                format!("{robot}'s pose ignored: non-finite position or stamp"),
+            );
+            return;
+        }
+        if m.header.frame_id != self.cfg.map_frame {
+            self.warnings.warn(
+                &format!("team pose frame {robot}"),
+                format!(
+                    "{robot}'s pose ignored: in frame '{}', not '{}'",
+                    m.header.frame_id, self.cfg.map_frame
+                ),
+            );
+            return;
+        }
+        self.team_poses.insert(robot, (t, (p.x, p.y)));
+    }
+
+    /// The teammates' positions recent at `t` (a stale one is warned about and left out).
+    fn team_positions(&mut self, t: f64) -> Vec<(f64, f64)> {
+        let mut out = vec![];
+        for (robot, &(stamp, pos)) in &self.team_poses {
+            let age = t - stamp;
+            if age.abs() <= self.cfg.team_pose_timeout {
+                out.push(pos);
+            } else {
+                self.warnings.warn(
+                    &format!("team pose age {robot}"),
+                    format!(
+                        "{robot}'s pose is {age:.1} s from mine (over team_pose_timeout {:.1} s): \
+                         its region is not left to it",
+                        self.cfg.team_pose_timeout
+                    ),
+                );
+            }
+        }
+        out
+    }
+
     fn on_pose(&mut self, m: PoseWithCovarianceStamped) {
         if !self.frame_ok(&m.header.frame_id, "slam/pose") {
             return;
@@ -159,6 +212,7 @@ impl Node {
             self.exec.reset(false);
             self.grid = None;
             self.nodes.clear();
+            self.team_poses.clear();
             self.published = 0;
         }
         self.last_t = t;
@@ -206,10 +260,11 @@ impl Node {
     fn cycle(&mut self, t: f64, robot: &RobotEstimate) {
         let grid = self.grid.take().expect("cycle needs a map");
         let teammates: Vec<(f64, f64)> = self.teammates.values().copied().collect();
+        let positions = self.team_positions(t);
         let started = Instant::now();
         let result = tokio::task::block_in_place(|| {
             self.exec
-                .cycle(t, &grid, robot, &self.nodes, &teammates)
+                .cycle(t, &grid, robot, &self.nodes, &teammates, &positions)
                 .cloned()
         });
         let took = started.elapsed().as_secs_f64();
@@ -243,6 +298,33 @@ impl Node {
             Some(a) if a.version != self.published => {
                 self.published = a.version;
                 self.stopped = false;
+                let moved = self
+                    .last_goal
+                    .is_none_or(|g| (g.0 - a.goal.0).hypot(g.1 - a.goal.1) > GOAL_LOG_DISTANCE);
+                if moved {
+                    let c = self
+                        .exec
+                        .last_plan()
+                        .and_then(|p| p.candidates.get(a.candidate));
+                    log::info!(
+                        "new goal ({:.2}, {:.2}){}",
+                        a.goal.0,
+                        a.goal.1,
+                        c.map(|c| format!(
+                            ", {:.1} m away, utility {:.3}, candidate {} of {}, {}",
+                            c.length,
+                            c.utility,
+                            a.candidate + 1,
+                            self.exec.last_plan().map_or(0, |p| p.candidates.len()),
+                            match c.nearer_teammates {
+                                0 => "my region".to_string(),
+                                n => format!("{n} teammates nearer"),
+                            }
+                        ))
+                        .unwrap_or_default()
+                    );
+                }
+                self.last_goal = Some(a.goal);
                 let header = self.header();
                 // The plan first: the controller ignores a goal equal to its plan's end.
                 let _ = self.plan_pub.publish(convert::path(
@@ -256,6 +338,7 @@ impl Node {
             }
             None if !self.stopped => {
                 self.stopped = true;
+                self.last_goal = None;
                 self.published = 0;
                 let _ = self.plan_pub.publish(Path {
                     header: self.header(),
@@ -276,12 +359,16 @@ impl Node {
                 (
                     ExplorationStatus::STATE_EXPLORING,
                     format!(
-                        "goal ({:.2}, {:.2}), {:.1} m away, of {} candidates in {} regions ({:.0} ms)",
+                        "goal ({:.2}, {:.2}), {:.1} m away, of {} candidates in {} regions{} ({:.0} ms)",
                         b.goal.0,
                         b.goal.1,
                         b.length,
                         r.candidates.len(),
                         r.regions,
+                        match b.nearer_teammates {
+                            0 => String::new(),
+                            n => format!(" (mine are done: {n} teammates are nearer to it)"),
+                        },
                         took * 1e3
                     ),
                 )
@@ -382,6 +469,11 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         |robot| format!("/{robot}/goal"),
         qos::reliable(10),
     )?;
+    let mut team_pose = ros.subscribe_each::<PoseWithCovarianceStamped>(
+        &cfg.team,
+        |robot| format!("/{robot}/{}", cfg.team_pose_topic),
+        qos::reliable(10),
+    )?;
     let name = ros.robot_name();
     let mut node = Node {
         name,
@@ -392,11 +484,13 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         robot: None,
         last_t: f64::NEG_INFINITY,
         teammates: BTreeMap::new(),
+        team_poses: BTreeMap::new(),
         plan_pub: ros.publisher("plan", qos::latched())?,
         goal_pub: ros.publisher("goal", qos::reliable(10))?,
         frontiers_pub: ros.publisher("frontiers", qos::reliable(1))?,
         status_pub: ros.publisher("exploration/status", qos::reliable(10))?,
         published: 0,
+        last_goal: None,
         stopped: false,
         status: ExplorationStatus {
             state: ExplorationStatus::STATE_WAITING_FOR_MAP,
@@ -422,6 +516,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
             m = graph.recv() => node.on_graph(m),
             m = pose.recv() => node.on_pose(m),
             Some((r, m)) = rx.recv() => node.on_teammate_goal(r, *m),
+            Some((r, m)) = team_pose.recv() => node.on_teammate_pose(r, *m),
             _ = tick.tick() => node.tick(),
         }
     }
