@@ -117,6 +117,12 @@ def share_at(m, t):
     return before[-1] if before else 0.0
 
 
+def time_to(m, share):
+    """First time (s) the run's explored share reached `share`, None if it never did."""
+    hist = m["exploration"]["history"] if m.get("exploration") else []
+    return next((h["t"] for h in hist if h["share"] >= share - 1e-9), None)
+
+
 def run_one(world_opt, poses, seed, n, a, out_dir, label, duration=None):
     robots = [{"name": f"robot{i + 1}", "x": p[0], "y": p[1], "yaw": p[2], "drive": "dynamic",
                "high_level": i == 0} for i, p in enumerate(poses[:n])]
@@ -165,7 +171,7 @@ def main():
     for world in a.worlds.split(","):
         rows = []
         print(f"\n{world}:")
-        print("  seed  explored 30/60/90/120 s      contacts w/r  recov  yields  stall  sep m   t95   redund  single60  x1@60")
+        print("  seed  explored 30/60/90/120 s      contacts w/r  recov  yields  stall  sep m   t95   redund  single60  x1@60  speedup")
         for seed in range(a.first_seed, a.first_seed + a.seeds):
             world_opt, poses = starts_for(world, seed, out_dir)
             team = run_one(world_opt, poses, seed, 3, a, out_dir, f"{world}-{seed}-team")
@@ -181,26 +187,32 @@ def main():
             sh[-1] = final
             s60 = share_at(single, 60) if single else None
             ratio = (sh[1] / s60) if s60 else None
+            # The same area in less time: what one robot had at 60 s, how much sooner the team
+            # had it (a ratio of shares cannot reach 2 once one robot passes half the building).
+            t_team = time_to(team, s60) if s60 else None
+            speedup = (60.0 / t_team) if t_team else None
             row = {"seed": seed, "shares": sh, "contacts_wall": nv.get("contacts_wall", 0),
                    "contacts_robot": nv.get("contacts_robot", 0),
                    "recoveries": sum((p.get("recoveries") or 0) for p in per.values()),
                    "yields": sum((p.get("yields") or 0) for p in per.values()),
                    "longest_stall_s": nv.get("longest_stall_s", 0.0), "min_separation_m": nv.get("min_separation_m"),
                    "time_to_95_s": nv.get("time_to_95_s"), "redundant_coverage": nv.get("redundant_coverage"),
-                   "single_60": s60, "ratio_60": ratio, "run": str(out_dir / f"{world}-{seed}-team")}
+                   "single_60": s60, "ratio_60": ratio,
+                   "team_time_to_single_60_s": t_team, "speedup_60": speedup, "run": str(out_dir / f"{world}-{seed}-team")}
             rows.append(row)
             f = lambda v, fmt: "   -  " if v is None else fmt.format(v)  # noqa: E731
             print(f"  {seed:4d}  " + " ".join(f"{100 * s:5.1f}" for s in sh) +
                   f"   {row['contacts_wall']:4d} {row['contacts_robot']:3d}  {row['recoveries']:5d}  {row['yields']:6d}"
                   f"  {row['longest_stall_s']:5.0f}  {f(row['min_separation_m'], '{:5.2f}')}  "
                   f"{f(row['time_to_95_s'], '{:5.0f}')}  {f(row['redundant_coverage'], '{:5.2f}')}   "
-                  f"{f(s60 and 100 * s60, '{:6.1f}')}   {f(ratio, '{:4.2f}')}", flush=True)
+                  f"{f(s60 and 100 * s60, '{:6.1f}')}   {f(ratio, '{:4.2f}')}   {f(speedup, '{:4.2f}')}", flush=True)
         ok = [r for r in rows if r]
         results[world] = rows
         if not ok:
             continue
         finals = [r["shares"][-1] for r in ok]
         ratios = [r["ratio_60"] for r in ok if r["ratio_60"] is not None]
+        speedups = [r["speedup_60"] for r in ok if r.get("speedup_60") is not None]
         contacts = sum(r["contacts_wall"] + r["contacts_robot"] for r in ok)
         stall = max(r["longest_stall_s"] for r in ok)
         target = TARGETS.get(world, 0.85)
@@ -209,7 +221,9 @@ def main():
               f"contacts {contacts} (target 0: {'met' if contacts == 0 else 'NOT met'}); longest stall {stall:.0f} s "
               f"(target <= 15 s: {'met' if stall <= 15 else 'NOT met'})" +
               (f"; team / single at 60 s min {min(ratios):.2f} (target >= 2: {'met' if min(ratios) >= 2 else 'NOT met'})"
-               if ratios else "") + f"; {len(rows) - len(ok)} failed runs")
+               if ratios else "") +
+              (f"; the single robot's 60 s area {min(speedups):.2f}x sooner at least" if speedups else "") +
+              f"; {len(rows) - len(ok)} failed runs")
     (out_dir / "results.json").write_text(json.dumps(results, indent=2))
     print(f"\nresults: {out_dir / 'results.json'}")
 
