@@ -39,6 +39,7 @@ use multibot_msgs::multibot_msgs::NavigationStatus;
 use multibot_msgs::nav_msgs::{OccupancyGrid, Odometry, Path};
 use multibot_msgs::sensor_msgs::LaserScan;
 use multibot_msgs::std_msgs::{Float64MultiArray, Header, MultiArrayDimension, MultiArrayLayout};
+use multibot_ros::PublishOrWarn;
 use multibot_ros::{qos, Clock, RosNode, StampGate, Warnings};
 use nalgebra::Isometry2;
 use ros2_client::Publisher;
@@ -490,7 +491,7 @@ impl Node {
             } else {
                 (reference.v, reference.yaw_rate)
             };
-            let _ = p.publish(twist(stamp.clone(), v, w));
+            p.publish_or_warn("cmd_vel", twist(stamp.clone(), v, w));
             self.publish_errors(stamp, [0.0, 0.0]);
             return;
         }
@@ -498,7 +499,7 @@ impl Node {
             Ok(e) => {
                 let u = e.as_array();
                 if let Some(p) = &self.effort {
-                    let _ = p.publish(effort_msg(u));
+                    p.publish_or_warn("wheel_effort", effort_msg(u));
                 }
                 self.publish_errors(stamp, u);
             }
@@ -531,7 +532,8 @@ impl Node {
                 .collect(),
             data_offset: 0,
         };
-        let _ = self.errors.publish(Float64MultiArray { layout, data });
+        self.errors
+            .publish_or_warn("tracking_error", Float64MultiArray { layout, data });
     }
 
     /// Zero effort (or zero velocity), once per stop.
@@ -541,10 +543,10 @@ impl Node {
         }
         self.stopped = true;
         if let Some(p) = &self.effort {
-            let _ = p.publish(effort_msg([0.0, 0.0]));
+            p.publish_or_warn("wheel_effort", effort_msg([0.0, 0.0]));
         }
         if let Some(p) = &self.cmd_vel {
-            let _ = p.publish(twist(Time::default(), 0.0, 0.0));
+            p.publish_or_warn("cmd_vel", twist(Time::default(), 0.0, 0.0));
         }
     }
 

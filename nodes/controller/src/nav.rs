@@ -15,6 +15,7 @@ use multibot_msgs::multibot_msgs::NavigationStatus;
 use multibot_msgs::nav_msgs::{MapMetaData, OccupancyGrid, Path};
 use multibot_msgs::sensor_msgs::LaserScan;
 use multibot_msgs::std_msgs::Header;
+use multibot_ros::PublishOrWarn;
 use multibot_ros::Warnings;
 use nalgebra::Isometry2;
 use ros2_client::Publisher;
@@ -356,7 +357,7 @@ impl NavGlue {
             stalled: s.stalled,
             longest_stall: s.longest_stall,
         };
-        let _ = self.pubs.status.publish(msg);
+        self.pubs.status.publish_or_warn("nav/status", msg);
         let poses = out
             .trajectory
             .iter()
@@ -365,10 +366,13 @@ impl NavGlue {
                 pose: Pose::from(&iso(*p)),
             })
             .collect();
-        let _ = self.pubs.local_plan.publish(Path {
-            header: self.header(t),
-            poses,
-        });
+        self.pubs.local_plan.publish_or_warn(
+            "local_plan",
+            Path {
+                header: self.header(t),
+                poses,
+            },
+        );
     }
 
     fn publish_costmap(&mut self, t: f64) {
@@ -380,19 +384,22 @@ impl NavGlue {
             .iter()
             .map(|&o| if o { 100 } else { 0 })
             .collect();
-        let _ = self.pubs.costmap.publish(OccupancyGrid {
-            header: self.header(t),
-            info: MapMetaData {
-                map_load_time: Time::from_secs_f64(t),
-                resolution: c.config().resolution as f32,
-                width: n as u32,
-                height: n as u32,
-                origin: Pose::from(&Isometry2::new(
-                    nalgebra::Vector2::new(origin.0, origin.1),
-                    0.0,
-                )),
+        self.pubs.costmap.publish_or_warn(
+            "local_costmap",
+            OccupancyGrid {
+                header: self.header(t),
+                info: MapMetaData {
+                    map_load_time: Time::from_secs_f64(t),
+                    resolution: c.config().resolution as f32,
+                    width: n as u32,
+                    height: n as u32,
+                    origin: Pose::from(&Isometry2::new(
+                        nalgebra::Vector2::new(origin.0, origin.1),
+                        0.0,
+                    )),
+                },
+                data,
             },
-            data,
-        });
+        );
     }
 }

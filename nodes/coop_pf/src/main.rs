@@ -25,6 +25,7 @@ use multibot_msgs::multibot_msgs::RelativeObservations;
 use multibot_msgs::nav_msgs::Odometry;
 use multibot_msgs::std_msgs::Header;
 use multibot_ros::tf::{transform_stamped, TfBroadcaster};
+use multibot_ros::PublishOrWarn;
 use multibot_ros::{qos, Clock, RosNode, StampGate, Warnings};
 use nalgebra::{Isometry2, Matrix3, Vector2};
 use rand::SeedableRng;
@@ -382,19 +383,25 @@ impl Node {
         };
         let header = Header::new(stamp.clone(), self.cfg.map_frame.clone());
         let map_from_base = iso(&e.mean);
-        let _ = io.pose.publish(PoseWithCovarianceStamped {
-            header: header.clone(),
-            pose: PoseWithCovariance::planar(&map_from_base, &e.covariance),
-        });
+        io.pose.publish_or_warn(
+            "coop/pose",
+            PoseWithCovarianceStamped {
+                header: header.clone(),
+                pose: PoseWithCovariance::planar(&map_from_base, &e.covariance),
+            },
+        );
         let t = stamp.as_secs_f64();
         if t - io.last_particles >= 1.0 / self.cfg.particles_rate || t < io.last_particles {
             io.last_particles = t;
             if let Ok(f) = self.team.filter(r) {
                 let poses = f.particles().iter().map(|p| Pose::from(&iso(p))).collect();
-                let _ = io.particles.publish(PoseArray {
-                    header: header.clone(),
-                    poses,
-                });
+                io.particles.publish_or_warn(
+                    "coop/particles",
+                    PoseArray {
+                        header: header.clone(),
+                        poses,
+                    },
+                );
             }
         }
         if self.cfg.tf_authority {

@@ -28,6 +28,7 @@ use multibot_msgs::multibot_msgs::{ExplorationStatus, PoseGraph};
 use multibot_msgs::nav_msgs::{OccupancyGrid, Path};
 use multibot_msgs::std_msgs::Header;
 use multibot_msgs::visualization_msgs::MarkerArray;
+use multibot_ros::PublishOrWarn;
 use multibot_ros::{qos, Clock, RosNode, StampGate, Warnings};
 use ros2_client::Publisher;
 
@@ -327,23 +328,24 @@ impl Node {
                 self.last_goal = Some(a.goal);
                 let header = self.header();
                 // The plan first: the controller ignores a goal equal to its plan's end.
-                let _ = self.plan_pub.publish(convert::path(
-                    header.clone(),
-                    &a.path,
-                    self.cfg.plan_spacing,
-                ));
-                let _ = self
-                    .goal_pub
-                    .publish(convert::goal(header, &a.path, a.goal));
+                self.plan_pub.publish_or_warn(
+                    "plan",
+                    convert::path(header.clone(), &a.path, self.cfg.plan_spacing),
+                );
+                self.goal_pub
+                    .publish_or_warn("goal", convert::goal(header, &a.path, a.goal));
             }
             None if !self.stopped => {
                 self.stopped = true;
                 self.last_goal = None;
                 self.published = 0;
-                let _ = self.plan_pub.publish(Path {
-                    header: self.header(),
-                    poses: vec![],
-                });
+                self.plan_pub.publish_or_warn(
+                    "plan",
+                    Path {
+                        header: self.header(),
+                        poses: vec![],
+                    },
+                );
             }
             _ => {}
         }
@@ -434,7 +436,8 @@ impl Node {
 
     fn send_status(&mut self) {
         self.status_sent = Instant::now();
-        let _ = self.status_pub.publish(self.status.clone());
+        self.status_pub
+            .publish_or_warn("exploration/status", self.status.clone());
     }
 
     fn tick(&mut self) {
@@ -455,7 +458,8 @@ impl Node {
         let pc = self.exec.planner().config();
         let regions = frontier_regions(grid, &pc.thresholds, pc.frontier.min_cluster_cells);
         let markers = convert::frontier_markers(self.header(), grid, &regions, &r.candidates);
-        let _ = self.frontiers_pub.publish(MarkerArray { markers });
+        self.frontiers_pub
+            .publish_or_warn("frontiers", MarkerArray { markers });
     }
 }
 

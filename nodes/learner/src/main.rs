@@ -16,6 +16,7 @@ use multibot_learning::{Agent, Brain, Session, TileCoder};
 use multibot_msgs::geometry_msgs::{Point, Pose, PoseStamped, Quaternion};
 use multibot_msgs::multibot_msgs::{GameState, LearningStats};
 use multibot_msgs::std_msgs::Header;
+use multibot_ros::PublishOrWarn;
 use multibot_ros::{qos, require, Invalid, NodeConfig, RosNode, Warnings};
 use multibot_sim::game::Role;
 use nalgebra::Vector2;
@@ -357,7 +358,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
             if me.learn {
                 me.unsaved += 1;
             }
-            let _ = stats.publish(me.stats(m.header.clone()));
+            stats.publish_or_warn("/game/stats", me.stats(m.header.clone()));
             if me.learn && me.trials.is_multiple_of(me.checkpoint_every) {
                 if let Err(e) = me.save() {
                     log::warn!("{e:#}");
@@ -367,22 +368,25 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         }
         match me.agent.act(m.trial_time, &attacker, &defender) {
             Ok(Some(target)) => {
-                let _ = goal.publish(PoseStamped {
-                    header: Header::new(m.header.stamp.clone(), "map"),
-                    pose: Pose {
-                        position: Point {
-                            x: target.x,
-                            y: target.y,
-                            z: 0.0,
-                        },
-                        orientation: Quaternion {
-                            x: 0.0,
-                            y: 0.0,
-                            z: 0.0,
-                            w: 1.0,
+                goal.publish_or_warn(
+                    "goal",
+                    PoseStamped {
+                        header: Header::new(m.header.stamp.clone(), "map"),
+                        pose: Pose {
+                            position: Point {
+                                x: target.x,
+                                y: target.y,
+                                z: 0.0,
+                            },
+                            orientation: Quaternion {
+                                x: 0.0,
+                                y: 0.0,
+                                z: 0.0,
+                                w: 1.0,
+                            },
                         },
                     },
-                });
+                );
             }
             Ok(None) => {}
             Err(e) => warnings.warn("state", format!("game state ignored: {e}")),

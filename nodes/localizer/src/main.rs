@@ -20,6 +20,7 @@ use multibot_msgs::multibot_msgs::LandmarkBearings;
 use multibot_msgs::nav_msgs::Odometry;
 use multibot_msgs::std_msgs::Header;
 use multibot_ros::tf::transform_stamped;
+use multibot_ros::PublishOrWarn;
 use multibot_ros::{qos, Clock, RosNode, StampGate, Warnings};
 use nalgebra::{Isometry2, Vector2};
 use ros2_client::Publisher;
@@ -255,10 +256,10 @@ impl Node {
         let rtls = self.loc.estimate(Method::Rtls);
         let kf = self.loc.estimate(Method::Kf);
         if let Some(e) = &rtls {
-            let _ = self.rtls.publish(msg(e));
+            self.rtls.publish_or_warn("rtls/pose", msg(e));
         }
         if let Some(e) = &kf {
-            let _ = self.kf.publish(msg(e));
+            self.kf.publish_or_warn("kf/pose", msg(e));
         }
         let authority = match self.cfg.tf_authority.as_str() {
             "rtls" => rtls.as_ref(),

@@ -15,6 +15,7 @@ use std::time::{Duration, Instant};
 use multibot_msgs::geometry_msgs::Pose;
 use multibot_msgs::nav_msgs::{MapMetaData, OccupancyGrid};
 use multibot_msgs::std_msgs::Header;
+use multibot_ros::PublishOrWarn;
 use multibot_ros::{
     qos, require, require_namespace_names, ArrayKind, Invalid, NodeConfig, RosNode, Warnings,
 };
@@ -295,7 +296,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
             pending = false;
             last = Instant::now();
             if let Some(m) = tokio::task::block_in_place(|| inputs.merged()) {
-                let _ = publisher.publish(m);
+                publisher.publish_or_warn("the team map", m);
             }
         }
     }

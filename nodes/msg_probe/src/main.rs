@@ -25,6 +25,7 @@ use multibot_msgs::builtin_interfaces::Time;
 use multibot_msgs::registry;
 use multibot_msgs::{RosMessage, RosService};
 use multibot_ros::tf::transform_stamped;
+use multibot_ros::PublishOrWarn;
 use multibot_ros::{qos, require, Invalid, NodeConfig, RosNode, RunTime};
 use nalgebra::{Isometry2, Vector2};
 use serde::{Deserialize, Serialize};
@@ -135,7 +136,7 @@ fn echo<M: RosMessage + Send>(
         node.spawn(async move {
             loop {
                 tick.tick().await;
-                let _ = publisher.publish(msg.clone());
+                publisher.publish_or_warn("a probe sample topic", msg.clone());
             }
         });
     }
@@ -227,7 +228,7 @@ fn main() -> ExitCode {
         loop {
             tokio::select! {
                 t = tick.tick() => {
-                    let _ = now_pub.publish(t.clone());
+                    now_pub.publish_or_warn("probe/now", t.clone());
                     let pose = Isometry2::new(Vector2::new(t.as_secs_f64() - start, 0.0), 0.5);
                     tf.send(vec![transform_stamped(t, &odom, &base, &pose)]);
                 }

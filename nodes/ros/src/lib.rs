@@ -7,6 +7,7 @@
 //!   validation on start-up and on every set through the parameter services).
 //! * [`names`]: namespaces, `~`, remapping.
 //! * [`qos`]: the contract's QoS presets.
+//! * [`publish`]: publishing whose failures are logged (rate-limited), never dropped.
 //! * [`tf`]: `/tf` and `/tf_static` broadcasters.
 //! * [`clock`]: wall or sim time (`use_sim_time` follows `/clock`).
 //! * [`logging`]: stderr and `/rosout`.
@@ -22,6 +23,7 @@ pub mod logging;
 pub mod names;
 pub mod node;
 pub mod params;
+pub mod publish;
 pub mod qos;
 pub mod stamps;
 pub mod tf;
@@ -33,5 +35,6 @@ pub use node::{run, RosNode, Subscriber};
 pub use params::{
     require, require_namespace_names, ArrayKind, Invalid, NoConfig, NodeConfig, RunTime,
 };
+pub use publish::PublishOrWarn;
 pub use stamps::{frame_ok, StampGate, Verdict};
 pub use throttle::Warnings;

@@ -28,6 +28,7 @@ use multibot_msgs::sensor_msgs::{JointState, LaserScan};
 use multibot_msgs::std_msgs::Float64MultiArray;
 use multibot_msgs::std_srvs::{SetBool, SetBoolResponse};
 use multibot_ros::tf::transform_stamped;
+use multibot_ros::PublishOrWarn;
 use multibot_ros::{qos, RosNode, Subscriber, Warnings};
 use multibot_sim::drive::Twist2;
 use multibot_sim::dynamics::WheelParams;
@@ -364,7 +365,7 @@ impl Node {
             attacker_reward: r.rewards.0,
             defender_reward: r.rewards.1,
         };
-        let _ = a.state.publish(msg);
+        a.state.publish_or_warn("/game/state", msg);
         for b in bad {
             self.warn("goal", b);
         }
@@ -407,7 +408,7 @@ impl Node {
                 },
                 duration: r.duration,
             };
-            let _ = self.collisions.publish(msg);
+            self.collisions.publish_or_warn("/sim/collisions", msg);
             if r.duration == 0.0 {
                 let what = if other.is_empty() {
                     "a wall".into()
@@ -467,7 +468,8 @@ impl Node {
 
     fn publish(&mut self) {
         let t = Time::from_secs_f64(self.sim.time());
-        let _ = self.clock.publish(Clock { clock: t.clone() });
+        self.clock
+            .publish_or_warn("/clock", Clock { clock: t.clone() });
         let k = self.tick;
         let step = self.cfg.step;
         let odom_due = k.is_multiple_of(every(self.cfg.odom_rate, step));
@@ -491,22 +493,22 @@ impl Node {
                     r.odometry.pose(),
                 ));
                 let io = &self.io[i];
-                let _ = io.odom.publish(odom);
-                let _ = io.truth.publish(truth);
-                let _ = io.joints.publish(joints);
+                io.odom.publish_or_warn("odom", odom);
+                io.truth.publish_or_warn("ground_truth", truth);
+                io.joints.publish_or_warn("joint_states", joints);
             }
             if let (true, Some(laser)) = (laser_due, r.config.laser) {
                 let mut buf = std::mem::take(&mut self.scan_buf);
                 self.sim.scan(i, &mut buf);
                 let msg = convert::scan_message(&laser, &name, &t, &buf, self.cfg.laser_rate);
                 self.scan_buf = buf;
-                let _ = self.io[i].scan.publish(msg);
+                self.io[i].scan.publish_or_warn("scan", msg);
             }
             if let (true, Some(sensor)) = (lm_due, self.sim.robots()[i].config.bearings) {
                 let (bearings, jitter) = self.sim.bearings(i);
                 let msg =
                     convert::bearings_message(&self.sim, &sensor, &name, &t, jitter, &bearings);
-                let _ = self.io[i].landmarks.publish(msg);
+                self.io[i].landmarks.publish_or_warn("landmarks", msg);
             }
             if rel_due {
                 if let Some(p) = &self.io[i].relative {
@@ -515,7 +517,10 @@ impl Node {
                         .config
                         .relative
                         .expect("high-level robot");
-                    let _ = p.publish(convert::relative_message(&self.sim, &sensor, i, &t, &obs));
+                    p.publish_or_warn(
+                        "relative",
+                        convert::relative_message(&self.sim, &sensor, i, &t, &obs),
+                    );
                 }
             }
         }

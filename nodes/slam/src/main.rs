@@ -29,6 +29,7 @@ use multibot_msgs::sensor_msgs::LaserScan;
 use multibot_msgs::std_msgs::{ColorRGBA, Header};
 use multibot_msgs::visualization_msgs::{Marker, MarkerArray};
 use multibot_ros::tf::{transform_stamped, TfBroadcaster};
+use multibot_ros::PublishOrWarn;
 use multibot_ros::{qos, Clock, RosNode, StampGate, Warnings};
 use multibot_slam::{EdgeKind, OdometryGate, Released, Slam};
 use nalgebra::{Isometry2, Matrix3};
@@ -250,10 +251,13 @@ impl Node {
 
     fn publish_pose(&mut self) {
         if let Ok(Some(e)) = self.slam.pose() {
-            let _ = self.pose_pub.publish(PoseWithCovarianceStamped {
-                header: self.header(),
-                pose: PoseWithCovariance::planar(&e.map_from_base, &e.covariance),
-            });
+            self.pose_pub.publish_or_warn(
+                "slam/pose",
+                PoseWithCovarianceStamped {
+                    header: self.header(),
+                    pose: PoseWithCovariance::planar(&e.map_from_base, &e.covariance),
+                },
+            );
         }
         if self.cfg.tf_authority {
             if let Ok(Some(map_from_odom)) = self.slam.map_from_odom() {
@@ -294,7 +298,7 @@ impl Node {
             return;
         }
         if let Some(m) = self.grid_message() {
-            let _ = self.map_pub.publish(m);
+            self.map_pub.publish_or_warn("map", m);
         }
     }
 
@@ -331,7 +335,8 @@ impl Node {
             marker(1, Marker::LINE_LIST, 0.02, color(0.2, 0.2, 0.2), odo),
             marker(2, Marker::LINE_LIST, 0.03, color(1.0, 0.1, 0.1), loops),
         ];
-        let _ = self.graph_pub.publish(MarkerArray { markers });
+        self.graph_pub
+            .publish_or_warn("slam/graph", MarkerArray { markers });
     }
 
     fn publish_pose_graph(&mut self) {
@@ -374,7 +379,7 @@ impl Node {
                 .collect(),
             edge_weight: g.edge_weights().to_vec(),
         };
-        let _ = self.pose_graph_pub.publish(msg);
+        self.pose_graph_pub.publish_or_warn("slam/pose_graph", msg);
     }
 
     /// Writes `state_file` when `autosave_period` has passed since the last time (message

@@ -14,6 +14,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use multibot_msgs::geometry_msgs::Point;
+use multibot_ros::PublishOrWarn;
 use multibot_ros::{qos, require, Invalid, NodeConfig, RosNode};
 use serde::{Deserialize, Serialize};
 
@@ -89,7 +90,7 @@ async fn probe(mut node: RosNode<Config>, cfg: Config) -> anyhow::Result<()> {
     loop {
         tokio::select! {
             _ = tick.tick() => {
-                let _ = publisher.publish(Point { x: cfg.id as f64, y: seq, z: 0.0 });
+                publisher.publish_or_warn("the probe topic", Point { x: cfg.id as f64, y: seq, z: 0.0 });
                 seq += 1.0;
             }
             Some(j) = rx.recv() => {
