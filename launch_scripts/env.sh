@@ -12,7 +12,7 @@ export RMW_IMPLEMENTATION=${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}
 # DDS stays on this machine unless the user opts in (rclpy side; the Rust nodes read it too).
 export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
 export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-0}
-# Fast DDS socket buffers and transports for large messages (README "DDS performance").
+# Fast DDS socket buffers and transports for large messages (docs/dds.md).
 case "$ROS_AUTOMATIC_DISCOVERY_RANGE" in
   SUBNET|SYSTEM_DEFAULT) _mb_profile=fastdds_network.xml ;;
   *) _mb_profile=fastdds_loopback.xml ;;

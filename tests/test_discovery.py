@@ -6,7 +6,7 @@
 (reader, writer) pair must deliver, and the test checks that at least two probes took a DDS
 participant id >= 12, the case that used to fail.
 
-The failure (README "Known limitations", vendor/README.md): RustDDS announced SPDP over
+The failure (docs/known-issues.md, vendor/README.md): RustDDS announced SPDP over
 loopback only to the well-known ports of participant ids 0..11 (plus participants it had
 already heard from), so two Rust participants that both got an id >= 12 never heard from
 each other and never matched, however long they ran.

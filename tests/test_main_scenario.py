@@ -12,8 +12,9 @@ from conftest import ROOT, next_domain
 
 
 DURATION = 60
-# The share of the office's free space known at 60 s: 0.71-0.83 over bench.sh team's five
-# office seeds (README: the main scenario), less a margin for a loaded CI machine.
+# The share of the office's free space known at 60 s: 0.72-0.77 over bench.sh team's five
+# office seeds with the division of the frontier (0.71-0.83 before it; nodes/controller/README.md),
+# less a margin for a loaded CI machine.
 MIN_SHARE = 0.60
 
 

@@ -146,7 +146,7 @@ def test_mapping_a_loop_in_the_office(ros, tmp_path):
           f"{len(graphs[-1].nodes)} graph nodes, {sum(k == PoseGraph.EDGE_LOOP_CLOSURE for k in graphs[-1].edge_kind)} closures")
     # Measured 0.01-0.32 m over DDS, odometry 0.25-1.9 m: below odometry's unless odometry
     # happened to end close to the truth. The spread between runs is not understood yet (in
-    # process the same loop gives 4-5 cm every time): see README "Known limitations".
+    # process the same loop gives 4-5 cm every time): see docs/known-issues.md.
     assert slam_err < 0.35 and slam_err < max(0.6 * odom_err, 0.1), (slam_err, odom_err)
     # Measured 0.65-0.94 (walls are one cell thick: a 5 cm pose error misses them; the low
     # ones with the large final errors above).

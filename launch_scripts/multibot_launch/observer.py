@@ -101,7 +101,7 @@ class Observer:
         t.sub = self.node.create_subscription(t.cls, t.name, t, t.qos, raw=True)
 
     def rejoin(self):
-        """A fresh participant (see README "Known limitations": an rclpy participant that was
+        """A fresh participant (see docs/known-issues.md: an rclpy participant that was
         already running now and then never lists a Rust node that a later one sees)."""
         self.close()
         self._join()

@@ -21,7 +21,7 @@
 //!   unless another candidate's utility beats it by `switch_margin` of its magnitude. Meant
 //!   for goals of close utility in opposite directions that take turns every cycle (seen
 //!   once in the main scenario: robot1 alternated between a goal 3 m south and one 11 m
-//!   north for 80 s). Measured, it did not clearly help (README), so the default, 0, is the
+//!   north for 80 s). Measured, it did not clearly help (nodes/explorer/README.md), so the default, 0, is the
 //!   plain argmax of the papers.
 //! - Team coordination: what the sensor would see from a teammate's current goal counts
 //!   as seen (Burgard et al.'s discounting: a candidate is worth only what nobody else is

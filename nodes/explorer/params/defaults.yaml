@@ -34,7 +34,8 @@
     replan_period: 8.0
     # Goal commitment: a cycle keeps the current goal unless another candidate's utility is
     # higher by this share of the current one's magnitude; 0 (always the best candidate, as in
-    # the papers; 0.25 was tried against goals of close utility taking turns, see README).
+    # the papers; 0.25 was tried against goals of close utility taking turns, see
+    # nodes/explorer/README.md).
     switch_margin: 0.0
     # Other robots' namespaces (e.g. `[robot2, robot3]`): their `goal` topics are read and
     # frontiers within `team_radius` of those goals are ranked last; their poses

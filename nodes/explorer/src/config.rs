@@ -49,7 +49,8 @@ pub struct Config {
     pub early_failure: f64,
     /// Goal commitment: a cycle keeps the current goal unless another candidate's utility is
     /// higher by this share of the current one's magnitude; 0 (always the best candidate, as
-    /// in the papers; 0.25 was tried against goals of close utility taking turns, see README).
+    /// in the papers; 0.25 was tried against goals of close utility taking turns, see
+    /// nodes/explorer/README.md).
     pub switch_margin: f64,
     /// Clearance from walls on the planning grid (m).
     pub inflation_radius: f64,

@@ -31,7 +31,7 @@ pub struct DdsSettings {
 }
 
 /// Default socket buffers: 4 MiB, enough for several 1 MB maps in flight (the kernel caps
-/// the request at `net.core.rmem_max`; see README "DDS performance").
+/// the request at `net.core.rmem_max`; see docs/dds.md).
 pub const DEFAULT_SOCKET_BUFFER: usize = 4 * 1024 * 1024;
 
 fn parse_size(var: &str, v: &str) -> Result<usize, GlueError> {

@@ -1,4 +1,4 @@
-//! QoS presets of the interface contract (`shared/spec/README.md`). ros2-client's defaults
+//! QoS presets of the interface contract (`docs/contract.md`). ros2-client's defaults
 //! (depth 1, best-effort subscriptions) differ from rclcpp's, so every endpoint names one.
 
 use std::time::Duration;
