@@ -6,6 +6,6 @@ pub mod raycast;
 
 pub use grid::{Cell, Grid, GridError};
 pub use raycast::{
-    cast_dda, cast_dda_cell, cast_dda_dir, cast_dda_dir_cell, fan_directions, vector_available,
-    Kernel, RayBatch, RayCastError, RayCaster, RayCasterConfig,
+    cast_dda, cast_dda_cell, cast_dda_dir, cast_dda_dir_cell, fan_directions, squared_edt,
+    vector_available, Kernel, RayBatch, RayCastError, RayCaster, RayCasterConfig,
 };

@@ -479,83 +479,24 @@ impl LocalCostmap {
 }
 
 /// The squared distance (in cells) from every cell centre of a `width` x `height` grid
-/// (row-major) to the nearest `occupied` cell centre, exactly (Felzenszwalb and
-/// Huttenlocher 2012: columns, then rows); at least [`NO_OBSTACLE`] where there is none.
+/// (row-major) to the nearest `occupied` cell centre, exactly
+/// ([`multibot_grid::squared_edt`], Felzenszwalb and Huttenlocher 2012); [`NO_OBSTACLE`]
+/// where there is none.
 pub(crate) fn squared_distance_transform(
     occupied: &[bool],
     width: usize,
     height: usize,
 ) -> Vec<f64> {
-    let mut g: Vec<f64> = occupied
-        .iter()
-        .map(|&o| if o { 0.0 } else { NO_OBSTACLE })
-        .collect();
-    let m = width.max(height);
-    let mut f = vec![0.0; m];
-    let mut d = vec![0.0; m];
-    let mut v = vec![0usize; m];
-    let mut z = vec![0.0; m + 1];
-    for i in 0..width {
-        for j in 0..height {
-            f[j] = g[j * width + i];
-        }
-        edt_1d(&f[..height], &mut d[..height], &mut v, &mut z);
-        for j in 0..height {
-            g[j * width + i] = d[j];
-        }
-    }
-    for j in 0..height {
-        f[..width].copy_from_slice(&g[j * width..(j + 1) * width]);
-        edt_1d(&f[..width], &mut d[..width], &mut v, &mut z);
-        g[j * width..(j + 1) * width].copy_from_slice(&d[..width]);
+    let mut g = multibot_grid::squared_edt(occupied, width, height);
+    for d in &mut g {
+        *d = d.min(NO_OBSTACLE);
     }
     g
 }
 
-/// [`squared_distance_transform`]'s "no obstacle" value: finite, so that the parabolas'
-/// intersections stay defined.
+/// [`squared_distance_transform`]'s "no obstacle" value: finite, so that callers can add
+/// and compare it.
 pub(crate) const NO_OBSTACLE: f64 = 1e20;
-
-/// 1-D squared distance transform of `f` into `d` (lower envelope of parabolas).
-fn edt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
-    let n = f.len();
-    let mut k = 0usize;
-    v[0] = 0;
-    z[0] = f64::NEG_INFINITY;
-    z[1] = f64::INFINITY;
-    for q in 1..n {
-        loop {
-            let p = v[k];
-            let s =
-                ((f[q] + (q * q) as f64) - (f[p] + (p * p) as f64)) / (2.0 * (q as f64 - p as f64));
-            if s <= z[k] && k > 0 {
-                k -= 1;
-                continue;
-            }
-            if s <= z[k] {
-                // k == 0 and the new parabola dominates from -inf: replace it.
-                v[0] = q;
-                z[0] = f64::NEG_INFINITY;
-                z[1] = f64::INFINITY;
-                break;
-            }
-            k += 1;
-            v[k] = q;
-            z[k] = s;
-            z[k + 1] = f64::INFINITY;
-            break;
-        }
-    }
-    k = 0;
-    for (q, dq) in d.iter_mut().enumerate().take(n) {
-        while z[k + 1] < q as f64 {
-            k += 1;
-        }
-        let p = v[k];
-        let dx = q as f64 - p as f64;
-        *dq = dx * dx + f[p];
-    }
-}
 
 #[cfg(test)]
 mod tests {

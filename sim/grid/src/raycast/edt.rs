@@ -46,7 +46,7 @@ fn edt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
 
 /// Exact squared Euclidean distance (cells) from each cell centre of a `w` x `h` row-major
 /// mask to the nearest `true` cell (`+inf` if none).
-pub(crate) fn squared_edt(mask: &[bool], w: usize, h: usize) -> Vec<f64> {
+pub fn squared_edt(mask: &[bool], w: usize, h: usize) -> Vec<f64> {
     let mut g = vec![0.0; w * h];
     let n = w.max(h);
     let (mut f, mut d) = (vec![0.0; n], vec![0.0; n]);

@@ -31,6 +31,7 @@ mod tests_dir;
 
 pub use batch::{vector_available, RayBatch};
 pub use dda::{cast_dda, cast_dda_cell, cast_dda_dir, cast_dda_dir_cell, UNIT_TOLERANCE};
+pub use edt::squared_edt;
 pub use fan::{fan_directions, FAN_BLOCK};
 pub use fast::{RayCastError, RayCaster, RayCasterConfig};
 pub use kernel::Kernel;
