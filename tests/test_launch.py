@@ -411,3 +411,25 @@ def test_a_node_refusing_its_parameters_is_a_usage_error(tmp_path):
     assert la.wait(60) == 2, la.output
     assert "/sim (multibot_sim" in la.output and "lockstep_timeout" in la.output and "exit status 2" in la.output
     assert not leftover_processes(tmp_path / "run")
+
+
+def test_the_main_scenario_slam_models_the_simulators_odometry_noise(tmp_path):
+    """A params file that makes the simulator's odometry noisier makes every SLAM node model
+    that noise (a SLAM trusting the wheels more than they deserve refuses true closures),
+    unless a section gives the SLAM its own."""
+    sys.path.insert(0, str(ROOT / "launch_scripts"))
+    from multibot_launch import scenario
+
+    def slam_noise(yaml):
+        (tmp_path / "p.yaml").write_text(yaml)
+        sc = scenario.load("explore", params_file=tmp_path / "p.yaml", run_dir=tmp_path / "run")
+        slams = [n for n in sc.nodes if n.binary == "multibot_slam"]
+        assert len(slams) == len(sc.robots) >= 2
+        return {(sc.param(n, "odom_translation_stddev_per_m", None), sc.param(n, "odom_rotation_stddev_per_45deg", None))
+                for n in slams}
+
+    sim = "/sim:\n  ros__parameters:\n    odom_translation_stddev_per_m: 0.12\n    odom_rotation_stddev_per_45deg: 3.0\n"
+    assert slam_noise("launch:\n  duration: 10.0\n") == {(0.05, 1.0)}
+    assert slam_noise(sim) == {(0.12, 3.0)}
+    own = "/**/slam:\n  ros__parameters:\n    odom_translation_stddev_per_m: 0.07\n"
+    assert slam_noise(sim + own) == {(0.07, 3.0)}

@@ -103,7 +103,9 @@ def test_mapping_a_loop_in_the_office(ros, tmp_path):
               "-p", "goal_tolerance:=0.15")
     slam = ros.start("multibot_slam", "--ros-args", "-r", "__ns:=/robot1", "-p", "use_sim_time:=true",
                      "-p", f"initial_x:={START[0]}", "-p", f"initial_y:={START[1]}",
-                     "-p", f"map_file:={tmp_path / 'at_shutdown'}")
+                     "-p", f"map_file:={tmp_path / 'at_shutdown'}",
+                     # The simulator's odometry noise, modelled as it is (see docs/known-issues.md).
+                     "-p", "odom_translation_stddev_per_m:=0.1", "-p", "odom_rotation_stddev_per_45deg:=2.0")
     ros.wait_node("slam", "/robot1")
     truth, odom, est, maps, world, graphs = {}, {}, [], [], [], []
     ros.node.create_subscription(Odometry, "/robot1/ground_truth",
@@ -141,16 +143,23 @@ def test_mapping_a_loop_in_the_office(ros, tmp_path):
     o = odom[t]
     slam_err = math.hypot(e.x - g.x, e.y - g.y)
     odom_err = math.hypot(START[0] + o.x - g.x, START[1] + o.y - g.y)  # start yaw 0
+    # The RMS position errors along the loop (every slam/pose stamp the truth and odometry have).
+    pairs = [(m.pose.pose.position, truth[s], odom[s]) for m in est
+             if (s := stamp(m.header)) in truth and s in odom]
+    slam_rms = math.sqrt(sum((p.x - g.x) ** 2 + (p.y - g.y) ** 2 for p, g, _ in pairs) / len(pairs))
+    odom_rms = math.sqrt(sum((START[0] + o.x - g.x) ** 2 + (START[1] + o.y - g.y) ** 2
+                             for _, g, o in pairs) / len(pairs))
     bac, hits = balanced_accuracy(maps[-1], world[0])
-    print(f"office loop: slam/pose error {slam_err:.3f} m, odometry {odom_err:.3f} m; map BAC {bac:.3f} {hits}; "
+    print(f"office loop: slam/pose error {slam_err:.3f} m (RMS {slam_rms:.3f} m over {len(pairs)} poses), "
+          f"odometry {odom_err:.3f} m (RMS {odom_rms:.3f} m); map BAC {bac:.3f} {hits}; "
           f"{len(graphs[-1].nodes)} graph nodes, {sum(k == PoseGraph.EDGE_LOOP_CLOSURE for k in graphs[-1].edge_kind)} closures")
-    # Measured 0.01-0.32 m over DDS, odometry 0.25-1.9 m: below odometry's unless odometry
-    # happened to end close to the truth. The spread between runs is not understood yet (in
-    # process the same loop gives 4-5 cm every time): see docs/known-issues.md.
-    assert slam_err < 0.35 and slam_err < max(0.6 * odom_err, 0.1), (slam_err, odom_err)
-    # Measured 0.65-0.94 (walls are one cell thick: a 5 cm pose error misses them; the low
-    # ones with the large final errors above).
-    assert bac > 0.6 and hits["free"][0] > 0.9 * hits["free"][1], (bac, hits)
+    # With the odometry noise modelled as the simulator makes it (9 runs): final 0.002-0.107 m,
+    # RMS along the loop 0.050-0.071 m against odometry's 0.69-1.01 m, map BAC 0.913-0.944.
+    # Modelled at half the noise it was 0.01-0.32 m and BAC 0.65-0.94 (closures refused, see
+    # docs/known-issues.md). The odometry's final error can be small by chance (0.006 m once):
+    # the RMS is what is compared with it.
+    assert slam_err < 0.25 and slam_rms < max(0.5 * odom_rms, 0.15), (slam_err, slam_rms, odom_rms)
+    assert bac > 0.85 and hits["free"][0] > 0.9 * hits["free"][1], (bac, hits)
     # The graph markers: nodes (sphere list), odometry edges, loop closures (line lists).
     ms = markers[-1].markers
     assert [(m.ns, m.id, m.type) for m in ms] == [("slam", 0, 7), ("slam", 1, 5), ("slam", 2, 5)]

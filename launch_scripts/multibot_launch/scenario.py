@@ -327,12 +327,17 @@ class Scenario:
     # --- effective parameters -----------------------------------------------------------
     def param(self, spec, name, default):
         """A node's effective value of `name`: -p beats exact sections beats wildcards."""
+        return spec.cli_params.get(name, self.section_param(spec.fqn, name, default))
+
+    def section_param(self, fqn, name, default):
+        """The value of `name` the params-file sections give node `fqn` (exact sections
+        beat wildcards), or `default` where none sets it."""
         value = default
         for wild in (True, False):
             for pattern, params in self.sections:
-                if ("*" in pattern) == wild and pattern_matches(pattern, spec.fqn):
+                if ("*" in pattern) == wild and pattern_matches(pattern, fqn):
                     value = flat(params).get(name, value)
-        return spec.cli_params.get(name, value)
+        return value
 
     def unmatched_sections(self):
         return [p for p, _ in self.sections if not any(pattern_matches(p, n.fqn) for n in self.nodes)]

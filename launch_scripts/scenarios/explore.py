@@ -14,11 +14,15 @@ OPTIONS = {
 }
 
 DONE, NO_REACHABLE_FRONTIER = 2, 3   # multibot_msgs/ExplorationStatus states
+# The simulator's odometry noise parameters (and defaults), which the SLAM models under the
+# same names: a SLAM more confident in the wheels than they deserve refuses true closures.
+ODOM_NOISE = {"odom_translation_stddev_per_m": 0.05, "odom_rotation_stddev_per_45deg": 1.0}
 
 
 def build(sc):
     o = sc.options
-    sc.sim()
+    sim = sc.sim()
+    odom_noise = {k: sc.param(sim, k, d) for k, d in ODOM_NOISE.items()}
     high = [r for r in sc.robots if r.high_level]
     low = [r for r in sc.robots if not r.high_level]
     explorers = []
@@ -28,11 +32,11 @@ def build(sc):
         # Its state (graph and scans) autosaves to maps/ROBOT.slam: a respawned SLAM resumes
         # from it with its map (launch option respawn).
         maps = (sc.run_dir / "maps").resolve()
-        sc.node("multibot_slam", "slam", ns=r.name, params={"initial_x": r.x, "initial_y": r.y, "initial_yaw": r.yaw,
-                                                             "map_dir": str(maps),
-                                                             "state_file": str(maps / f"{r.name}.slam"),
-                                                             "resume": True, "autosave_period": 2.0},
-                wait=["map", "slam/pose"])
+        # It models the simulator's odometry noise unless a section sets its own.
+        slam = {"initial_x": r.x, "initial_y": r.y, "initial_yaw": r.yaw, "map_dir": str(maps),
+                "state_file": str(maps / f"{r.name}.slam"), "resume": True, "autosave_period": 2.0}
+        slam.update({k: v for k, v in odom_noise.items() if sc.section_param(f"/{r.name}/slam", k, None) is None})
+        sc.node("multibot_slam", "slam", ns=r.name, params=slam, wait=["map", "slam/pose"])
         # The navigation layer: the team map as its static layer, the teammates' nav/status
         # for the right of way.
         mates = [t.name for t in sc.robots if t is not r]

@@ -7,6 +7,7 @@ use std::collections::BinaryHeap;
 
 use multibot_sim::drive::Twist2;
 use multibot_sim::grid::Grid;
+use multibot_sim::odometry::OdometryNoise;
 use multibot_sim::sim::{RobotConfig, Sim};
 use multibot_sim::World;
 
@@ -31,6 +32,8 @@ pub struct Scenario {
     pub seed: u64,
     /// Clearance kept from walls by the path planner (m).
     pub clearance: f64,
+    /// The robot's odometry noise (the spec's by default).
+    pub odometry: OdometryNoise,
 }
 
 impl Scenario {
@@ -55,6 +58,7 @@ impl Scenario {
             scan_every: 2,
             seed,
             clearance: 0.35,
+            odometry: OdometryNoise::default(),
         }
     }
 
@@ -72,6 +76,7 @@ impl Scenario {
             scan_every: 2,
             seed,
             clearance: 0.3,
+            odometry: OdometryNoise::default(),
         }
     }
 }
@@ -127,7 +132,8 @@ fn run_inner(
 ) -> Result<RunResult> {
     let world = World::embedded(&scenario.world).map_err(|e| SlamError::BadScan(e.to_string()))?;
     let grid = world.grid.clone();
-    let robot = RobotConfig::new("r", scenario.start);
+    let mut robot = RobotConfig::new("r", scenario.start);
+    robot.odometry = scenario.odometry;
     let laser = robot.laser.expect("default robot has a laser");
     config.base_from_laser = pose(laser.mount_x, 0.0, 0.0);
     config.initial_pose = pose(scenario.start.0, scenario.start.1, scenario.start.2);

@@ -3,6 +3,7 @@
 //! ground truth, and the SLAM facade handles resets, jumps and bad scans.
 
 use multibot_sim::grid::Cell;
+use multibot_sim::odometry::OdometryNoise;
 use multibot_sim::sim::{LaserConfig, RobotConfig, Sim};
 use multibot_sim::World;
 use multibot_slam::se2::{pose, to_vector};
@@ -228,6 +229,43 @@ fn slam_in_the_office_beats_odometry_by_far() {
     // The map from the SLAM poses is good against the ground truth too.
     let map = s.map(&MapConfig::default()).unwrap();
     assert!(map.width() > 10);
+}
+
+#[test]
+fn twice_the_odometry_noise_modelled_as_it_is_still_closes_the_loop() {
+    // The office loop at twice the spec's odometry noise (0.1 m/m, 2 degrees per 45), the
+    // DDS test's. Modelled at the spec's (a SLAM more confident in the wheels than they
+    // deserve) seeds 1-12 ended 0.014-0.525 m from the truth: seed 9 kept 2 closures of 7
+    // (the rest refused as inconsistent with the over-confident prediction), seed 6 0.117 m.
+    // Modelled as it is (`SlamConfig::odometry_noise`), all twelve ended within 0.025 m.
+    let noise = OdometryNoise {
+        translation_stddev_per_m: 0.1,
+        rotation_stddev_per_45deg: 2f64.to_radians(),
+    };
+    for seed in [6, 9] {
+        let mut sc = scenario::Scenario::office_loop(seed);
+        sc.odometry = noise;
+        let config = SlamConfig {
+            odometry_noise: OdometryNoiseModel {
+                translation_stddev_per_m: noise.translation_stddev_per_m,
+                rotation_stddev_per_45deg: noise.rotation_stddev_per_45deg,
+                ..OdometryNoiseModel::default()
+            },
+            ..SlamConfig::default()
+        };
+        let r = scenario::run(&sc, config, &|| 0.0).unwrap();
+        let end = |v: &[Pose2]| {
+            (v.last().unwrap().translation.vector - r.truth.last().unwrap().translation.vector)
+                .norm()
+        };
+        assert!(
+            end(&r.slam) < 0.05 && r.closures >= 5,
+            "seed {seed}: final {:.3} m (odometry {:.3} m), {} closures",
+            end(&r.slam),
+            end(&r.odometry),
+            r.closures
+        );
+    }
 }
 
 #[test]

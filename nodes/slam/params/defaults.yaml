@@ -46,6 +46,14 @@
     node_angle: 0.3
     # A new pose node every this many metres or radians of motion.
     node_distance: 0.3
+    # Heading error standard deviation after 45 degrees turned (deg), as
+    # `odom_translation_stddev_per_m`; the simulator's `odom_rotation_stddev_per_45deg`. 1.
+    odom_rotation_stddev_per_45deg: 1.0
+    # The wheel odometry's noise as the SLAM models it: x/y error standard deviation after 1 m
+    # (m). Set it to the robot's (the simulator's `odom_translation_stddev_per_m`): a model more
+    # confident than the odometry pulls laser matches towards the wheels and refuses true loop
+    # closures as inconsistent. 0.05, the spec's.
+    odom_translation_stddev_per_m: 0.05
     # Scans that may wait for the odometry of their stamp (`multibot_slam::OdometryGate`);
     # beyond this many the oldest is used with the newest odometry. 0: no waiting.
     odom_wait_scans: 3

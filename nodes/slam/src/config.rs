@@ -1,7 +1,7 @@
 //! Parameters of the SLAM node (every field is a ROS parameter).
 
 use multibot_ros::{require, Invalid, NodeConfig};
-use multibot_slam::{MapConfig, SlamConfig};
+use multibot_slam::{MapConfig, OdometryNoiseModel, SlamConfig};
 use serde::{Deserialize, Serialize};
 
 /// SLAM node configuration; algorithm defaults are those of `multibot-slam`.
@@ -33,6 +33,14 @@ pub struct Config {
     pub graph_interval: f64,
     /// Odometry steps larger than this between two messages are jumps: reported, not applied (m).
     pub max_odometry_jump: f64,
+    /// The wheel odometry's noise as the SLAM models it: x/y error standard deviation after
+    /// 1 m (m). Set it to the robot's (the simulator's `odom_translation_stddev_per_m`): a
+    /// model more confident than the odometry pulls laser matches towards the wheels and
+    /// refuses true loop closures as inconsistent. 0.05, the spec's.
+    pub odom_translation_stddev_per_m: f64,
+    /// Heading error standard deviation after 45 degrees turned (deg), as
+    /// `odom_translation_stddev_per_m`; the simulator's `odom_rotation_stddev_per_45deg`. 1.
+    pub odom_rotation_stddev_per_45deg: f64,
     /// Map file (path without extension) written at shutdown and by `save_map` with an
     /// empty path; empty: no save at shutdown.
     pub map_file: String,
@@ -74,6 +82,8 @@ impl Default for Config {
             map_interval: 2.0,
             graph_interval: 2.0,
             max_odometry_jump: s.max_odometry_jump,
+            odom_translation_stddev_per_m: s.odometry_noise.translation_stddev_per_m,
+            odom_rotation_stddev_per_45deg: s.odometry_noise.rotation_stddev_per_45deg.to_degrees(),
             map_file: String::new(),
             map_dir: String::new(),
             odom_wait_scans: 3,
@@ -104,6 +114,11 @@ impl Config {
             node_angle: self.node_angle,
             base_from_laser: multibot_slam::se2::pose(self.laser_x, self.laser_y, self.laser_yaw),
             max_odometry_jump: self.max_odometry_jump,
+            odometry_noise: OdometryNoiseModel {
+                translation_stddev_per_m: self.odom_translation_stddev_per_m,
+                rotation_stddev_per_45deg: self.odom_rotation_stddev_per_45deg.to_radians(),
+                ..OdometryNoiseModel::default()
+            },
             initial_pose: multibot_slam::se2::pose(
                 self.initial_x,
                 self.initial_y,
@@ -152,6 +167,14 @@ impl NodeConfig for Config {
             ("map_interval", self.map_interval),
             ("graph_interval", self.graph_interval),
             ("max_odometry_jump", self.max_odometry_jump),
+            (
+                "odom_translation_stddev_per_m",
+                self.odom_translation_stddev_per_m,
+            ),
+            (
+                "odom_rotation_stddev_per_45deg",
+                self.odom_rotation_stddev_per_45deg,
+            ),
         ] {
             require(v > 0.0 && v.is_finite(), name, "must be a positive number")?;
         }
