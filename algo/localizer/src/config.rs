@@ -21,6 +21,10 @@ pub struct LocalizerConfig {
     pub heading_gain: f64,
     /// Heading correction runs only while the position standard deviation is below this (m); 0.3.
     pub heading_update_max_stddev: f64,
+    /// Least position standard deviation (m) assumed when weighting a bearing's heading
+    /// residual by its landmark's range (the estimate's own covariance can be optimistic);
+    /// 0.05.
+    pub heading_position_floor: f64,
     /// Odometry drift: position standard deviation per metre travelled (m); 0.05, the
     /// simulator's default.
     pub odom_stddev_per_m: f64,
@@ -50,6 +54,7 @@ impl Default for LocalizerConfig {
             initial_yaw: 0.0,
             heading_gain: 0.2,
             heading_update_max_stddev: 0.3,
+            heading_position_floor: 0.05,
             odom_stddev_per_m: 0.05,
             default_bearing_stddev: 1f64.to_radians(),
             kf_initial_x: 0.0,
@@ -102,6 +107,7 @@ impl LocalizerConfig {
         }
         for (n, v) in [
             ("odom_stddev_per_m", self.odom_stddev_per_m),
+            ("heading_position_floor", self.heading_position_floor),
             ("min_landmark_range", self.min_landmark_range),
         ] {
             if !(v >= 0.0 && v.is_finite()) {

@@ -256,6 +256,11 @@ impl Localizer {
         let d = rot * odom_pose.translation.vector;
         let base_yaw = self.yaw + odom_pose.rotation.angle();
         let here = self.rtls_position().map(|p0| p0 + d);
+        // How well the position is known before this frame: a bearing residual to a landmark
+        // at range r carries that uncertainty as an angle of about sd / r.
+        let position_sd = self
+            .estimate(Method::Rtls)
+            .map(|e| e.covariance[(0, 0)].max(e.covariance[(1, 1)]).sqrt());
         let mut residuals = Vec::new();
         for (j, m) in bearings.iter().enumerate() {
             let l = m.landmark;
@@ -315,9 +320,15 @@ impl Localizer {
             self.weight = self.weight * beta + 1.0;
             self.rows += 1;
             report.used += 1;
-            if let Some(p) = here {
+            if let (Some(p), Some(sd)) = (here, position_sd) {
                 let predicted = (l.y - p.y).atan2(l.x - p.x);
-                residuals.push(wrap(predicted - phi));
+                let r = (l - p).norm();
+                let sd = sd.max(self.cfg.heading_position_floor);
+                residuals.push(HeadingResidual {
+                    angle: wrap(predicted - phi),
+                    variance: sigma * sigma + (sd / r).powi(2),
+                    bearing_variance: sigma * sigma,
+                });
             }
         }
         if report.used > 0 {
@@ -404,7 +415,15 @@ impl Localizer {
         }
     }
 
-    fn correct_heading(&mut self, residuals: &[f64]) {
+    /// Turns the heading towards the bearings' residuals. Each residual is weighted by the
+    /// inverse of its variance: the bearing's own plus the position's uncertainty seen from
+    /// the landmark (`sd / range`). A landmark passed at arm's length says next to nothing
+    /// about the heading (5 cm of position error is 10 degrees at 30 cm), and believed at
+    /// full weight it turned the heading by degrees per frame, the rows folded in with that
+    /// heading pulled the position away, and both estimates ran off by metres. The step is
+    /// `heading_gain` times the weighted mean, scaled by how much of the frame's information
+    /// is about the heading (1 when every landmark is far, near 0 when all are close).
+    fn correct_heading(&mut self, residuals: &[HeadingResidual]) {
         if residuals.is_empty() || self.cfg.heading_gain == 0.0 {
             return;
         }
@@ -415,18 +434,32 @@ impl Localizer {
         if e.degenerate || sd > self.cfg.heading_update_max_stddev {
             return;
         }
-        let (s, c) = residuals
-            .iter()
-            .fold((0.0, 0.0), |(s, c), r| (s + r.sin(), c + r.cos()));
+        let (s, c, w_sum, share) = residuals.iter().fold((0.0, 0.0, 0.0, 0.0), |acc, r| {
+            let w = 1.0 / r.variance;
+            (
+                acc.0 + w * r.angle.sin(),
+                acc.1 + w * r.angle.cos(),
+                acc.2 + w,
+                acc.3 + r.bearing_variance / r.variance,
+            )
+        });
         let mean = s.atan2(c);
-        self.yaw = wrap(self.yaw + self.cfg.heading_gain * mean);
+        let gain = self.cfg.heading_gain * share / residuals.len() as f64;
+        self.yaw = wrap(self.yaw + gain * mean);
         let var = residuals
             .iter()
-            .map(|r| wrap(r - mean).powi(2))
+            .map(|r| wrap(r.angle - mean).powi(2) / r.variance)
             .sum::<f64>()
-            / residuals.len() as f64;
+            / w_sum;
         self.yaw_var = 0.9 * self.yaw_var + 0.1 * (var + mean * mean);
     }
+}
+
+/// One landmark's heading residual (rad) and its variance (rad^2): the bearing's and in all.
+struct HeadingResidual {
+    angle: f64,
+    variance: f64,
+    bearing_variance: f64,
 }
 
 /// Wraps an angle to (-pi, pi].

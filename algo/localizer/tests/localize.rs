@@ -322,3 +322,84 @@ fn a_given_pose_restarts_both_estimators_with_the_right_heading() {
     assert!(loc.set_pose(3.9, truth39, negative).is_err());
     assert_eq!(loc.estimate(Method::Kf), before);
 }
+
+/// The office corridor as a robot of the main scenario drives it: east past the landmark at
+/// (14.0, 7.3) at 0.3 m, to the east end, back west past (5.0, 8.7) at 0.25 m. Returns the
+/// largest RTLS and KF errors (m) over the frames.
+fn office_corridor_run(seed: u64) -> (f64, f64) {
+    let world = World::embedded("office").unwrap();
+    let mut robot = RobotConfig::new("robot1", (1.5, 8.0, 0.0));
+    robot.laser = None;
+    let mut sim = Sim::new(world, vec![robot], seed).unwrap();
+    let mut loc = Localizer::new(LocalizerConfig::default()).unwrap();
+    let waypoints = [
+        (5.0, 8.0),
+        (13.0, 7.6),
+        (14.6, 7.6),
+        (17.0, 8.0),
+        (6.0, 8.45),
+        (4.2, 8.45),
+        (2.0, 8.0),
+    ];
+    let (mut target, mut k, dt) = (0, 0usize, 0.01);
+    let mut worst = (0.0f64, 0.0f64);
+    while target < waypoints.len() {
+        assert!(k < 100_000, "the robot did not get round");
+        let p = sim.robots()[0].pose;
+        let (dx, dy) = (
+            waypoints[target].0 - p.translation.x,
+            waypoints[target].1 - p.translation.y,
+        );
+        if dx.hypot(dy) < 0.15 {
+            target += 1;
+            continue;
+        }
+        let err = multibot_localizer::wrap(dy.atan2(dx) - p.rotation.angle());
+        let v = if err.abs() > 0.6 { 0.0 } else { 0.3 };
+        let w = (2.0 * err).clamp(-1.0, 1.0);
+        sim.set_command(0, Twist2 { v, w }).unwrap();
+        sim.step(dt);
+        k += 1;
+        let t = sim.time();
+        loc.on_odometry(t, *sim.robots()[0].odometry.pose())
+            .unwrap();
+        if k % 50 == 0 {
+            let (b, _) = sim.bearings(0);
+            let lms = &sim.world().landmarks;
+            let bearings: Vec<Bearing> = b
+                .iter()
+                .map(|m| Bearing {
+                    landmark: Vector2::new(lms[m.landmark].x, lms[m.landmark].y),
+                    bearing: m.bearing,
+                    stddev: 2f64.to_radians() / 3f64.sqrt(),
+                })
+                .collect();
+            loc.on_bearings(t, &bearings).unwrap();
+            let truth = sim.robots()[0].pose.translation.vector;
+            let e = |m| {
+                loc.estimate(m)
+                    .map(|e| (e.map_from_base.translation.vector - truth).norm())
+                    .unwrap_or(0.0)
+            };
+            worst = (worst.0.max(e(Method::Rtls)), worst.1.max(e(Method::Kf)));
+        }
+    }
+    worst
+}
+
+#[test]
+fn passing_a_landmark_at_arms_length_does_not_turn_the_heading_away() {
+    // A bearing residual to a landmark 0.3 m away is mostly position error (5 cm is 10
+    // degrees there). Weighted as a far one, it turned the heading by degrees per frame and
+    // both estimates ran off: worst errors 28-6851 m (RTLS) and 4.4-5.5 m (KF) on seeds
+    // 1-4, as in the main scenario. Weighted by range (`correct_heading`), measured
+    // 0.57-0.76 m (RTLS) and 0.46-0.54 m (KF): the corridor's one or two landmarks at a
+    // time leave the position along it to the odometry.
+    for seed in 1..=4 {
+        let (rtls, kf) = office_corridor_run(seed);
+        assert!(
+            rtls < 1.2 && kf < 1.2,
+            "seed {seed}: worst RTLS {rtls:.3} m, KF {kf:.3} m"
+        );
+    }
+}
