@@ -16,14 +16,19 @@ pub struct LocalizerConfig {
     /// Map heading of the odometry frame's x axis (rad): the heading the robot started with,
     /// from a compass or the start pose. Corrected from the bearings once the position is known.
     pub initial_yaw: f64,
-    /// Gain of the heading correction (0 = never correct, 1 = jump to each frame's mean
-    /// bearing residual); 0.2.
+    /// Share of each frame's heading update applied (0 = never correct, 1 = the whole
+    /// Kalman update of the heading offset, see `Localizer::on_bearings`); 0.2.
     pub heading_gain: f64,
     /// Heading correction runs only while the position standard deviation is below this (m); 0.3.
     pub heading_update_max_stddev: f64,
-    /// Least position standard deviation (m) assumed when weighting a bearing's heading
-    /// residual by its landmark's range (the estimate's own covariance can be optimistic);
-    /// 0.05.
+    /// Odometry heading drift: standard deviation per 45 degrees turned (rad); 1.5 degrees
+    /// (the simulator's 1, with a margin). The heading offset's variance grows by it.
+    pub heading_drift_per_45deg: f64,
+    /// Odometry heading drift per metre travelled (rad); 0.25 degree (unequal wheels; the
+    /// simulator has none).
+    pub heading_drift_per_m: f64,
+    /// Least position standard deviation (m) assumed when telling heading from position
+    /// error in the bearings' residuals (the RTLS covariance can be optimistic); 0.05.
     pub heading_position_floor: f64,
     /// Odometry drift: position standard deviation per metre travelled (m); 0.05, the
     /// simulator's default.
@@ -54,6 +59,8 @@ impl Default for LocalizerConfig {
             initial_yaw: 0.0,
             heading_gain: 0.2,
             heading_update_max_stddev: 0.3,
+            heading_drift_per_45deg: 1.5f64.to_radians(),
+            heading_drift_per_m: 0.25f64.to_radians(),
             heading_position_floor: 0.05,
             odom_stddev_per_m: 0.05,
             default_bearing_stddev: 1f64.to_radians(),

@@ -108,6 +108,8 @@ pub struct Localizer {
     /// Heading offset psi (rad) and its variance (rad^2).
     yaw: f64,
     yaw_var: f64,
+    /// Odometry heading and distance travelled at the previous frame (heading drift).
+    last_frame_odom: Option<(f64, f64)>,
     /// Forgetting-weighted sums of `[a; b][a; b]^T` and of the weights.
     moments: Matrix3<f64>,
     weight: f64,
@@ -130,6 +132,7 @@ impl Localizer {
             odom: OdomBuffer::new(30.0),
             yaw: cfg.initial_yaw,
             yaw_var: 0.0,
+            last_frame_odom: None,
             moments: Matrix3::zeros(),
             weight: 0.0,
             rows: 0,
@@ -252,15 +255,18 @@ impl Localizer {
             return Err(Error::OutsideHistory { stamp: t, from, to });
         };
         let mut report = FrameReport::default();
+        // The heading offset drifts with the odometry's heading error since the last frame.
+        let theta = odom_pose.rotation.angle();
+        if let Some((th, dist)) = self.last_frame_odom {
+            self.yaw_var += self.cfg.heading_drift_per_45deg.powi(2) * wrap(theta - th).abs()
+                / std::f64::consts::FRAC_PI_4
+                + self.cfg.heading_drift_per_m.powi(2) * (travelled - dist).abs();
+        }
+        self.last_frame_odom = Some((theta, travelled));
         let rot = UnitComplex::new(self.yaw);
         let d = rot * odom_pose.translation.vector;
         let base_yaw = self.yaw + odom_pose.rotation.angle();
         let here = self.rtls_position().map(|p0| p0 + d);
-        // How well the position is known before this frame: a bearing residual to a landmark
-        // at range r carries that uncertainty as an angle of about sd / r.
-        let position_sd = self
-            .estimate(Method::Rtls)
-            .map(|e| e.covariance[(0, 0)].max(e.covariance[(1, 1)]).sqrt());
         let mut residuals = Vec::new();
         for (j, m) in bearings.iter().enumerate() {
             let l = m.landmark;
@@ -320,14 +326,13 @@ impl Localizer {
             self.weight = self.weight * beta + 1.0;
             self.rows += 1;
             report.used += 1;
-            if let (Some(p), Some(sd)) = (here, position_sd) {
+            if let Some(p) = here {
                 let predicted = (l.y - p.y).atan2(l.x - p.x);
-                let r = (l - p).norm();
-                let sd = sd.max(self.cfg.heading_position_floor);
                 residuals.push(HeadingResidual {
                     angle: wrap(predicted - phi),
-                    variance: sigma * sigma + (sd / r).powi(2),
-                    bearing_variance: sigma * sigma,
+                    direction: predicted,
+                    range: (l - p).norm(),
+                    variance: sigma * sigma,
                 });
             }
         }
@@ -415,14 +420,19 @@ impl Localizer {
         }
     }
 
-    /// Turns the heading towards the bearings' residuals. Each residual is weighted by the
-    /// inverse of its variance: the bearing's own plus the position's uncertainty seen from
-    /// the landmark (`sd / range`). A landmark passed at arm's length says next to nothing
-    /// about the heading (5 cm of position error is 10 degrees at 30 cm), and believed at
-    /// full weight it turned the heading by degrees per frame, the rows folded in with that
-    /// heading pulled the position away, and both estimates ran off by metres. The step is
-    /// `heading_gain` times the weighted mean, scaled by how much of the frame's information
-    /// is about the heading (1 when every landmark is far, near 0 when all are close).
+    /// Corrects the heading offset from the frame's bearing residuals. A residual `e_j`
+    /// (predicted minus measured global bearing to landmark `j`, at range `r_j` in direction
+    /// `a_j`) is `d_psi - [sin a_j, -cos a_j] / r_j . d_p` plus the bearing's noise (`d_psi`,
+    /// `d_p`: what the heading offset and position lack): heading
+    /// and position errors both make it. They are told apart by a Kalman update of
+    /// `(d_psi, d_p)` with the heading offset's variance as prior (grown by the odometry's
+    /// heading drift since the last frame, `heading_drift_per_45deg`, `heading_drift_per_m`)
+    /// and the position's (the RTLS covariance, at least `heading_position_floor`); the
+    /// heading moves by `heading_gain` of its part. So residuals that a position error
+    /// explains (a landmark passed at arm's length, where 5 cm are 10 degrees; one or two
+    /// landmarks in a corridor) leave the heading alone. Taken as heading error at a fixed
+    /// gain they turned it by degrees per frame, the rows folded in with it pulled the
+    /// position away, and RTLS and KF ran off by metres to kilometres.
     fn correct_heading(&mut self, residuals: &[HeadingResidual]) {
         if residuals.is_empty() || self.cfg.heading_gain == 0.0 {
             return;
@@ -434,32 +444,42 @@ impl Localizer {
         if e.degenerate || sd > self.cfg.heading_update_max_stddev {
             return;
         }
-        let (s, c, w_sum, share) = residuals.iter().fold((0.0, 0.0, 0.0, 0.0), |acc, r| {
-            let w = 1.0 / r.variance;
-            (
-                acc.0 + w * r.angle.sin(),
-                acc.1 + w * r.angle.cos(),
-                acc.2 + w,
-                acc.3 + r.bearing_variance / r.variance,
-            )
-        });
-        let mean = s.atan2(c);
-        let gain = self.cfg.heading_gain * share / residuals.len() as f64;
-        self.yaw = wrap(self.yaw + gain * mean);
-        let var = residuals
-            .iter()
-            .map(|r| wrap(r.angle - mean).powi(2) / r.variance)
-            .sum::<f64>()
-            / w_sum;
-        self.yaw_var = 0.9 * self.yaw_var + 0.1 * (var + mean * mean);
+        let pos_var = sd.max(self.cfg.heading_position_floor).powi(2);
+        let prior = Matrix3::from_diagonal(&nalgebra::Vector3::new(
+            self.yaw_var.max(1e-12),
+            pos_var,
+            pos_var,
+        ));
+        // Information form: P^-1 + sum h h^T / var, and sum h e / var.
+        let mut info = prior.try_inverse().unwrap_or_else(Matrix3::zeros);
+        let mut rhs = nalgebra::Vector3::zeros();
+        for r in residuals {
+            let (s, c) = r.direction.sin_cos();
+            let h = nalgebra::Vector3::new(1.0, -s / r.range, c / r.range);
+            info += h * h.transpose() / r.variance;
+            rhs += h * (r.angle / r.variance);
+        }
+        let Some(cov) = info.try_inverse() else {
+            return;
+        };
+        let d_psi = (cov * rhs)[0];
+        if !d_psi.is_finite() {
+            return;
+        }
+        let g = self.cfg.heading_gain;
+        self.yaw = wrap(self.yaw + g * d_psi);
+        // The variance after a step of g of the update: between the prior's and the posterior's.
+        self.yaw_var = (1.0 - g) * self.yaw_var + g * cov[(0, 0)];
     }
 }
 
-/// One landmark's heading residual (rad) and its variance (rad^2): the bearing's and in all.
+/// One landmark's heading residual (rad), its direction and range from the estimated
+/// position, and the bearing's variance (rad^2).
 struct HeadingResidual {
     angle: f64,
+    direction: f64,
+    range: f64,
     variance: f64,
-    bearing_variance: f64,
 }
 
 /// Wraps an angle to (-pi, pi].

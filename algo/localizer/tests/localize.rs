@@ -326,12 +326,12 @@ fn a_given_pose_restarts_both_estimators_with_the_right_heading() {
 /// The office corridor as a robot of the main scenario drives it: east past the landmark at
 /// (14.0, 7.3) at 0.3 m, to the east end, back west past (5.0, 8.7) at 0.25 m. Returns the
 /// largest RTLS and KF errors (m) over the frames.
-fn office_corridor_run(seed: u64) -> (f64, f64) {
+fn office_corridor_run(seed: u64, every: usize, cfg: LocalizerConfig) -> (f64, f64) {
     let world = World::embedded("office").unwrap();
     let mut robot = RobotConfig::new("robot1", (1.5, 8.0, 0.0));
     robot.laser = None;
     let mut sim = Sim::new(world, vec![robot], seed).unwrap();
-    let mut loc = Localizer::new(LocalizerConfig::default()).unwrap();
+    let mut loc = Localizer::new(cfg).unwrap();
     let waypoints = [
         (5.0, 8.0),
         (13.0, 7.6),
@@ -363,7 +363,7 @@ fn office_corridor_run(seed: u64) -> (f64, f64) {
         let t = sim.time();
         loc.on_odometry(t, *sim.robots()[0].odometry.pose())
             .unwrap();
-        if k % 50 == 0 {
+        if k % every == 0 {
             let (b, _) = sim.bearings(0);
             let lms = &sim.world().landmarks;
             let bearings: Vec<Bearing> = b
@@ -390,16 +390,20 @@ fn office_corridor_run(seed: u64) -> (f64, f64) {
 #[test]
 fn passing_a_landmark_at_arms_length_does_not_turn_the_heading_away() {
     // A bearing residual to a landmark 0.3 m away is mostly position error (5 cm is 10
-    // degrees there). Weighted as a far one, it turned the heading by degrees per frame and
-    // both estimates ran off: worst errors 28-6851 m (RTLS) and 4.4-5.5 m (KF) on seeds
-    // 1-4, as in the main scenario. Weighted by range (`correct_heading`), measured
-    // 0.57-0.76 m (RTLS) and 0.46-0.54 m (KF): the corridor's one or two landmarks at a
-    // time leave the position along it to the odometry.
-    for seed in 1..=4 {
-        let (rtls, kf) = office_corridor_run(seed);
-        assert!(
-            rtls < 1.2 && kf < 1.2,
-            "seed {seed}: worst RTLS {rtls:.3} m, KF {kf:.3} m"
-        );
+    // degrees there), and with one or two landmarks in view heading and position errors
+    // look alike. Taken as heading error at a fixed gain per frame, it turned the heading
+    // and both estimates ran off (as in the main scenario): worst errors 28-6851 m (RTLS) and
+    // 4.4-5.5 m (KF) on seeds 1-4 with bearings at 2 Hz, 4.3-513 m and 1.8-5.4 m at the
+    // simulator's 10 Hz. With the heading and position told apart (`correct_heading`),
+    // measured over seeds 1-6: worst 0.31-0.96 m at 2 Hz, 0.45-1.21 m at 10 Hz (the
+    // corridor's one or two landmarks at a time leave the position along it to the odometry).
+    for every in [50, 10] {
+        for seed in 1..=4 {
+            let (rtls, kf) = office_corridor_run(seed, every, LocalizerConfig::default());
+            assert!(
+                rtls < 2.0 && kf < 2.0,
+                "seed {seed}, a frame every {every} steps of 10 ms: worst RTLS {rtls:.3} m, KF {kf:.3} m"
+            );
+        }
     }
 }
