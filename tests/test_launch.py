@@ -433,3 +433,20 @@ def test_the_main_scenario_slam_models_the_simulators_odometry_noise(tmp_path):
     assert slam_noise(sim) == {(0.12, 3.0)}
     own = "/**/slam:\n  ros__parameters:\n    odom_translation_stddev_per_m: 0.07\n"
     assert slam_noise(sim + own) == {(0.07, 3.0)}
+
+
+def test_the_main_scenario_coop_pf_starts_from_the_exact_spawn_poses(tmp_path):
+    """The coop PF's prior is as narrow as the spawn poses are exact, and the observer's pose
+    is its SLAM's; a params-file section still wins."""
+    sys.path.insert(0, str(ROOT / "launch_scripts"))
+    from multibot_launch import scenario
+
+    def coop(yaml):
+        (tmp_path / "p.yaml").write_text(yaml)
+        sc = scenario.load("explore", params_file=tmp_path / "p.yaml", run_dir=tmp_path / "run")
+        (n,) = [n for n in sc.nodes if n.binary == "multibot_coop_pf"]
+        return tuple(sc.param(n, k, None) for k in ("initial_stddev_xy", "initial_stddev_yaw", "high_level_pose_topic"))
+
+    assert coop("launch:\n  duration: 10.0\n") == (0.05, 0.02, "slam/pose")
+    assert coop("/coop_pf:\n  ros__parameters:\n    initial_stddev_yaw: 0.3\n    high_level_pose_topic: rtls/pose\n") \
+        == (0.05, 0.3, "rtls/pose")

@@ -3,7 +3,8 @@ which the test command has just done; shortened to 60 s of simulated time) runs 
 robots with every node, ends by itself with exit 0, prints its summary and leaves a complete
 run folder; and the team really explores: the explored share keeps growing over the whole
 run, nobody touches a wall or a teammate, nobody stands still for long while frontiers
-remain, and the share at 60 s is within the measured spread (README, main scenario)."""
+remain, the share at 60 s is within the measured spread (README, main scenario), and no
+estimator runs off."""
 import json
 import os
 import subprocess
@@ -52,5 +53,15 @@ def test_main_scenario_runs(tmp_path):
     assert nav["longest_stall_s"] <= 30.0, nav["robots"]
     assert all(p["distance_m"] > 5.0 for p in nav["robots"].values()), nav["robots"]
     assert all(n["exit_code"] == 0 for n in m["nodes"]), m["nodes"]
+    # Pose errors (measured at 60 s, three runs): SLAM RMS 0.03-0.04 m; coop PF mean
+    # 0.28-0.50 m (4 m drift for robot3 with a prior too wide for exact spawn poses); RTLS
+    # and KF at most 0.25-4.7 m: bearing-only with one landmark in view at a time drifts, but
+    # runs off by hundreds of metres only when near landmarks turn the heading (fixed).
+    errors = m["pose_errors"]
+    for robot, e in errors.items():
+        assert e["slam"]["rms"] < 0.2, (robot, e["slam"])
+        assert all(e[k]["max"] < 20.0 for k in ("rtls", "kf")), (robot, e)
+        if "coop" in e:
+            assert e["coop"]["mean"] < 1.5, (robot, e["coop"])
     for f in ("map.png", "errors.png", "maps/team.yaml", "maps/robot1.yaml", "bag/metadata.yaml"):
         assert (run / f).exists(), f

@@ -53,10 +53,17 @@ def build(sc):
     if len(sc.robots) > 1:
         sc.node("multibot_map_merge", "map_merge", params={"robots": [r.name for r in sc.robots]}, wait=["/map"])
     if high and low:
-        sc.node("multibot_coop_pf", "coop_pf", params={
-            "low_level": [r.name for r in low], "high_level": [r.name for r in high],
-            "initial_x": [r.x for r in low], "initial_y": [r.y for r in low], "initial_yaw": [r.yaw for r in low],
-        }, wait=[f"/{r.name}/coop/pose" for r in low])
+        # The spawn poses are exact: a prior as wide as the node's default (0.3 m, 0.2 rad)
+        # let the first observations pick particles with a heading a tenth of a radian off,
+        # and a low-level robot out of the observer's sight then drifted 4 m in 120 s (its
+        # odometry 0.5 m). The observer's pose is its SLAM's, the best estimate it has.
+        # A section setting any of these wins.
+        coop = {"low_level": [r.name for r in low], "high_level": [r.name for r in high],
+                "initial_x": [r.x for r in low], "initial_y": [r.y for r in low], "initial_yaw": [r.yaw for r in low]}
+        coop.update({k: v for k, v in (("initial_stddev_xy", 0.05), ("initial_stddev_yaw", 0.02),
+                                       ("high_level_pose_topic", "slam/pose"))
+                     if sc.section_param("/coop_pf", k, None) is None})
+        sc.node("multibot_coop_pf", "coop_pf", params=coop, wait=[f"/{r.name}/coop/pose" for r in low])
 
     def explored(data):
         share = o["explored_share"]
