@@ -132,6 +132,12 @@ def test_services_teleport_reset_pause_step(ros):
     ros.spin(0.5)
     r2 = ros.call(Step, "/sim/step", Step.Request(steps=0))
     assert r2.sim_time == r.sim_time  # paused: time stands still
+    # One request for 4e9 steps would hold the node for hours: refused at once, with the
+    # reason, and nothing stepped.
+    t_ask = time.monotonic()
+    huge = ros.call(Step, "/sim/step", Step.Request(steps=2**32 - 1), timeout=5.0)
+    assert not huge.success and "max_steps_per_request" in huge.message, huge.message
+    assert huge.sim_time == r.sim_time and time.monotonic() - t_ask < 5.0
     assert ros.call(SetBool, "/sim/pause", SetBool.Request(data=False)).success
     refused = ros.call(Step, "/sim/step", Step.Request(steps=1))
     assert not refused.success and "not paused" in refused.message

@@ -55,6 +55,10 @@
     # becomes a ceiling: a machine too slow for it slows the simulation instead of letting the
     # robots drive on commands computed from stale sensing.
     max_lag: 0.0
+    # Most physics steps one `/sim/step` request may ask for; more is refused with the reason
+    # (the node steps them all before it answers or does anything else, so one request for 4e9
+    # steps would hold it for hours). 6000 (a minute at the default step).
+    max_steps_per_request: 6000
     # Odometry, ground truth, joint states and tf rate (Hz).
     odom_rate: 50.0
     # Odometry: heading error standard deviation after 45 degrees turned (deg); the spec's 1.

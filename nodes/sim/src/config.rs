@@ -69,6 +69,10 @@ pub struct Config {
     pub randomize_wheels: f64,
     /// Start paused (advance with the `/sim/step` service).
     pub paused: bool,
+    /// Most physics steps one `/sim/step` request may ask for; more is refused with the
+    /// reason (the node steps them all before it answers or does anything else, so one
+    /// request for 4e9 steps would hold it for hours). 6000 (a minute at the default step).
+    pub max_steps_per_request: i64,
     /// Run the adversarial game arena: `/game/state`, targets on `/attacker/goal` and
     /// `/defender/goal` (geometry_msgs/PoseStamped, map frame). The goal circle is at the
     /// world's centre.
@@ -132,6 +136,7 @@ impl Default for Config {
             relative_rate: 10.0,
             randomize_wheels: 0.0,
             paused: false,
+            max_steps_per_request: 6000,
             game: false,
             game_trial_duration: 10.0,
             odom_translation_stddev_per_m: 0.05,
@@ -179,6 +184,11 @@ impl NodeConfig for Config {
             self.max_lag == 0.0 || (0.05..=10.0).contains(&self.max_lag),
             "max_lag",
             "must be 0 (off) or in [0.05, 10] s (the navigation status comes at 20 Hz)",
+        )?;
+        require(
+            (1..=10_000_000).contains(&self.max_steps_per_request),
+            "max_steps_per_request",
+            "must be in [1, 1e7]",
         )?;
         require(
             (0..=256).contains(&self.threads),

@@ -690,7 +690,24 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
             );
         }
         while let Ok(Some((id, req))) = step_srv.receive_request() {
-            let resp = if node.paused {
+            let most = node.cfg.max_steps_per_request;
+            let resp = if i64::from(req.steps) > most {
+                node.warn(
+                    "sim/step",
+                    format!(
+                        "/sim/step: {} steps refused (max_steps_per_request = {most})",
+                        req.steps
+                    ),
+                );
+                convert::step_response(
+                    false,
+                    format!(
+                        "{} steps refused: at most max_steps_per_request = {most} per request",
+                        req.steps
+                    ),
+                    node.sim.time(),
+                )
+            } else if node.paused {
                 node.read_commands();
                 for _ in 0..req.steps {
                     node.step_once();
