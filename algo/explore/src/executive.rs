@@ -17,8 +17,9 @@
 //!   remembered: a candidate within `goal_tolerance` of the robot (a no-op) is dropped, and
 //!   one within `goal_tolerance` of a goal reached before is ranked after every other.
 //! - Commitment (off by default): with `switch_margin` > 0 a periodic cycle keeps the
-//!   current goal (its candidate: the one whose goal lies within `commit_radius` of it)
-//!   unless another candidate's utility beats it by `switch_margin` of its magnitude. Meant
+//!   current goal (its candidate: the one sharing the most frontier cells with the action's,
+//!   else the one whose goal lies within `commit_radius` of it; none once the goal was
+//!   reached) unless another candidate's utility beats it by `switch_margin` of its magnitude. Meant
 //!   for goals of close utility in opposite directions that take turns every cycle (seen
 //!   once in the main scenario: robot1 alternated between a goal 3 m south and one 11 m
 //!   north for 80 s). Measured, it did not clearly help (nodes/explorer/README.md), so the default, 0, is the
@@ -167,6 +168,10 @@ pub struct Executive {
     cycles: usize,
     /// Goals reached (see the module docs); cleared by [`Executive::reset`].
     reached: Vec<(f64, f64)>,
+    /// The frontier cells (m) of the current action's candidate ([`committed`]).
+    frontier: Vec<(f64, f64)>,
+    /// The current action's goal was reached (no commitment to it in the next cycle).
+    arrived: bool,
 }
 
 /// A teammate's goal within this distance of one already planned with is the same claim
@@ -194,6 +199,8 @@ impl Executive {
             failures: 0,
             cycles: 0,
             reached: vec![],
+            frontier: vec![],
+            arrived: false,
         })
     }
 
@@ -243,6 +250,7 @@ impl Executive {
         self.need_cycle = true;
         self.accounted.clear();
         self.reached.clear();
+        self.frontier.clear();
     }
 
     /// Goals reached so far whose candidates rank last (see the module docs).
@@ -252,6 +260,7 @@ impl Executive {
 
     fn set_action(&mut self, action: Option<NewAction>, t: f64) {
         self.version += 1;
+        self.arrived = false;
         self.remaining = match &action {
             Some((_, path, _)) => {
                 let mut r = vec![0.0; path.len()];
@@ -291,6 +300,9 @@ impl Executive {
         let (idx, goal) = (a.candidate, a.goal);
         if d(&goal) < self.config.goal_tolerance {
             self.need_cycle = true;
+            // Nothing to commit to: the next cycle chooses afresh.
+            self.frontier.clear();
+            self.arrived = true;
             if !self.reached.contains(&goal) {
                 self.reached.push(goal);
             }
@@ -314,9 +326,10 @@ impl Executive {
             let next = self.plan.as_ref().and_then(|p| {
                 let c = self.planner.next_best(p, idx)?;
                 let i = p.candidates.iter().position(|q| q.goal == c.goal)?;
-                Some((i, c.path.clone(), c.goal))
+                Some(((i, c.path.clone(), c.goal), c.frontier.clone()))
             });
-            if let Some(n) = next {
+            if let Some((n, frontier)) = next {
+                self.frontier = frontier;
                 self.set_action(Some(n), t);
                 return Progress::NextBest;
             }
@@ -419,8 +432,22 @@ impl Executive {
         let keep = self
             .action
             .as_ref()
-            .and_then(|a| committed(&result.candidates, a.goal, teammate_goals, &self.config));
+            .filter(|_| !self.arrived)
+            .and_then(|a| {
+                committed(
+                    &result.candidates,
+                    a.goal,
+                    &self.frontier,
+                    teammate_goals,
+                    &self.config,
+                )
+            });
         let chosen = keep.unwrap_or(0);
+        self.frontier = result
+            .candidates
+            .get(chosen)
+            .map(|c| c.frontier.clone())
+            .unwrap_or_default();
         let best = result
             .candidates
             .get(chosen)
@@ -430,29 +457,48 @@ impl Executive {
     }
 }
 
-/// The index of the candidate that continues the current `goal`, if the cycle should keep
-/// it (see the module docs): within `commit_radius` of the goal, not near a teammate's goal
-/// (a claim there is a reason to leave it), and not beaten by the best candidate by more
-/// than `switch_margin` of its utility's magnitude.
+/// The index of the candidate that continues the current action, if the cycle should keep
+/// it (see the module docs): the candidate sharing the most cells with the action's
+/// `frontier` (its region: the goal moves as the region shrinks or splits while the robot
+/// sees into it), else the one whose goal lies within `commit_radius` of `goal`; not near a
+/// teammate's goal (a claim there is a reason to leave it), and not beaten by the best
+/// candidate by more than `switch_margin` of its utility's magnitude.
 pub fn committed(
     candidates: &[Candidate],
     goal: (f64, f64),
+    frontier: &[(f64, f64)],
     teammate_goals: &[(f64, f64)],
     config: &ExecutiveConfig,
 ) -> Option<usize> {
     let best = candidates.first()?;
-    let (i, c) = candidates
+    // Cell centres lie on the map's lattice: millimetre keys match them exactly.
+    let key = |p: &(f64, f64)| ((p.0 * 1e3).round() as i64, (p.1 * 1e3).round() as i64);
+    let mine: std::collections::HashSet<(i64, i64)> = frontier.iter().map(key).collect();
+    let shared = |c: &Candidate| c.frontier.iter().filter(|p| mine.contains(&key(p))).count();
+    let by_frontier = candidates
         .iter()
         .enumerate()
-        .filter(|(_, c)| (c.goal.0 - goal.0).hypot(c.goal.1 - goal.1) <= config.commit_radius)
-        .min_by(|a, b| {
-            let da = (a.1.goal.0 - goal.0).hypot(a.1.goal.1 - goal.1);
-            let db = (b.1.goal.0 - goal.0).hypot(b.1.goal.1 - goal.1);
-            da.total_cmp(&db)
-        })?;
+        .map(|(i, c)| (shared(c), i))
+        .filter(|&(n, _)| n > 0)
+        .max_by_key(|&(n, i)| (n, std::cmp::Reverse(i)))
+        .map(|(_, i)| i);
+    let by_goal = || {
+        candidates
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| (c.goal.0 - goal.0).hypot(c.goal.1 - goal.1) <= config.commit_radius)
+            .min_by(|a, b| {
+                let da = (a.1.goal.0 - goal.0).hypot(a.1.goal.1 - goal.1);
+                let db = (b.1.goal.0 - goal.0).hypot(b.1.goal.1 - goal.1);
+                da.total_cmp(&db)
+            })
+            .map(|(i, _)| i)
+    };
+    let i = by_frontier.or_else(by_goal)?;
     if i == 0 {
         return Some(0);
     }
+    let c = &candidates[i];
     let claimed = teammate_goals
         .iter()
         .any(|g| (g.0 - c.goal.0).hypot(g.1 - c.goal.1) <= config.team_radius);
@@ -827,6 +873,7 @@ mod tests {
         let c = |x: f64| Candidate {
             goal: (x, 0.0),
             region_cells: 10,
+            frontier: vec![],
             path: vec![],
             length: x,
             utility: -x,
@@ -893,6 +940,7 @@ mod tests {
         let c = |x: f64, u: f64| Candidate {
             goal: (x, 0.0),
             region_cells: 10,
+            frontier: vec![],
             path: vec![],
             length: x.abs(),
             utility: u,
@@ -908,28 +956,54 @@ mod tests {
         };
         // The current goal (at x = -3, moved 0.4 m since) now ranks second, 10 % below.
         let v = vec![c(11.0, 100.0), c(-2.6, 91.0), c(5.0, 50.0)];
-        assert_eq!(committed(&v, (-3.0, 0.0), &[], &cfg), Some(1));
+        assert_eq!(committed(&v, (-3.0, 0.0), &[], &[], &cfg), Some(1));
         // 30 % below: the better one wins.
         let v = vec![c(11.0, 100.0), c(-2.6, 70.0)];
-        assert_eq!(committed(&v, (-3.0, 0.0), &[], &cfg), None);
+        assert_eq!(committed(&v, (-3.0, 0.0), &[], &[], &cfg), None);
         // Negative utilities (nearest: minus the length) by magnitude: -10 against -7.
         let v = vec![c(7.0, -7.0), c(-2.6, -10.0)];
-        assert_eq!(committed(&v, (-3.0, 0.0), &[], &cfg), None);
+        assert_eq!(committed(&v, (-3.0, 0.0), &[], &[], &cfg), None);
         let v = vec![c(7.0, -9.0), c(-2.6, -10.0)];
-        assert_eq!(committed(&v, (-3.0, 0.0), &[], &cfg), Some(1));
+        assert_eq!(committed(&v, (-3.0, 0.0), &[], &[], &cfg), Some(1));
         // Gone (no candidate within commit_radius), or claimed by a teammate: no.
         let v = vec![c(11.0, 100.0), c(-1.5, 99.0)];
-        assert_eq!(committed(&v, (-3.0, 0.0), &[], &cfg), None);
+        assert_eq!(committed(&v, (-3.0, 0.0), &[], &[], &cfg), None);
         let v = vec![c(11.0, 100.0), c(-2.6, 99.0)];
-        assert_eq!(committed(&v, (-3.0, 0.0), &[(-2.0, 0.5)], &cfg), None);
+        assert_eq!(committed(&v, (-3.0, 0.0), &[], &[(-2.0, 0.5)], &cfg), None);
+        // Its goal moved 2 m (the region shrank as the robot saw into the room), but the
+        // candidate shares frontier cells with the action's: it is the same frontier.
+        let cells = |x0: f64| {
+            (0..8)
+                .map(|k| (x0 + 0.05 * k as f64, 1.0))
+                .collect::<Vec<_>>()
+        };
+        let current = cells(-3.0);
+        let moved = Candidate {
+            frontier: cells(-2.8),
+            ..c(-1.0, 91.0)
+        };
+        let other = Candidate {
+            frontier: cells(5.0),
+            ..c(11.0, 100.0)
+        };
+        let v = vec![other.clone(), moved.clone()];
+        assert_eq!(committed(&v, (-3.0, 0.0), &current, &[], &cfg), Some(1));
+        assert_eq!(committed(&v, (-3.0, 0.0), &[], &[], &cfg), None);
+        // The most shared cells decide between two pieces of a split region.
+        let piece = Candidate {
+            frontier: cells(-3.3),
+            ..c(-4.0, 95.0)
+        };
+        let v = vec![other, piece, moved];
+        assert_eq!(committed(&v, (-3.0, 0.0), &current, &[], &cfg), Some(2));
         // Still the best: kept. switch_margin 0: only the best.
-        assert_eq!(committed(&v, (11.2, 0.0), &[], &cfg), Some(0));
+        assert_eq!(committed(&v, (11.2, 0.0), &[], &[], &cfg), Some(0));
         let plain = ExecutiveConfig {
             switch_margin: 0.0,
             ..cfg
         };
         let v = vec![c(11.0, 100.0), c(-2.6, 99.9)];
-        assert_eq!(committed(&v, (-3.0, 0.0), &[], &plain), None);
+        assert_eq!(committed(&v, (-3.0, 0.0), &[], &[], &plain), None);
         assert!(ExecutiveConfig {
             switch_margin: -1.0,
             ..cfg

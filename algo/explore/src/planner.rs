@@ -103,6 +103,9 @@ pub struct Candidate {
     pub goal: (f64, f64),
     /// Frontier cells of its region.
     pub region_cells: usize,
+    /// Centres of those cells (m): a later plan's candidate for the same frontier is the
+    /// one that shares cells with it, however far its goal moved as the frontier shrank.
+    pub frontier: Vec<(f64, f64)>,
     /// Waypoints (m, cell centres) from the robot's cell to the goal.
     pub path: Vec<(f64, f64)>,
     /// Path length (m).
@@ -367,7 +370,7 @@ impl Planner {
             if self.blacklisted(gm) || goals.iter().any(|&(q, _, _)| q == g) {
                 continue;
             }
-            goals.push((g, field.cost(g.0, g.1), r.cells.len()));
+            goals.push((g, field.cost(g.0, g.1), r));
         }
         goals.sort_by(|a, b| a.1.total_cmp(&b.1));
         goals.truncate(self.config.max_candidates);
@@ -384,7 +387,7 @@ impl Planner {
             vec![]
         };
         let mut candidates = vec![];
-        for (g, _, cells) in goals {
+        for (g, _, region) in goals {
             let Some(cells_path) = field.path_to(g.0, g.1) else {
                 continue;
             };
@@ -427,7 +430,12 @@ impl Planner {
             );
             candidates.push(Candidate {
                 goal: grid.center_of(g.0, g.1),
-                region_cells: cells,
+                region_cells: region.cells.len(),
+                frontier: region
+                    .cells
+                    .iter()
+                    .map(|c| grid.center_of(c.0, c.1))
+                    .collect(),
                 path,
                 length,
                 utility: e.utility,

@@ -14,6 +14,13 @@
     # A failure within this many seconds of the goal's start takes the next-best candidate of
     # the same plan (later: a new cycle, the goal blacklisted); 10.
     early_failure: 10.0
+    # Whose goals this robot plans around: `all` teammates', or only those of teammates `above`
+    # it in the team's fixed order (robot names), Burgard et al.'s sequential assignment. With
+    # `all`, two robots discounting each other's goals can take turns: one's goal makes the
+    # other switch, whose new goal makes the first switch back, every planning cycle. `above`
+    # breaks the loop (the first robot plans on the map alone, the next around its goal, ...).
+    # The region division by positions uses every teammate.
+    goal_priority: "all"
     # Distance to the goal that counts as reached (m); 0.3.
     goal_tolerance: 0.3
     # Clearance from walls on the planning grid (m).

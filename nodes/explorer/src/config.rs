@@ -26,6 +26,13 @@ pub struct Config {
     /// (`team_pose_topic`) divide the frontier: a frontier nearer (along the path on the map)
     /// to a teammate than to this robot is its region and ranks after this robot's own.
     pub team: Vec<String>,
+    /// Whose goals this robot plans around: `all` teammates', or only those of teammates
+    /// `above` it in the team's fixed order (robot names), Burgard et al.'s sequential
+    /// assignment. With `all`, two robots discounting each other's goals can take turns:
+    /// one's goal makes the other switch, whose new goal makes the first switch back, every
+    /// planning cycle. `above` breaks the loop (the first robot plans on the map alone, the
+    /// next around its goal, ...). The region division by positions uses every teammate.
+    pub goal_priority: String,
     /// The teammates' pose topic under their namespace (PoseWithCovarianceStamped in the map
     /// frame); `slam/pose`.
     pub team_pose_topic: String,
@@ -72,6 +79,7 @@ impl Default for Config {
             covariance: "full".into(),
             map_frame: "map".into(),
             team: vec![],
+            goal_priority: "all".into(),
             team_pose_topic: "slam/pose".into(),
             team_pose_timeout: 5.0,
             team_radius: e.team_radius,
@@ -182,6 +190,11 @@ impl NodeConfig for Config {
         )?;
         require(!self.map_frame.is_empty(), "map_frame", "must not be empty")?;
         require_namespace_names(&self.team, "team")?;
+        require(
+            matches!(self.goal_priority.as_str(), "all" | "above"),
+            "goal_priority",
+            "must be 'all' or 'above'",
+        )?;
         require(
             !self.team_pose_topic.is_empty() && !self.team_pose_topic.starts_with('/'),
             "team_pose_topic",

@@ -260,7 +260,7 @@ impl Node {
 
     fn cycle(&mut self, t: f64, robot: &RobotEstimate) {
         let grid = self.grid.take().expect("cycle needs a map");
-        let teammates: Vec<(f64, f64)> = self.teammates.values().copied().collect();
+        let teammates = planned_around(&self.teammates, &self.name, &self.cfg.goal_priority);
         let positions = self.team_positions(t);
         let started = Instant::now();
         let result = tokio::task::block_in_place(|| {
@@ -463,6 +463,20 @@ impl Node {
     }
 }
 
+/// The teammates' goals a cycle plans around (`goal_priority`): every teammate's (`all`), or
+/// only those of teammates earlier in the team's order, by name (`above`).
+fn planned_around(
+    goals: &BTreeMap<String, (f64, f64)>,
+    me: &str,
+    priority: &str,
+) -> Vec<(f64, f64)> {
+    goals
+        .iter()
+        .filter(|(name, _)| priority != "above" || name.as_str() < me)
+        .map(|(_, &g)| g)
+        .collect()
+}
+
 async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     let cfg = ros.config();
     let mut map = ros.subscription::<OccupancyGrid>("map", qos::latched())?;
@@ -528,4 +542,24 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
 
 fn main() -> ExitCode {
     multibot_ros::run("explorer", |node: RosNode<Config>| run(node))
+}
+
+#[cfg(test)]
+mod goal_priority_tests {
+    use super::*;
+
+    #[test]
+    fn above_plans_around_the_goals_of_earlier_robots_only() {
+        let goals: BTreeMap<String, (f64, f64)> = [("robot1", (1.0, 0.0)), ("robot3", (3.0, 0.0))]
+            .into_iter()
+            .map(|(n, g)| (n.to_string(), g))
+            .collect();
+        assert_eq!(
+            planned_around(&goals, "robot2", "all"),
+            vec![(1.0, 0.0), (3.0, 0.0)]
+        );
+        assert_eq!(planned_around(&goals, "robot2", "above"), vec![(1.0, 0.0)]);
+        assert_eq!(planned_around(&goals, "robot4", "above").len(), 2);
+        assert!(planned_around(&goals, "robot0", "above").is_empty());
+    }
 }
