@@ -166,6 +166,20 @@ fn degenerate_geometry_and_long_gaps_say_how_little_is_known() {
     assert!(kf_after.covariance[(0, 0)] > 0.04);
 }
 
+/// The simulator's landmark bearings for robot 0 now, as the node passes them on (the
+/// default +-2 degree uniform error: standard deviation 2 / sqrt(3) degrees).
+fn camera_frame(sim: &mut Sim) -> Vec<Bearing> {
+    let (b, _) = sim.bearings(0);
+    let lms = &sim.world().landmarks;
+    b.iter()
+        .map(|m| Bearing {
+            landmark: Vector2::new(lms[m.landmark].x, lms[m.landmark].y),
+            bearing: m.bearing,
+            stddev: 2f64.to_radians() / 3f64.sqrt(),
+        })
+        .collect()
+}
+
 /// Runs the lab world with one robot driving a loop; returns the final errors (m) of RTLS,
 /// KF and dead reckoning, and the RTLS error after every second.
 fn lab_run(seed: u64, seconds: f64) -> (f64, f64, f64, Vec<f64>) {
@@ -192,16 +206,7 @@ fn lab_run(seed: u64, seconds: f64) -> (f64, f64, f64, Vec<f64>) {
         let odom = *sim.robots()[0].odometry.pose();
         loc.on_odometry(t, odom).unwrap();
         if k % 50 == 0 {
-            let (b, _) = sim.bearings(0);
-            let lms = &sim.world().landmarks;
-            let bearings: Vec<Bearing> = b
-                .iter()
-                .map(|m| Bearing {
-                    landmark: Vector2::new(lms[m.landmark].x, lms[m.landmark].y),
-                    bearing: m.bearing,
-                    stddev: 2f64.to_radians() / 3f64.sqrt(),
-                })
-                .collect();
+            let bearings = camera_frame(&mut sim);
             loc.on_bearings(t, &bearings).unwrap();
         }
         if k % 100 == 99 {
@@ -364,16 +369,7 @@ fn office_corridor_run(seed: u64, every: usize, cfg: LocalizerConfig) -> (f64, f
         loc.on_odometry(t, *sim.robots()[0].odometry.pose())
             .unwrap();
         if k % every == 0 {
-            let (b, _) = sim.bearings(0);
-            let lms = &sim.world().landmarks;
-            let bearings: Vec<Bearing> = b
-                .iter()
-                .map(|m| Bearing {
-                    landmark: Vector2::new(lms[m.landmark].x, lms[m.landmark].y),
-                    bearing: m.bearing,
-                    stddev: 2f64.to_radians() / 3f64.sqrt(),
-                })
-                .collect();
+            let bearings = camera_frame(&mut sim);
             loc.on_bearings(t, &bearings).unwrap();
             let truth = sim.robots()[0].pose.translation.vector;
             let e = |m| {
