@@ -265,7 +265,7 @@ impl Localizer {
         self.last_frame_odom = Some((theta, travelled));
         let rot = UnitComplex::new(self.yaw);
         let d = rot * odom_pose.translation.vector;
-        let base_yaw = self.yaw + odom_pose.rotation.angle();
+        let base_yaw = self.yaw + theta;
         let here = self.rtls_position().map(|p0| p0 + d);
         let mut residuals = Vec::new();
         for (j, m) in bearings.iter().enumerate() {
@@ -331,7 +331,7 @@ impl Localizer {
                 residuals.push(HeadingResidual {
                     angle: wrap(predicted - phi),
                     direction: predicted,
-                    range: (l - p).norm(),
+                    range,
                     variance: sigma * sigma,
                 });
             }
@@ -445,13 +445,12 @@ impl Localizer {
             return;
         }
         let pos_var = sd.max(self.cfg.heading_position_floor).powi(2);
-        let prior = Matrix3::from_diagonal(&nalgebra::Vector3::new(
-            self.yaw_var.max(1e-12),
-            pos_var,
-            pos_var,
+        // Information form: the diagonal prior's inverse + sum h h^T / var, and sum h e / var.
+        let mut info = Matrix3::from_diagonal(&nalgebra::Vector3::new(
+            1.0 / self.yaw_var.max(1e-12),
+            1.0 / pos_var,
+            1.0 / pos_var,
         ));
-        // Information form: P^-1 + sum h h^T / var, and sum h e / var.
-        let mut info = prior.try_inverse().unwrap_or_else(Matrix3::zeros);
         let mut rhs = nalgebra::Vector3::zeros();
         for r in residuals {
             let (s, c) = r.direction.sin_cos();
