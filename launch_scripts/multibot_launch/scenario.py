@@ -339,6 +339,11 @@ class Scenario:
                     value = flat(params).get(name, value)
         return value
 
+    def unless_set(self, fqn, defaults):
+        """The `defaults` (name -> value) that no params-file section sets for node `fqn`: a
+        launch script's value for them yields to the user's sections."""
+        return {k: v for k, v in defaults.items() if self.section_param(fqn, k, None) is None}
+
     def unmatched_sections(self):
         return [p for p, _ in self.sections if not any(pattern_matches(p, n.fqn) for n in self.nodes)]
 

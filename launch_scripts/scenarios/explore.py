@@ -35,7 +35,7 @@ def build(sc):
         # It models the simulator's odometry noise unless a section sets its own.
         slam = {"initial_x": r.x, "initial_y": r.y, "initial_yaw": r.yaw, "map_dir": str(maps),
                 "state_file": str(maps / f"{r.name}.slam"), "resume": True, "autosave_period": 2.0}
-        slam.update({k: v for k, v in odom_noise.items() if sc.section_param(f"/{r.name}/slam", k, None) is None})
+        slam.update(sc.unless_set(f"/{r.name}/slam", odom_noise))
         sc.node("multibot_slam", "slam", ns=r.name, params=slam, wait=["map", "slam/pose"])
         # The navigation layer: the team map as its static layer, the teammates' nav/status
         # for the right of way.
@@ -60,9 +60,8 @@ def build(sc):
         # A section setting any of these wins.
         coop = {"low_level": [r.name for r in low], "high_level": [r.name for r in high],
                 "initial_x": [r.x for r in low], "initial_y": [r.y for r in low], "initial_yaw": [r.yaw for r in low]}
-        coop.update({k: v for k, v in (("initial_stddev_xy", 0.05), ("initial_stddev_yaw", 0.02),
-                                       ("high_level_pose_topic", "slam/pose"))
-                     if sc.section_param("/coop_pf", k, None) is None})
+        coop.update(sc.unless_set("/coop_pf", {"initial_stddev_xy": 0.05, "initial_stddev_yaw": 0.02,
+                                               "high_level_pose_topic": "slam/pose"}))
         sc.node("multibot_coop_pf", "coop_pf", params=coop, wait=[f"/{r.name}/coop/pose" for r in low])
 
     def explored(data):
