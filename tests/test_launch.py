@@ -242,15 +242,33 @@ def test_a_killed_node_stops_the_rest_and_fails_the_run(tmp_path):
     assert strict_json(run_dir / "metrics.json")["status"] == "failed"
 
 
-def test_a_killed_slam_is_respawned_and_resumes_its_map(tmp_path):
+def test_a_killed_slam_is_respawned_and_resumes_its_map(ros, tmp_path):
     """The main scenario respawns a node that dies (launch option respawn): robot1's SLAM,
     killed with SIGKILL while its robot explores, comes back from its autosaved state (at
     most one autosave period old) and goes on in the same session; its map and the team's
     keep what they had, and the run completes."""
     import re
+    from multibot_msgs.msg import PoseGraph
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from rosgraph_msgs.msg import Clock
     run_dir = tmp_path / "run"
-    la = Launcher("explore", "--duration", "30", "--no-record", run_dir=run_dir)
+    # The kill waits for a state worth resuming rather than for a fixed time: robot1's graph
+    # holds MIN_NODES nodes, and then one autosave period (2 s of the SLAM's time) plus its
+    # lag has passed on /clock, so the newest save has them. A fixed kill at the first
+    # progress line (~10 s) once found only 2 nodes: robot1 had set off late (CI, 2026-12-24).
+    MIN_NODES = 5
+    graphs, clock = [], []
+    ros.node.create_subscription(PoseGraph, "/robot1/slam/pose_graph", graphs.append,
+                                 QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                                            durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    ros.node.create_subscription(Clock, "/clock", lambda m: clock.append(m.clock.sec + 1e-9 * m.clock.nanosec),
+                                 QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
+    la = Launcher("explore", "--duration", "40", "--no-record", run_dir=run_dir, domain=ros.domain)
     la.wait_for("explored", 150)   # the first progress line: about 10 s simulated
+    grown = ros.wait_for(lambda: next((g.node_stamps[MIN_NODES - 1] for g in graphs
+                                       if len(g.node_stamps) >= MIN_NODES), None),
+                         120, f"robot1's graph with {MIN_NODES} nodes")
+    ros.wait_for(lambda: clock and clock[-1] >= grown + 2.0 + 2.0, 60, "an autosave after them")
     victim = next(n for n in la.nodes() if n["node"] == "/robot1/slam")
     os.kill(victim["pid"], signal.SIGKILL)
     code = la.wait(180)
