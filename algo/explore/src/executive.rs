@@ -66,6 +66,11 @@ pub struct ExecutiveConfig {
     /// The candidate whose goal lies within this distance of the current goal continues
     /// it (frontier goals move as the map grows) (m); 1.0.
     pub commit_radius: f64,
+    /// A cycle that goes back to a goal left for another at most this long ago (s) keeps it
+    /// from then on, until it is reached, fails or a teammate claims it: two goals of close
+    /// utility that take turns every cycle get neither (the robot turns back each time);
+    /// 20 (two and a half cycles: A, B, A). 0: off.
+    pub return_window: f64,
 }
 
 impl Default for ExecutiveConfig {
@@ -80,6 +85,7 @@ impl Default for ExecutiveConfig {
             region_weight: 0.5,
             switch_margin: 0.0,
             commit_radius: 1.0,
+            return_window: 20.0,
         }
     }
 }
@@ -111,6 +117,11 @@ impl ExecutiveConfig {
             self.commit_radius >= 0.0 && self.commit_radius.is_finite(),
             "commit_radius",
             || format!("must be finite and >= 0, got {}", self.commit_radius),
+        )?;
+        check(
+            self.return_window >= 0.0 && self.return_window.is_finite(),
+            "return_window",
+            || format!("must be finite and >= 0, got {}", self.return_window),
         )
     }
 }
@@ -172,7 +183,16 @@ pub struct Executive {
     frontier: Vec<(f64, f64)>,
     /// The current action's goal was reached (no commitment to it in the next cycle).
     arrived: bool,
+    /// Goals left for another by a cycle within `return_window`: (when, its frontier cells,
+    /// goal).
+    left: Vec<Left>,
+    /// The current action went back to a goal left lately: cycles keep it ([`committed`]
+    /// with no margin) until it ends.
+    kept: bool,
 }
+
+/// A goal a cycle left for another: when, its candidate's frontier cells, the goal.
+type Left = (f64, Vec<(f64, f64)>, (f64, f64));
 
 /// A teammate's goal within this distance of one already planned with is the same claim
 /// (m): teammates re-announce, and replan to the same region, every few seconds.
@@ -201,6 +221,8 @@ impl Executive {
             reached: vec![],
             frontier: vec![],
             arrived: false,
+            left: vec![],
+            kept: false,
         })
     }
 
@@ -222,6 +244,12 @@ impl Executive {
     /// The last planning cycle's result.
     pub fn last_plan(&self) -> Option<&PlanResult> {
         self.plan.as_ref()
+    }
+
+    /// Whether the current action went back to a goal left lately and is kept until it
+    /// ends (see `return_window`).
+    pub fn kept(&self) -> bool {
+        self.kept
     }
 
     /// Actions abandoned so far.
@@ -251,6 +279,7 @@ impl Executive {
         self.accounted.clear();
         self.reached.clear();
         self.frontier.clear();
+        self.left.clear();
     }
 
     /// Goals reached so far whose candidates rank last (see the module docs).
@@ -261,6 +290,7 @@ impl Executive {
     fn set_action(&mut self, action: Option<NewAction>, t: f64) {
         self.version += 1;
         self.arrived = false;
+        self.kept = false;
         self.remaining = match &action {
             Some((_, path, _)) => {
                 let mut r = vec![0.0; path.len()];
@@ -300,8 +330,10 @@ impl Executive {
         let (idx, goal) = (a.candidate, a.goal);
         if d(&goal) < self.config.goal_tolerance {
             self.need_cycle = true;
-            // Nothing to commit to: the next cycle chooses afresh.
+            // Nothing to commit to: the next cycle chooses afresh (a goal left before this
+            // one was reached is no going back and forth).
             self.frontier.clear();
+            self.left.clear();
             self.arrived = true;
             if !self.reached.contains(&goal) {
                 self.reached.push(goal);
@@ -383,7 +415,9 @@ impl Executive {
             Some(p) => {
                 // Same goal, same clock for progress: a detour is not a new action.
                 let (start, best, best_t) = (self.action_start, self.best_dist, self.best_dist_t);
+                let kept = self.kept;
                 self.set_action(Some((idx, p, goal)), t);
+                self.kept = kept;
                 self.action_start = start;
                 self.best_dist = best;
                 self.best_dist_t = best_t;
@@ -429,20 +463,49 @@ impl Executive {
         self.last_cycle = t;
         self.need_cycle = false;
         self.accounted = teammate_goals.to_vec();
-        let keep = self
+        let current = self
             .action
             .as_ref()
             .filter(|_| !self.arrived)
-            .and_then(|a| {
-                committed(
-                    &result.candidates,
-                    a.goal,
-                    &self.frontier,
-                    teammate_goals,
-                    &self.config,
-                )
-            });
+            .map(|a| a.goal);
+        // A kept action (it went back to a goal left lately) is committed to whatever the
+        // margin; otherwise the configured commitment, if any.
+        let mut commitment = self.config;
+        if self.kept {
+            commitment.switch_margin = f64::INFINITY;
+        }
+        let keep = current.and_then(|goal| {
+            committed(
+                &result.candidates,
+                goal,
+                &self.frontier,
+                teammate_goals,
+                &commitment,
+            )
+        });
         let chosen = keep.unwrap_or(0);
+        let kept = match (current, keep) {
+            (Some(_), Some(_)) => self.kept,
+            _ => {
+                self.left.retain(|l| t - l.0 <= self.config.return_window);
+                let back = self.config.return_window > 0.0
+                    && self.left.iter().any(|(_, frontier, goal)| {
+                        continuation(&result.candidates, *goal, frontier, &self.config)
+                            == Some(chosen)
+                    });
+                // The current goal, left now for another (unless the chosen candidate
+                // continues it after all: it fell out of the commitment's reach only).
+                if let Some(goal) = current {
+                    if continuation(&result.candidates, goal, &self.frontier, &self.config)
+                        != Some(chosen)
+                    {
+                        self.left
+                            .push((t, std::mem::take(&mut self.frontier), goal));
+                    }
+                }
+                back
+            }
+        };
         self.frontier = result
             .candidates
             .get(chosen)
@@ -453,6 +516,7 @@ impl Executive {
             .get(chosen)
             .map(|c| (chosen, c.path.clone(), c.goal));
         self.set_action(best, t);
+        self.kept = kept && self.action.is_some();
         Ok(self.plan.insert(result))
     }
 }
@@ -471,6 +535,27 @@ pub fn committed(
     config: &ExecutiveConfig,
 ) -> Option<usize> {
     let best = candidates.first()?;
+    let i = continuation(candidates, goal, frontier, config)?;
+    if i == 0 {
+        return Some(0);
+    }
+    let c = &candidates[i];
+    let claimed = teammate_goals
+        .iter()
+        .any(|g| (g.0 - c.goal.0).hypot(g.1 - c.goal.1) <= config.team_radius);
+    let margin = config.switch_margin * c.utility.abs().max(1e-9);
+    (!claimed && best.utility - c.utility <= margin).then_some(i)
+}
+
+/// The index of the candidate that continues the action to `goal` whose candidate had the
+/// `frontier` cells: the one sharing the most of them, else the one whose goal lies within
+/// `commit_radius` of `goal` (the nearest).
+pub fn continuation(
+    candidates: &[Candidate],
+    goal: (f64, f64),
+    frontier: &[(f64, f64)],
+    config: &ExecutiveConfig,
+) -> Option<usize> {
     // Cell centres lie on the map's lattice: millimetre keys match them exactly.
     let key = |p: &(f64, f64)| ((p.0 * 1e3).round() as i64, (p.1 * 1e3).round() as i64);
     let mine: std::collections::HashSet<(i64, i64)> = frontier.iter().map(key).collect();
@@ -494,16 +579,7 @@ pub fn committed(
             })
             .map(|(i, _)| i)
     };
-    let i = by_frontier.or_else(by_goal)?;
-    if i == 0 {
-        return Some(0);
-    }
-    let c = &candidates[i];
-    let claimed = teammate_goals
-        .iter()
-        .any(|g| (g.0 - c.goal.0).hypot(g.1 - c.goal.1) <= config.team_radius);
-    let margin = config.switch_margin * c.utility.abs().max(1e-9);
-    (!claimed && best.utility - c.utility <= margin).then_some(i)
+    by_frontier.or_else(by_goal)
 }
 
 /// Candidates within `tolerance` of the robot at `here` are dropped (reached the moment they
@@ -929,6 +1005,83 @@ mod tests {
         }
         assert!(ExecutiveConfig {
             team_radius: f64::NAN,
+            ..Default::default()
+        }
+        .validate()
+        .is_err());
+    }
+
+    #[test]
+    fn a_cycle_that_goes_back_to_a_goal_left_lately_keeps_it_until_it_ends() {
+        // The room's two frontier regions, below and above the wall stub at x = 4: from
+        // y = 0.6 the lower one is nearer, from y = 2.4 the upper one (nearest frontier).
+        let g = room();
+        let (low, high) = (robot(3.0, 0.6), robot(3.0, 2.4));
+        let lower = |e: &Executive| e.action().unwrap().goal.1 < 1.5;
+        let mut e = exec();
+        e.cycle(0.0, &g, &low, &[], &[], &[]).unwrap();
+        assert!(lower(&e) && !e.kept());
+        e.cycle(8.0, &g, &high, &[], &[], &[]).unwrap();
+        assert!(!lower(&e) && !e.kept(), "the lower goal left for the upper");
+        e.cycle(16.0, &g, &low, &[], &[], &[]).unwrap();
+        assert!(
+            lower(&e) && e.kept(),
+            "back to the lower goal, left 8 s ago: kept"
+        );
+        e.cycle(24.0, &g, &high, &[], &[], &[]).unwrap();
+        assert!(
+            lower(&e) && e.kept(),
+            "kept although the upper one is nearer now"
+        );
+        // Reached: the next cycle chooses afresh.
+        let goal = e.action().unwrap().goal;
+        assert_eq!(e.on_position(30.0, goal), Progress::Reached);
+        e.cycle(30.0, &g, &high, &[], &[], &[]).unwrap();
+        assert!(!lower(&e) && !e.kept());
+
+        // Off (0), or back only after more than `return_window`: the plain argmax.
+        for (cfg, period) in [
+            (
+                ExecutiveConfig {
+                    return_window: 0.0,
+                    ..Default::default()
+                },
+                8.0,
+            ),
+            (ExecutiveConfig::default(), 21.0),
+        ] {
+            let pc = PlannerConfig {
+                utility: crate::Utility::NearestFrontier,
+                ..Default::default()
+            };
+            let mut e = Executive::new(pc, cfg).unwrap();
+            for k in 0..4 {
+                let r = if k % 2 == 0 { &low } else { &high };
+                e.cycle(k as f64 * period, &g, r, &[], &[], &[]).unwrap();
+                assert_eq!(lower(&e), k % 2 == 0, "{cfg:?}, cycle {k}");
+                assert!(!e.kept());
+            }
+        }
+        // A teammate claiming the kept goal takes it over (a team radius of 1 m: the two
+        // goals are 2 m apart).
+        let pc = PlannerConfig {
+            utility: crate::Utility::NearestFrontier,
+            ..Default::default()
+        };
+        let cfg = ExecutiveConfig {
+            team_radius: 1.0,
+            ..Default::default()
+        };
+        let mut e = Executive::new(pc, cfg).unwrap();
+        e.cycle(0.0, &g, &low, &[], &[], &[]).unwrap();
+        e.cycle(8.0, &g, &high, &[], &[], &[]).unwrap();
+        e.cycle(16.0, &g, &low, &[], &[], &[]).unwrap();
+        let claim = e.action().unwrap().goal;
+        assert!(e.kept());
+        e.cycle(24.0, &g, &low, &[], &[claim], &[]).unwrap();
+        assert!(!lower(&e), "left to the teammate");
+        assert!(ExecutiveConfig {
+            return_window: -1.0,
             ..Default::default()
         }
         .validate()

@@ -59,6 +59,10 @@ pub struct Config {
     /// in the papers; 0.25 was tried against goals of close utility taking turns, see
     /// nodes/explorer/README.md).
     pub switch_margin: f64,
+    /// A cycle that goes back to a goal it left for another at most this long ago (s) keeps
+    /// it until it is reached, fails or a teammate claims it (two goals of close utility
+    /// taking turns every cycle, neither reached); 20. 0: off.
+    pub return_window: f64,
     /// Clearance from walls on the planning grid (m).
     pub inflation_radius: f64,
     /// Most candidates evaluated per cycle (nearest first).
@@ -89,6 +93,7 @@ impl Default for Config {
             progress_timeout: e.progress_timeout,
             early_failure: e.early_failure,
             switch_margin: e.switch_margin,
+            return_window: e.return_window,
             inflation_radius: p.costmap.inflation_radius,
             max_candidates: p.max_candidates,
             blacklist_radius: p.blacklist_radius,
@@ -144,6 +149,7 @@ impl Config {
             team_radius: self.team_radius,
             region_weight: self.region_weight,
             switch_margin: self.switch_margin,
+            return_window: self.return_window,
             ..ExecutiveConfig::default()
         }
     }

@@ -323,6 +323,11 @@ impl Node {
                             }
                         ))
                         .unwrap_or_default()
+                            + if self.exec.kept() {
+                                " (back to a goal left lately: kept until it ends)"
+                            } else {
+                                ""
+                            }
                     );
                 }
                 self.last_goal = Some(a.goal);
