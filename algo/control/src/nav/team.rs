@@ -580,20 +580,6 @@ fn way_of(cfg: &TeamConfig, t: &Teammate) -> Vec<(f64, f64)> {
     theirs
 }
 
-/// `t`'s way ([`way_of`]), the distance from it that is off it (both radii plus
-/// `conflict_margin`) and the closest my centre may come to its centre (both radii).
-fn way_and_distances(
-    cfg: &TeamConfig,
-    my_radius: f64,
-    t: &Teammate,
-) -> (Vec<(f64, f64)>, f64, f64) {
-    (
-        way_of(cfg, t),
-        my_radius + t.radius + cfg.conflict_margin,
-        my_radius + t.radius,
-    )
-}
-
 /// Whether `p` is off `t`'s way (no conflict with it there: both radii plus
 /// `conflict_margin` from its position and way, as [`make_way_goal`] reads it).
 pub fn off_way(cfg: &TeamConfig, p: (f64, f64), my_radius: f64, t: &Teammate) -> bool {
@@ -616,7 +602,9 @@ pub fn retrace_goal(
     t: &Teammate,
     admissible: &dyn Fn(f64, f64) -> bool,
 ) -> Option<Vec<(f64, f64)>> {
-    let (theirs, clear, body) = way_and_distances(cfg, my_radius, t);
+    let theirs = way_of(cfg, t);
+    let clear = my_radius + t.radius + cfg.conflict_margin;
+    let body = my_radius + t.radius;
     let mut path = Vec::new();
     let mut len = 0.0;
     for (k, &p) in track.iter().enumerate() {
@@ -660,7 +648,9 @@ pub fn make_way_goal(
 ) -> Option<Vec<(f64, f64)>> {
     use std::cmp::Reverse;
     use std::collections::BinaryHeap;
-    let (theirs, clear, body) = way_and_distances(cfg, my_radius, t);
+    let theirs = way_of(cfg, t);
+    let clear = my_radius + t.radius + cfg.conflict_margin;
+    let body = my_radius + t.radius;
     let n = (MAKE_WAY_REACH / MAKE_WAY_STEP).round() as i64;
     let side = (2 * n + 1) as usize;
     let at = |i: i64, j: i64| {
