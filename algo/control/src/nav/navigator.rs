@@ -273,7 +273,7 @@ pub struct Navigator {
     passing: Vec<String>,
     passing_since: f64,
     /// The teammate I last failed to make way for, and the point I could not reach.
-    failed_way: Option<(String, (f64, f64), f64)>,
+    failed_way: Option<(String, (f64, f64))>,
     /// Where I have driven lately, oldest first, a point every [`TRACK_STEP`] (the way back
     /// when making way: [`retrace_goal`]).
     track: std::collections::VecDeque<(f64, f64)>,
@@ -299,10 +299,6 @@ const MAKE_WAY_TURN_WEIGHT: f64 = 0.3;
 /// After giving up, the robot does not try to make way for the same teammate again for
 /// this long (s); meanwhile it reports itself blocked by it, for that one to give room.
 const GAVE_UP_FOR: f64 = 10.0;
-
-/// A make-way point I failed to reach is not tried again for the same teammate for this
-/// long (s).
-const FAILED_WAY_FOR: f64 = 20.0;
 
 /// The way through a waiting cycle I broke lasts at most this long (s).
 const PASS_FOR: f64 = 20.0;
@@ -736,7 +732,7 @@ impl Navigator {
                         t - plan.since
                     ));
                     self.gave_up = Some((to.clone(), t));
-                    self.failed_way = Some((to.clone(), goal, t));
+                    self.failed_way = Some((to.clone(), goal));
                     (v, w) = (0.0, 0.0);
                     out.state = NavState::Blocked;
                 } else if reached || t > plan.until {
@@ -754,7 +750,7 @@ impl Navigator {
             }
             RightOfWay::MakeWay(to) => {
                 let mate = teammates.iter().find(|m| m.name == to).cloned();
-                let way = mate.and_then(|m| self.way_out(t, pose, &m));
+                let way = mate.and_then(|m| self.way_out(pose, &m));
                 match way {
                     Some(path) if path.len() == 1 && along(&path, (pose.x, pose.y)).0 < 0.12 => {
                         // Already off its way: wait here.
@@ -988,7 +984,7 @@ impl Navigator {
                     t - plan.since
                 ));
                 self.gave_up = Some((plan.to.clone(), t));
-                self.failed_way = Some((plan.to, goal, t));
+                self.failed_way = Some((plan.to, goal));
                 return None;
             }
             let cmd = self.drive_to(pose, carrot, &plan.path, true, t);
@@ -1008,7 +1004,7 @@ impl Navigator {
                     && self.gave_up.as_ref().is_none_or(|g| g.0 != m.name)
             })?
             .clone();
-        let path = self.way_out(t, pose, &m)?;
+        let path = self.way_out(pose, &m)?;
         let (left, carrot) = along(&path, (pose.x, pose.y));
         if left < 0.12 {
             return None;
@@ -1037,23 +1033,19 @@ impl Navigator {
     /// there is none, or it is the one I could not get to last time for this teammate (a
     /// step aside that the corridor's width does not allow), back the way I came, where I
     /// was free a moment ago; else the near search's best effort.
-    fn way_out(&self, t: f64, pose: Pose2, m: &Teammate) -> Option<Vec<(f64, f64)>> {
+    fn way_out(&self, pose: Pose2, m: &Teammate) -> Option<Vec<(f64, f64)>> {
         let radius = self.cfg.robot_radius;
         let near = make_way_goal(&self.cfg.team, (pose.x, pose.y), radius, m, &|x, y| {
             self.planner.admissible(&self.costmap, x, y)
                 && self.costmap.laser_state(x, y) == Some(Some(false))
         });
-        let failed = |p: &Vec<(f64, f64)>| {
-            p.last().is_some_and(|g| {
-                self.failed_way.as_ref().is_some_and(|(n, f, at)| {
-                    *n == m.name && t - at <= FAILED_WAY_FOR && (g.0 - f.0).hypot(g.1 - f.1) < 0.3
-                })
-            })
-        };
         let usable = |p: &Vec<(f64, f64)>| {
-            p.last()
-                .is_some_and(|&g| off_way(&self.cfg.team, g, radius, m))
-                && !failed(p)
+            let Some(&g) = p.last() else { return false };
+            let failed = self
+                .failed_way
+                .as_ref()
+                .is_some_and(|(n, f)| *n == m.name && (g.0 - f.0).hypot(g.1 - f.1) < 0.3);
+            off_way(&self.cfg.team, g, radius, m) && !failed
         };
         if near.as_ref().is_some_and(usable) {
             return near;
