@@ -169,12 +169,6 @@
       blocker_distance: 0.9
       # Longest a single recovery runs (s); 5. (`dwa`: progress checking and recoveries)
       max_duration: 5.0
-      # Turning this much further towards the plan's carrot counts as progress too (rad); 0.35
-      # (Nav2's PoseProgressChecker: 0.5 rad). A robot turning round in a doorway, in the
-      # dynamic mode's torque loops, took more than `progress_timeout` to face its way out, and
-      # backed up instead, for ever (a room never entered in a main-scenario run). (`dwa`:
-      # progress checking and recoveries)
-      progress_angle: 0.35
       # Path gained that counts as progress (m); 0.2. (`dwa`: progress checking and recoveries)
       progress_distance: 0.2
       # Seconds without progress that start a recovery; 4 (Nav2: 0.5 m in 10 s; our explorer

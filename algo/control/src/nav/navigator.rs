@@ -23,8 +23,7 @@ use super::costmap::{LocalCostmap, LocalCostmapConfig, StaticMap};
 use super::dwa::{LocalPlanner, LocalPlannerConfig, PlanOutcome, PlanRequest};
 use super::safety::{SafetyAction, SafetyConfig, SafetyLayer};
 use super::team::{
-    breaks_cycle, in_conflict, make_way_goal, off_way, retrace_goal, right_of_way, waiting_cycle,
-    waits, Me, NavState, RightOfWay, TeamConfig, Teammate, RETRACE_REACH,
+    make_way_goal, right_of_way, waiting_cycle, Me, NavState, RightOfWay, TeamConfig, Teammate,
 };
 use crate::error::{positive, ControlError};
 use crate::follower::{FollowStatus, FollowerConfig, PathFollower};
@@ -39,11 +38,6 @@ pub struct RecoveryConfig {
     /// Seconds without progress that start a recovery; 4 (Nav2: 0.5 m in 10 s; our
     /// explorer gives a goal up after 6 s).
     pub progress_timeout: f64,
-    /// Turning this much further towards the plan's carrot counts as progress too (rad);
-    /// 0.35 (Nav2's PoseProgressChecker: 0.5 rad). A robot turning round in a doorway, in
-    /// the dynamic mode's torque loops, took more than `progress_timeout` to face its way
-    /// out, and backed up instead, for ever (a room never entered in a main-scenario run).
-    pub progress_angle: f64,
     /// Waiting for a teammate to pass (s); 3.
     pub wait_time: f64,
     /// Backing up (m, m/s); 0.25 at 0.1 (Nav2: 0.30 m at 0.15 m/s).
@@ -63,7 +57,6 @@ impl Default for RecoveryConfig {
         RecoveryConfig {
             progress_distance: 0.2,
             progress_timeout: 4.0,
-            progress_angle: 0.35,
             wait_time: 3.0,
             backup_distance: 0.25,
             backup_speed: 0.1,
@@ -79,7 +72,6 @@ impl RecoveryConfig {
     pub fn validate(&self) -> Result<(), ControlError> {
         positive("progress_distance", self.progress_distance)?;
         positive("progress_timeout", self.progress_timeout)?;
-        positive("progress_angle", self.progress_angle)?;
         positive("wait_time", self.wait_time)?;
         positive("backup_distance", self.backup_distance)?;
         positive("backup_speed", self.backup_speed)?;
@@ -255,8 +247,6 @@ pub struct Navigator {
     blocked: bool,
     best_progress: f64,
     best_progress_t: f64,
-    /// The smallest heading error to the carrot since the last progress (rad).
-    best_facing: f64,
     recovery: Option<RunningRecovery>,
     recovery_round: usize,
     yielding_to: Option<String>,
@@ -268,15 +258,6 @@ pub struct Navigator {
     gave_up: Option<(String, f64)>,
     /// Since when I have been in a waiting cycle of three or more (s).
     cycle_since: Option<f64>,
-    /// The teammates of the waiting cycle I broke, still waiting in my way, and since when
-    /// (see [`Me::passing`]).
-    passing: Vec<String>,
-    passing_since: f64,
-    /// The teammate I last failed to make way for, and the point I could not reach.
-    failed_way: Option<(String, (f64, f64))>,
-    /// Where I have driven lately, oldest first, a point every [`TRACK_STEP`] (the way back
-    /// when making way: [`retrace_goal`]).
-    track: std::collections::VecDeque<(f64, f64)>,
     last_safety: SafetyAction,
     /// The state published last (what the teammates see of me).
     last_state: NavState,
@@ -299,12 +280,6 @@ const MAKE_WAY_TURN_WEIGHT: f64 = 0.3;
 /// After giving up, the robot does not try to make way for the same teammate again for
 /// this long (s); meanwhile it reports itself blocked by it, for that one to give room.
 const GAVE_UP_FOR: f64 = 10.0;
-
-/// The way through a waiting cycle I broke lasts at most this long (s).
-const PASS_FOR: f64 = 20.0;
-
-/// Spacing of the points of the robot's own track (m).
-const TRACK_STEP: f64 = 0.1;
 
 /// Planning period of the local planner (s): 20 Hz.
 const PLAN_PERIOD: f64 = 0.05;
@@ -329,7 +304,6 @@ impl Navigator {
             blocked: false,
             best_progress: f64::INFINITY,
             best_progress_t: 0.0,
-            best_facing: f64::INFINITY,
             recovery: None,
             recovery_round: 0,
             yielding_to: None,
@@ -337,10 +311,6 @@ impl Navigator {
             making_way: None,
             gave_up: None,
             cycle_since: None,
-            passing: vec![],
-            passing_since: 0.0,
-            failed_way: None,
-            track: std::collections::VecDeque::new(),
             last_safety: SafetyAction::None,
             last_state: NavState::Idle,
             last_other: String::new(),
@@ -427,16 +397,13 @@ impl Navigator {
         self.clear_since = None;
         self.gave_up = None;
         self.cycle_since = None;
-        self.passing.clear();
         self.last_state = NavState::Idle;
         self.last_other.clear();
         self.best_progress = f64::INFINITY;
-        self.best_facing = f64::INFINITY;
     }
 
     fn reset_progress(&mut self, t: f64) {
         self.best_progress = f64::INFINITY;
-        self.best_facing = f64::INFINITY;
         self.best_progress_t = t;
         self.stats.stalled = 0.0;
     }
@@ -568,9 +535,6 @@ impl Navigator {
             }
         }
         self.last_pose = Some(pose);
-        if pose.check().is_ok() {
-            self.remember_track(pose);
-        }
         self.costmap.recentre(pose.x, pose.y);
         let discs = self.teammate_discs(teammates);
         let footprint =
@@ -596,20 +560,15 @@ impl Navigator {
             _ => self.follower.update(&pose).ok().map(|o| o.status),
         };
         match status {
-            None | Some(FollowStatus::Arrived) => {
+            None => {
+                self.command = (0.0, 0.0);
                 self.yielding_to = None;
-                if status.is_some() {
-                    out.state = NavState::Arrived;
-                }
-                let (v, w) = match self.stand_aside(t, pose, teammates, &mut out) {
-                    Some(cmd) => {
-                        let (v, w, _) = self.safety.limit(scan_points, cmd.0, cmd.1);
-                        (v, w)
-                    }
-                    None => (0.0, 0.0),
-                };
-                self.command = (v, w);
-                (out.v, out.w) = (v, w);
+                return out;
+            }
+            Some(FollowStatus::Arrived) => {
+                self.command = (0.0, 0.0);
+                self.yielding_to = None;
+                out.state = NavState::Arrived;
                 return out;
             }
             _ => {}
@@ -623,19 +582,10 @@ impl Navigator {
             .map(|e| (e.0 - pose.x).hypot(e.1 - pose.y))
             .unwrap_or(0.0);
         let left = remaining.max(to_end);
-        let facing = self
-            .follower
-            .point_ahead(self.cfg.follower.lookahead)
-            .map_or(0.0, |c| heading_error(pose, c));
         if left < self.best_progress - self.cfg.recovery.progress_distance {
             self.best_progress = left;
             self.best_progress_t = t;
-            self.best_facing = facing;
             self.recovery_round = 0;
-        } else if facing < self.best_facing - self.cfg.recovery.progress_angle {
-            // Turning towards the way on is progress (not a reason to back up).
-            self.best_facing = facing;
-            self.best_progress_t = t;
         }
         // Right of way.
         if self.gave_up.as_ref().is_some_and(|g| t - g.1 > GAVE_UP_FOR) {
@@ -653,25 +603,15 @@ impl Navigator {
             radius: self.cfg.robot_radius,
             priority: self.priority(),
             yielding_to: self.yielding_to.as_deref(),
-            // Blocked by a teammate that leaves me the way (yielding to me, making way for
-            // me) I do not wait: I go on as soon as it has moved. Counting me as waiting
-            // there made me yield to a third robot waiting behind me, in the middle of a
-            // junction, before the one in front had moved at all.
-            waiting: match self.last_state {
-                NavState::Yielding | NavState::MakingWay | NavState::Recovering => true,
-                NavState::Blocked => !teammates.iter().any(|m| {
-                    Some(m.name.as_str()) == blocked_by
-                        && matches!(m.state, NavState::Yielding | NavState::MakingWay)
-                        && m.other == self.name
-                }),
-                _ => false,
-            },
+            waiting: matches!(
+                self.last_state,
+                NavState::Yielding | NavState::MakingWay | NavState::Blocked | NavState::Recovering
+            ),
             path_ahead: &ahead,
             blocked_by,
             blocked_for: t - self.blocked_since,
             gave_up_on: self.gave_up.as_ref().map(|g| g.0.as_str()),
             in_cycle_for: 0.0,
-            passing: &self.passing,
         };
         if waiting_cycle(&me, teammates).len() >= 2 {
             me.in_cycle_for = t - *self.cycle_since.get_or_insert(t);
@@ -679,30 +619,6 @@ impl Navigator {
             self.cycle_since = None;
         }
         let decision = right_of_way(&self.cfg.team, &me, teammates);
-        // The way through a cycle I broke lasts while its teammates wait in conflict with me
-        // (at most PASS_FOR): then they are behind me, or moving, and the rules apply again.
-        let passing: Vec<String> =
-            if decision == RightOfWay::Proceed && breaks_cycle(&self.cfg.team, &me, teammates) {
-                waiting_cycle(&me, teammates)
-            } else {
-                self.passing
-                    .iter()
-                    .filter(|n| {
-                        teammates.iter().any(|m| {
-                            m.name == **n && waits(m.state) && in_conflict(&self.cfg.team, &me, m)
-                        })
-                    })
-                    .cloned()
-                    .collect()
-            };
-        if passing.is_empty() || self.passing.is_empty() {
-            self.passing_since = t;
-        }
-        self.passing = if t - self.passing_since <= PASS_FOR {
-            passing
-        } else {
-            vec![]
-        };
         if decision != RightOfWay::Proceed {
             self.clear_since = None;
         }
@@ -732,7 +648,6 @@ impl Navigator {
                         t - plan.since
                     ));
                     self.gave_up = Some((to.clone(), t));
-                    self.failed_way = Some((to.clone(), goal));
                     (v, w) = (0.0, 0.0);
                     out.state = NavState::Blocked;
                 } else if reached || t > plan.until {
@@ -750,7 +665,12 @@ impl Navigator {
             }
             RightOfWay::MakeWay(to) => {
                 let mate = teammates.iter().find(|m| m.name == to).cloned();
-                let way = mate.and_then(|m| self.way_out(pose, &m));
+                let radius = self.cfg.robot_radius;
+                let way = mate.and_then(|m| {
+                    make_way_goal(&self.cfg.team, (pose.x, pose.y), radius, &m, &|x, y| {
+                        self.planner.admissible(&self.costmap, x, y)
+                    })
+                });
                 match way {
                     Some(path) if path.len() == 1 && along(&path, (pose.x, pose.y)).0 < 0.12 => {
                         // Already off its way: wait here.
@@ -911,7 +831,6 @@ impl Navigator {
             // A fresh chance for the planner.
             self.best_progress_t = t;
             self.best_progress = f64::INFINITY;
-            self.best_facing = f64::INFINITY;
             *event = Some(format!(
                 "recovery '{}' done after {elapsed:.1} s",
                 r.kind.name()
@@ -953,132 +872,6 @@ impl Navigator {
     }
 
     /// The local planner towards `carrot` (replanned every [`PLAN_PERIOD`]).
-    /// A robot standing at its plan's end (or with no plan) that a teammate reports itself
-    /// blocked by makes way for it as a moving one would ([`Navigator::way_out`]): a robot
-    /// parked on its goal at the dead end of a corridor otherwise shut a teammate in behind
-    /// it for good. Returns the command while it moves (state making way), `None` while it
-    /// stands (there, or stuck on the way: then it gives up for a while).
-    fn stand_aside(
-        &mut self,
-        t: f64,
-        pose: Pose2,
-        teammates: &[Teammate],
-        out: &mut NavOutput,
-    ) -> Option<(f64, f64)> {
-        if let Some(mut plan) = self.making_way.take() {
-            let (left, carrot) = along(&plan.path, (pose.x, pose.y));
-            let effort = left + MAKE_WAY_TURN_WEIGHT * heading_error(pose, carrot);
-            if effort < plan.best.0 - 0.1 {
-                plan.best = (effort, t);
-            }
-            if left < 0.12 || t > plan.until {
-                return None;
-            }
-            if t - plan.best.1 > MAKE_WAY_PATIENCE {
-                let goal = *plan.path.last().expect("a make-way path has its goal");
-                out.event = Some(format!(
-                    "cannot make way for {} (no closer to ({:.2}, {:.2}) in {:.1} s)",
-                    plan.to,
-                    goal.0,
-                    goal.1,
-                    t - plan.since
-                ));
-                self.gave_up = Some((plan.to.clone(), t));
-                self.failed_way = Some((plan.to, goal));
-                return None;
-            }
-            let cmd = self.drive_to(pose, carrot, &plan.path, true, t);
-            out.state = NavState::MakingWay;
-            out.other.clone_from(&plan.to);
-            self.making_way = Some(plan);
-            return Some(cmd);
-        }
-        if self.gave_up.as_ref().is_some_and(|g| t - g.1 > GAVE_UP_FOR) {
-            self.gave_up = None;
-        }
-        let m = teammates
-            .iter()
-            .find(|m| {
-                m.state == NavState::Blocked
-                    && m.other == self.name
-                    && self.gave_up.as_ref().is_none_or(|g| g.0 != m.name)
-            })?
-            .clone();
-        let path = self.way_out(pose, &m)?;
-        let (left, carrot) = along(&path, (pose.x, pose.y));
-        if left < 0.12 {
-            return None;
-        }
-        let g = *path.last().expect("a make-way path has its goal");
-        out.event = Some(format!(
-            "{} is blocked by me where I stand: making way to ({:.2}, {:.2}), {left:.1} m away",
-            m.name, g.0, g.1
-        ));
-        let cmd = self.drive_to(pose, carrot, &path, true, t);
-        self.making_way = Some(MakeWayPlan {
-            to: m.name.clone(),
-            until: t + make_way_time(&path),
-            best: (left + MAKE_WAY_TURN_WEIGHT * heading_error(pose, carrot), t),
-            path,
-            since: t,
-        });
-        out.state = NavState::MakingWay;
-        out.other = m.name;
-        Some(cmd)
-    }
-
-    /// Where to make way for `m`, and how (see [`make_way_goal`], [`retrace_goal`]): a
-    /// point off its way near me, through space the laser has seen free (a make-way path
-    /// into cells never seen, behind the robot or in its blind sector, ran into a wall); if
-    /// there is none, or it is the one I could not get to last time for this teammate (a
-    /// step aside that the corridor's width does not allow), back the way I came, where I
-    /// was free a moment ago; else the near search's best effort.
-    fn way_out(&self, pose: Pose2, m: &Teammate) -> Option<Vec<(f64, f64)>> {
-        let radius = self.cfg.robot_radius;
-        let near = make_way_goal(&self.cfg.team, (pose.x, pose.y), radius, m, &|x, y| {
-            self.planner.admissible(&self.costmap, x, y)
-                && self.costmap.laser_state(x, y) == Some(Some(false))
-        });
-        let usable = |p: &Vec<(f64, f64)>| {
-            let Some(&g) = p.last() else { return false };
-            let failed = self
-                .failed_way
-                .as_ref()
-                .is_some_and(|(n, f)| *n == m.name && (g.0 - f.0).hypot(g.1 - f.1) < 0.3);
-            off_way(&self.cfg.team, g, radius, m) && !failed
-        };
-        if near.as_ref().is_some_and(usable) {
-            return near;
-        }
-        let track: Vec<(f64, f64)> = std::iter::once((pose.x, pose.y))
-            .chain(self.track.iter().rev().copied())
-            .collect();
-        // The way back needs room for the body only: I drove through it (the planner's
-        // clearance margin is for choosing paths, and a corridor's side may lack it).
-        retrace_goal(&self.cfg.team, &track, radius, m, &|x, y| {
-            self.costmap.laser_state(x, y).is_none()
-                || self.costmap.clearance(x, y) >= radius + 0.02
-        })
-        .or(near)
-    }
-
-    /// Adds `pose` to the track when it is [`TRACK_STEP`] from the last point (a jump of a
-    /// metre or more, a reset or a teleport, starts it afresh); keeps [`RETRACE_REACH`] plus
-    /// a metre of it.
-    fn remember_track(&mut self, pose: Pose2) {
-        let p = (pose.x, pose.y);
-        match self.track.back() {
-            Some(&q) if (p.0 - q.0).hypot(p.1 - q.1) >= 1.0 => self.track.clear(),
-            Some(&q) if (p.0 - q.0).hypot(p.1 - q.1) < TRACK_STEP => return,
-            _ => {}
-        }
-        self.track.push_back(p);
-        let keep = ((RETRACE_REACH + 1.0) / TRACK_STEP).ceil() as usize;
-        while self.track.len() > keep {
-            self.track.pop_front();
-        }
-    }
-
     fn drive_to(
         &mut self,
         pose: Pose2,

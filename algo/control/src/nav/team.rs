@@ -226,9 +226,6 @@ pub struct Me<'a> {
     pub gave_up_on: Option<&'a str>,
     /// How long (s) [`waiting_cycle`] has found me in a waiting cycle without a break.
     pub in_cycle_for: f64,
-    /// The teammates of a waiting cycle I broke ([`breaks_cycle`]): while they still wait,
-    /// they are no conflict (until I am past them: the navigator).
-    pub passing: &'a [String],
 }
 
 /// The decision.
@@ -250,21 +247,10 @@ fn direction(x: f64, y: f64, yaw: f64, path: &[(f64, f64)]) -> f64 {
         .unwrap_or(yaw)
 }
 
-/// A robot's position and path ahead as one point sequence, the stretch from the position
-/// to the path's first point sampled every 0.2 m like the path (a robot pushed back off
-/// its path, making way, may stand metres from it: unsampled, that stretch looked free).
 fn intent(x: f64, y: f64, path: &[(f64, f64)]) -> Vec<(f64, f64)> {
-    let mut out = vec![(x, y)];
-    if let Some(&(px, py)) = path.first() {
-        let gap = (px - x).hypot(py - y);
-        let n = (gap / 0.2).floor() as usize;
-        out.extend((1..n.min(1000)).map(|k| {
-            let f = k as f64 * 0.2 / gap;
-            (x + f * (px - x), y + f * (py - y))
-        }));
-    }
-    out.extend(path.iter().copied());
-    out
+    std::iter::once((x, y))
+        .chain(path.iter().copied())
+        .collect()
 }
 
 /// Smallest distance between two point sequences, treated as polylines sampled at their
@@ -294,7 +280,7 @@ impl Timed {
         let mut s = 0.0;
         let mut last = (x, y);
         let mut points = vec![(last, 0.0)];
-        for p in intent(x, y, path).into_iter().skip(1) {
+        for &p in path {
             s += (p.0 - last.0).hypot(p.1 - last.1);
             points.push((p, s));
             last = p;
@@ -389,57 +375,6 @@ pub const MUTUAL_BLOCK_PATIENCE: f64 = 1.0;
 /// How long a waiting cycle of three or more robots lasts before its smallest name goes (s).
 pub const CYCLE_PATIENCE: f64 = 3.0;
 
-/// A waiting cycle's member for [`cycle_goer`]: name, position, radius, intent.
-type Member<'a> = (&'a str, (f64, f64), f64, Vec<(f64, f64)>);
-
-/// Who goes in a waiting cycle (`me` and the teammates `cycle` names): among those whose
-/// path ahead keeps clear of every other member's body (both radii plus `conflict_margin`),
-/// the smallest name; if none does, the smallest name of all. The one that can move goes
-/// (in a junction, the robot whose way out does not pass another's nose), and all read the
-/// same published states, so all agree.
-pub fn cycle_goer(cfg: &TeamConfig, me: &Me, teammates: &[Teammate], cycle: &[String]) -> String {
-    let mut members: Vec<Member> = vec![(
-        me.name,
-        (me.x, me.y),
-        me.radius,
-        intent(me.x, me.y, me.path_ahead),
-    )];
-    for t in teammates.iter().filter(|t| cycle.contains(&t.name)) {
-        members.push((
-            &t.name,
-            (t.x, t.y),
-            t.radius,
-            intent(t.x, t.y, &t.path_ahead),
-        ));
-    }
-    let clear = |i: usize| {
-        let (_, _, r, way) = &members[i];
-        members
-            .iter()
-            .enumerate()
-            .all(|(j, (_, p, rj, _))| j == i || closest(way, &[*p]) >= r + rj + cfg.conflict_margin)
-    };
-    let free: Vec<&str> = (0..members.len())
-        .filter(|&i| clear(i))
-        .map(|i| members[i].0)
-        .collect();
-    let pool: Vec<&str> = if free.is_empty() {
-        members.iter().map(|m| m.0).collect()
-    } else {
-        free
-    };
-    pool.into_iter().min().unwrap_or(me.name).to_string()
-}
-
-/// Whether I go through the waiting cycle I am in: it has lasted [`CYCLE_PATIENCE`] and
-/// [`cycle_goer`] names me.
-pub fn breaks_cycle(cfg: &TeamConfig, me: &Me, teammates: &[Teammate]) -> bool {
-    let cycle = waiting_cycle(me, teammates);
-    cycle.len() >= 2
-        && me.in_cycle_for >= CYCLE_PATIENCE
-        && cycle_goer(cfg, me, teammates, &cycle) == me.name
-}
-
 /// The teammates in a waiting cycle through me: I yield to `a`, `a` yields to (or makes way
 /// for) `b`, and so on back to me; empty when my chain of waits ends elsewhere.
 pub fn waiting_cycle(me: &Me, teammates: &[Teammate]) -> Vec<String> {
@@ -490,12 +425,8 @@ pub fn right_of_way(cfg: &TeamConfig, me: &Me, teammates: &[Teammate]) -> RightO
             }
         }
     }
-    // A teammate at its plan's end, or with none, is going nowhere: yielding to it would
-    // wait for ever. I go on; if it is in my way, it stands aside once I report myself
-    // blocked by it (the navigator).
     let mut conflicts: Vec<&Teammate> = teammates
         .iter()
-        .filter(|t| !matches!(t.state, NavState::Arrived | NavState::Idle))
         .filter(|t| in_conflict(cfg, me, t))
         .collect();
     // Rule 1: those who leave me the way are no conflict. Both yielding to each other
@@ -520,17 +451,15 @@ pub fn right_of_way(cfg: &TeamConfig, me: &Me, teammates: &[Teammate]) -> RightO
     }
     // A waiting cycle of three or more through me (I yield to a, a to b, ..., someone to
     // me: every one of them waits, directly or not, for me; two are rule 1) that has lasted
-    // CYCLE_PATIENCE (most resolve themselves as robots pass): one of them goes
-    // ([`cycle_goer`]). Ranks cannot settle it: with the hysteresis they need not be
-    // transitive, and they age alike while all wait.
-    if breaks_cycle(cfg, me, teammates) {
-        let cycle = waiting_cycle(me, teammates);
+    // CYCLE_PATIENCE (most resolve themselves as robots pass): its smallest name goes. Ranks cannot settle it:
+    // with the hysteresis they need not be transitive, and they age alike while all wait.
+    let cycle = waiting_cycle(me, teammates);
+    if cycle.len() >= 2
+        && me.in_cycle_for >= CYCLE_PATIENCE
+        && cycle.iter().all(|n| me.name < n.as_str())
+    {
         conflicts.retain(|t| !cycle.contains(&t.name));
     }
-    // Teammates of a cycle I broke, while they still wait: I keep the way through them
-    // (once I no longer waited the cycle was gone, and the ranks made me yield again at
-    // once: a junction livelocked so for 120 s over DDS).
-    conflicts.retain(|t| !(me.passing.contains(&t.name) && waits(t.state)));
     if conflicts.is_empty() {
         return RightOfWay::Proceed;
     }
@@ -558,71 +487,6 @@ pub fn right_of_way(cfg: &TeamConfig, me: &Me, teammates: &[Teammate]) -> RightO
         .unwrap_or(RightOfWay::Proceed)
 }
 
-/// A teammate's way, as making way reads it: its position and path ahead, the path taken
-/// on straight for another 1.5 m when it reaches the whole `path_ahead` horizon.
-fn way_of(cfg: &TeamConfig, t: &Teammate) -> Vec<(f64, f64)> {
-    let mut theirs = intent(t.x, t.y, &t.path_ahead);
-    let len: f64 = theirs
-        .windows(2)
-        .map(|w| (w[0].0 - w[1].0).hypot(w[0].1 - w[1].1))
-        .sum();
-    if len >= 0.9 * cfg.path_ahead && theirs.len() >= 2 {
-        let (a, b) = (theirs[theirs.len() - 2], theirs[theirs.len() - 1]);
-        let d = (b.0 - a.0).hypot(b.1 - a.1);
-        if d > 1e-6 {
-            let u = ((b.0 - a.0) / d, (b.1 - a.1) / d);
-            theirs.extend((1..=6).map(|k| {
-                let s = 0.25 * k as f64;
-                (b.0 + s * u.0, b.1 + s * u.1)
-            }));
-        }
-    }
-    theirs
-}
-
-/// Whether `p` is off `t`'s way (no conflict with it there: both radii plus
-/// `conflict_margin` from its position and way, as [`make_way_goal`] reads it).
-pub fn off_way(cfg: &TeamConfig, p: (f64, f64), my_radius: f64, t: &Teammate) -> bool {
-    closest(&[p], &way_of(cfg, t)) >= my_radius + t.radius + cfg.conflict_margin
-}
-
-/// The longest way back [`retrace_goal`] takes (m of the robot's own track).
-pub const RETRACE_REACH: f64 = 6.0;
-
-/// Where to make way for `t` when no point off its way lies within [`MAKE_WAY_REACH`]
-/// (a robot deep in a corridor that `t` must pass through): back along my own `track`
-/// (where I came from, newest first: space I have just driven through, so free a moment
-/// ago) to its first point off `t`'s way, at most [`RETRACE_REACH`] m of track away,
-/// every point of the way back `admissible` and clear of `t`'s body. `None` when the
-/// track never leaves its way in that reach. The path runs from the first step to the goal.
-pub fn retrace_goal(
-    cfg: &TeamConfig,
-    track: &[(f64, f64)],
-    my_radius: f64,
-    t: &Teammate,
-    admissible: &dyn Fn(f64, f64) -> bool,
-) -> Option<Vec<(f64, f64)>> {
-    let theirs = way_of(cfg, t);
-    let clear = my_radius + t.radius + cfg.conflict_margin;
-    let body = my_radius + t.radius;
-    let mut path = Vec::new();
-    let mut len = 0.0;
-    for (k, &p) in track.iter().enumerate() {
-        if k > 0 {
-            let q = track[k - 1];
-            len += (p.0 - q.0).hypot(p.1 - q.1);
-        }
-        if len > RETRACE_REACH || (p.0 - t.x).hypot(p.1 - t.y) < body || !admissible(p.0, p.1) {
-            return None;
-        }
-        path.push(p);
-        if k > 0 && closest(&[p], &theirs) >= clear {
-            return Some(path[1..].to_vec());
-        }
-    }
-    None
-}
-
 /// How far [`make_way_goal`] searches (m of straight distance from me): inside the local
 /// costmap (4 m square around the robot).
 pub const MAKE_WAY_REACH: f64 = 1.8;
@@ -648,7 +512,22 @@ pub fn make_way_goal(
 ) -> Option<Vec<(f64, f64)>> {
     use std::cmp::Reverse;
     use std::collections::BinaryHeap;
-    let theirs = way_of(cfg, t);
+    let mut theirs = intent(t.x, t.y, &t.path_ahead);
+    let len: f64 = theirs
+        .windows(2)
+        .map(|w| (w[0].0 - w[1].0).hypot(w[0].1 - w[1].1))
+        .sum();
+    if len >= 0.9 * cfg.path_ahead && theirs.len() >= 2 {
+        let (a, b) = (theirs[theirs.len() - 2], theirs[theirs.len() - 1]);
+        let d = (b.0 - a.0).hypot(b.1 - a.1);
+        if d > 1e-6 {
+            let u = ((b.0 - a.0) / d, (b.1 - a.1) / d);
+            theirs.extend((1..=6).map(|k| {
+                let s = 0.25 * k as f64;
+                (b.0 + s * u.0, b.1 + s * u.1)
+            }));
+        }
+    }
     let clear = my_radius + t.radius + cfg.conflict_margin;
     let body = my_radius + t.radius;
     let n = (MAKE_WAY_REACH / MAKE_WAY_STEP).round() as i64;
@@ -772,7 +651,6 @@ mod tests {
             blocked_for: 0.0,
             gave_up_on: None,
             in_cycle_for: 0.0,
-            passing: &[],
         }
     }
 
@@ -1027,164 +905,6 @@ mod tests {
             right_of_way(&cfg, &m, &[r2.clone(), free]),
             RightOfWay::Yield("robot3".into())
         );
-    }
-
-    #[test]
-    fn the_cycle_member_whose_way_is_clear_goes_and_keeps_the_way_while_the_others_wait() {
-        let cfg = TeamConfig::default();
-        // The junction's cycle over DDS: robot1 at the west mouth heading east (its way runs
-        // through robot2), robot2 at the east mouth heading west then north (clear of both),
-        // robot3 at the south mouth heading north then west (its way runs through robot1).
-        let p1 = line((4.09, 5.0), (6.09, 5.0));
-        let p2 = [line((5.94, 5.0), (5.0, 5.0)), line((5.0, 5.0), (5.0, 6.0))].concat();
-        let p3 = [line((5.0, 3.91), (5.0, 5.0)), line((5.0, 5.0), (4.1, 5.0))].concat();
-        let status = |name: &str, x, y, path: &[(f64, f64)], pr, other: &str| {
-            let mut t = mate(name, x, y, path.to_vec(), pr);
-            t.state = NavState::Yielding;
-            t.other = other.into();
-            t
-        };
-        let r1 = status("robot1", 4.09, 5.0, &p1, 40.0, "robot3");
-        let r2 = status("robot2", 5.94, 5.0, &p2, 40.5, "robot1");
-        let r3 = status("robot3", 5.0, 3.91, &p3, 41.0, "robot2");
-        fn as_me(t: &Teammate, cycle_for: f64) -> Me<'_> {
-            Me {
-                yielding_to: Some(t.other.as_str()),
-                waiting: true,
-                in_cycle_for: cycle_for,
-                ..me(&t.name, t.x, t.y, &t.path_ahead, t.priority)
-            }
-        }
-        let m2 = as_me(&r2, CYCLE_PATIENCE);
-        let cycle = waiting_cycle(&m2, &[r1.clone(), r3.clone()]);
-        assert_eq!(cycle.len(), 2);
-        assert_eq!(
-            cycle_goer(&cfg, &m2, &[r1.clone(), r3.clone()], &cycle),
-            "robot2"
-        );
-        // Every member names the same one; robot2 goes, the others keep waiting.
-        assert!(breaks_cycle(&cfg, &m2, &[r1.clone(), r3.clone()]));
-        assert_eq!(
-            right_of_way(&cfg, &m2, &[r1.clone(), r3.clone()]),
-            RightOfWay::Proceed
-        );
-        for (t, others) in [(&r1, [&r2, &r3]), (&r3, [&r1, &r2])] {
-            let m = as_me(t, CYCLE_PATIENCE);
-            let others: Vec<Teammate> = others.into_iter().cloned().collect();
-            assert!(!breaks_cycle(&cfg, &m, &others));
-            assert!(matches!(
-                right_of_way(&cfg, &m, &others),
-                RightOfWay::Yield(_)
-            ));
-        }
-        // Going, robot2 no longer waits, so the cycle is gone: without the pass it would
-        // yield to robot1 again at once (rule 2); with it, it keeps going while they wait.
-        let going = Me {
-            waiting: false,
-            in_cycle_for: 0.0,
-            ..m2.clone()
-        };
-        assert_eq!(
-            right_of_way(&cfg, &going, &[r1.clone(), r3.clone()]),
-            RightOfWay::Yield("robot1".into())
-        );
-        let pass = vec!["robot1".to_string(), "robot3".to_string()];
-        let passing = Me {
-            passing: &pass,
-            ..going.clone()
-        };
-        assert_eq!(
-            right_of_way(&cfg, &passing, &[r1.clone(), r3.clone()]),
-            RightOfWay::Proceed
-        );
-        // A member that moves again is a conflict as before.
-        let mut moving = r1.clone();
-        moving.state = NavState::Following;
-        moving.other.clear();
-        moving.priority = 60.0;
-        assert_eq!(
-            right_of_way(&cfg, &passing, &[moving, r3.clone()]),
-            RightOfWay::Yield("robot1".into())
-        );
-    }
-
-    #[test]
-    fn making_way_deep_in_a_corridor_backs_out_the_way_i_came() {
-        let cfg = TeamConfig::default();
-        // I came up the side arm (x = 0, from y = -2) and into the corridor (y = 0) to
-        // x = 2; a teammate at x = 2.6 comes the other way along the corridor.
-        let mut track: Vec<(f64, f64)> = (0..=20).rev().map(|k| (0.1 * k as f64, 0.0)).collect();
-        track.extend((1..=20).map(|k| (0.0, -0.1 * k as f64)));
-        let t = mate("robot2", 2.6, 0.0, line((2.6, 0.0), (0.6, 0.0)), 1.0);
-        let free = |_: f64, _: f64| true;
-        let path = retrace_goal(&cfg, &track, 0.18, &t, &free).expect("a way back");
-        let g = *path.last().unwrap();
-        assert!(g.0.abs() < 1e-9 && g.1 < -0.6 && g.1 > -0.8, "{g:?}");
-        assert!(off_way(&cfg, g, 0.18, &t));
-        assert!(
-            path.iter().all(|p| !off_way(&cfg, *p, 0.18, &t) || *p == g),
-            "stops at the first"
-        );
-        // A way back along its way only (its path taken on for 1.5 m reaches x = -0.9),
-        // an obstacle on the way back, or too long a way back: none.
-        let straight: Vec<(f64, f64)> = (0..=25)
-            .rev()
-            .map(|k| (0.1 * k as f64 - 0.5, 0.0))
-            .collect();
-        assert!(retrace_goal(&cfg, &straight, 0.18, &t, &free).is_none());
-        let longer: Vec<(f64, f64)> = (0..=40)
-            .rev()
-            .map(|k| (0.1 * k as f64 - 2.0, 0.0))
-            .collect();
-        let g = *retrace_goal(&cfg, &longer, 0.18, &t, &free)
-            .unwrap()
-            .last()
-            .unwrap();
-        assert!(
-            g.0 < -1.4 && g.0 > -1.7,
-            "just past the end of its way: {g:?}"
-        );
-        assert!(retrace_goal(&cfg, &track, 0.18, &t, &|x, y| !(x < 0.5 && y > -0.3)).is_none());
-        // Its way 8 m long: the first point off it lies 7.7 m back along my track.
-        let far = TeamConfig {
-            path_ahead: 8.0,
-            ..cfg.clone()
-        };
-        let t8 = mate("robot2", 2.6, 0.0, line((2.6, 0.0), (-5.4, 0.0)), 1.0);
-        let mut long: Vec<(f64, f64)> = (0..=70)
-            .rev()
-            .map(|k| (0.1 * k as f64 - 5.0, 0.0))
-            .collect();
-        long.extend((1..=10).map(|k| (-5.0, -0.1 * k as f64)));
-        assert!(
-            retrace_goal(&far, &long, 0.18, &t8, &free).is_none(),
-            "beyond RETRACE_REACH"
-        );
-        let near_end = TeamConfig {
-            path_ahead: 8.0,
-            ..cfg.clone()
-        };
-        let short: Vec<(f64, f64)> = long.iter().copied().filter(|p| p.0 <= -3.0).collect();
-        assert!(
-            retrace_goal(&near_end, &short, 0.18, &t8, &free).is_some(),
-            "within reach"
-        );
-    }
-
-    #[test]
-    fn a_teammate_far_from_the_start_of_its_path_blocks_the_stretch_between() {
-        let cfg = TeamConfig::default();
-        // Pushed back 2 m while making way, its path ahead still starts where it was.
-        let t = mate("robot2", 9.4, 0.0, line((7.4, 0.0), (5.4, 0.0)), 1.0);
-        assert!(
-            !off_way(&cfg, (8.4, 0.0), 0.18, &t),
-            "between it and its path"
-        );
-        assert!(off_way(&cfg, (8.4, 0.7), 0.18, &t));
-        let m = me("robot1", 8.4, 0.0, &[], 0.0);
-        let mut waiting = t.clone();
-        waiting.state = NavState::Yielding;
-        assert!(in_conflict(&cfg, &Me { waiting: true, ..m }, &waiting));
     }
 
     #[test]

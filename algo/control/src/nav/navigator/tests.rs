@@ -87,10 +87,34 @@ fn two_robots_head_on_through_a_one_robot_door_both_pass_without_contact() {
     assert!(o.min_separation > 0.0, "{r}");
 }
 
-/// The junction ([`crate::nav::harness::junction`]) from the given starts: all three must
-/// arrive without contact.
+/// A plus-shaped junction of 1.2 m corridors centred at (5, 5) in a 10 x 10 m room:
+/// robot1 from `a` to the east end, robot2 from `b` through the centre to the north end,
+/// robot3 from `c` through the centre to the west end (headings east, west, north). All
+/// three must arrive without contact.
 fn junction_run(a: (f64, f64), b: (f64, f64), c: (f64, f64)) {
-    let o = crate::nav::harness::junction(a.0, b.0, c.1, &NavigatorConfig::default(), 2).unwrap();
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let blocks = [
+        [0.0, 0.0, 4.4, 4.4],
+        [5.6, 0.0, 10.0, 4.4],
+        [0.0, 5.6, 4.4, 10.0],
+        [5.6, 5.6, 10.0, 10.0],
+    ];
+    let o = run_team(
+        box_world("junction", 10.0, 10.0, &blocks),
+        &[
+            robot("robot1", (a.0, a.1, 0.0), Some(&[a, (9.0, 5.0)])),
+            robot("robot2", (b.0, b.1, PI), Some(&[b, (5.0, 5.0), (5.0, 9.0)])),
+            robot(
+                "robot3",
+                (c.0, c.1, FRAC_PI_2),
+                Some(&[c, (5.0, 5.0), (1.0, 5.0)]),
+            ),
+        ],
+        &NavigatorConfig::default(),
+        120.0,
+        2,
+    )
+    .unwrap();
     let r = report(&o);
     println!(
         "junction from {a:?}, {b:?}, {c:?}: arrived at {:?} s",
@@ -112,33 +136,6 @@ fn three_robots_meeting_at_a_junction_all_get_through() {
 #[test]
 fn a_yielding_robot_that_cannot_make_way_is_given_room() {
     junction_run((5.23, 5.01), (5.86, 5.04), (5.0, 3.9));
-}
-
-/// The waiting cycle seen over DDS (test_navigation, 2026-12-24): all three at the centre's
-/// mouths, robot1 yielding to robot3, robot3 to robot2, robot2 to robot1. The cycle's
-/// smallest name (robot1) went after the cycle's patience, and at once yielded again to
-/// robot3 (ranked above it, and the cycle gone once robot1 no longer waited): 31 yields,
-/// nobody through in 120 s.
-#[test]
-fn a_waiting_cycle_at_the_centre_of_a_junction_is_broken_for_good() {
-    junction_run((4.08, 5.0), (5.93, 5.0), (5.0, 3.9));
-}
-
-/// robot2 starts on robot1's goal, at the dead end of the east arm, and must come out past
-/// it: robot1 reached its goal in front of robot2 and stood there for good (robot2 kept
-/// yielding to a robot going nowhere). A robot at its goal now stands aside for a teammate
-/// blocked by it, and nobody yields to a robot at its goal.
-#[test]
-fn a_robot_parked_on_its_goal_stands_aside_for_a_teammate_shut_in_behind_it() {
-    junction_run((3.6, 5.0), (9.0, 5.0), (5.0, 1.0));
-}
-
-/// robot1 and robot3 head on in the west arm, robot2 gone north: robot3 stepped aside to
-/// a point the corridor's width did not let it reach, again and again. It now backs out
-/// the way it came (into the centre and the south arm) once a step aside has failed.
-#[test]
-fn a_robot_that_cannot_step_aside_in_a_corridor_backs_out_the_way_it_came() {
-    junction_run((1.0, 5.0), (7.0, 5.0), (5.0, 3.0));
 }
 
 #[test]
@@ -228,32 +225,4 @@ fn the_safety_layer_stops_a_robot_whose_plan_runs_into_a_wall() {
     assert!(o.robots[0].arrived_at.is_none());
     assert!(o.robots[0].pose.x < 3.0 - 0.18, "{r}");
     assert!(o.robots[0].stats.recoveries >= 1, "{r}");
-}
-
-/// A robot standing in a doorway facing into the room it must leave turns round slowly
-/// (here 0.4 rad/s at most, as the dynamic mode's torque loops did in a main-scenario
-/// run): the turn is progress, so it turns and goes, no recovery (it used to back up
-/// after `progress_timeout`, into the room, turn, back up, ... and never left).
-#[test]
-fn a_slow_turn_round_in_a_doorway_is_progress_not_a_reason_to_back_up() {
-    let mut cfg = NavigatorConfig::default();
-    cfg.planner.max_yaw_rate = 0.4;
-    for (x, yaw) in [(4.0, 0.0), (4.2, 0.3)] {
-        let o = run_team(
-            door_world(0.9),
-            &[robot(
-                "robot1",
-                (x, 2.0, yaw),
-                Some(&[(x, 2.0), (3.0, 2.0), (1.0, 2.0)]),
-            )],
-            &cfg,
-            40.0,
-            1,
-        )
-        .unwrap();
-        let r = report(&o);
-        assert!(o.robots[0].arrived_at.is_some(), "{r}");
-        assert_eq!(o.robots[0].stats.recoveries, 0, "{r}");
-        assert_eq!(o.contacts(), 0, "{r}");
-    }
 }
