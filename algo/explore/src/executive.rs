@@ -69,7 +69,8 @@ pub struct ExecutiveConfig {
     /// A cycle that goes back to a goal left for another at most this long ago (s) keeps it
     /// from then on, until it is reached, fails or a teammate claims it: two goals of close
     /// utility that take turns every cycle get neither (the robot turns back each time);
-    /// 20 (two and a half cycles: A, B, A). 0: off.
+    /// 20 is two and a half cycles (A, B, A). 0 (default): off; measured, not yet a clear
+    /// gain (nodes/explorer/README.md).
     pub return_window: f64,
 }
 
@@ -85,7 +86,7 @@ impl Default for ExecutiveConfig {
             region_weight: 0.5,
             switch_margin: 0.0,
             commit_radius: 1.0,
-            return_window: 20.0,
+            return_window: 0.0,
         }
     }
 }
@@ -1018,7 +1019,15 @@ mod tests {
         let g = room();
         let (low, high) = (robot(3.0, 0.6), robot(3.0, 2.4));
         let lower = |e: &Executive| e.action().unwrap().goal.1 < 1.5;
-        let mut e = exec();
+        let on = ExecutiveConfig {
+            return_window: 20.0,
+            ..Default::default()
+        };
+        let nearest = || PlannerConfig {
+            utility: crate::Utility::NearestFrontier,
+            ..Default::default()
+        };
+        let mut e = Executive::new(nearest(), on).unwrap();
         e.cycle(0.0, &g, &low, &[], &[], &[]).unwrap();
         assert!(lower(&e) && !e.kept());
         e.cycle(8.0, &g, &high, &[], &[], &[]).unwrap();
@@ -1048,7 +1057,7 @@ mod tests {
                 },
                 8.0,
             ),
-            (ExecutiveConfig::default(), 21.0),
+            (on, 21.0),
         ] {
             let pc = PlannerConfig {
                 utility: crate::Utility::NearestFrontier,
@@ -1070,7 +1079,7 @@ mod tests {
         };
         let cfg = ExecutiveConfig {
             team_radius: 1.0,
-            ..Default::default()
+            ..on
         };
         let mut e = Executive::new(pc, cfg).unwrap();
         e.cycle(0.0, &g, &low, &[], &[], &[]).unwrap();

@@ -41,8 +41,8 @@
     replan_period: 8.0
     # A cycle that goes back to a goal it left for another at most this long ago (s) keeps it
     # until it is reached, fails or a teammate claims it (two goals of close utility taking
-    # turns every cycle, neither reached); 20. 0: off.
-    return_window: 20.0
+    # turns every cycle, neither reached); 0 (off; 20 measured, no clear gain yet).
+    return_window: 0.0
     # Goal commitment: a cycle keeps the current goal unless another candidate's utility is
     # higher by this share of the current one's magnitude; 0 (always the best candidate, as in
     # the papers; 0.25 was tried against goals of close utility taking turns, see

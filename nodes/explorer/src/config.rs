@@ -61,7 +61,7 @@ pub struct Config {
     pub switch_margin: f64,
     /// A cycle that goes back to a goal it left for another at most this long ago (s) keeps
     /// it until it is reached, fails or a teammate claims it (two goals of close utility
-    /// taking turns every cycle, neither reached); 20. 0: off.
+    /// taking turns every cycle, neither reached); 0 (off; 20 measured, no clear gain yet).
     pub return_window: f64,
     /// Clearance from walls on the planning grid (m).
     pub inflation_radius: f64,
