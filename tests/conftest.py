@@ -11,12 +11,15 @@ from pathlib import Path
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "launch_scripts"))
 from multibot_launch import domains  # noqa: E402
 from multibot_ros2 import spin as spinning  # noqa: E402
 PROFILE = os.environ.get("MULTIBOT_PROFILE", "release")
+# Latched topics (maps, plans, graphs): what the nodes publish them with.
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 BIN = ROOT / "target" / PROFILE
 
 # Safe domain ids (0..101 and 215..232, clear of the kernel's ephemeral ports; see

@@ -10,13 +10,12 @@ import pytest
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from multibot_msgs.srv import Teleport
 from nav_msgs.msg import Odometry, Path
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64MultiArray
 
-from conftest import output
+from conftest import LATCHED, output
 
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 PATH = [(1.0, 1.0), (3.8, 1.0), (3.8, 3.8), (2.0, 3.8)]  # an L with a hook, inside the 5 m lab
 
 

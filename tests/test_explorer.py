@@ -11,13 +11,12 @@ import subprocess
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from multibot_msgs.msg import ExplorationStatus
 from nav_msgs.msg import OccupancyGrid, Path
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
-from conftest import binary, output
+from conftest import LATCHED, binary, output
 
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 START = (3.0, 8.0)
 BUDGET = 60.0  # s of simulated time
 

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, next_domain, output
+from conftest import LATCHED, ROOT, next_domain, output
 
 LAUNCH = ROOT / "launch_scripts" / "launch.py"
 
@@ -249,7 +249,7 @@ def test_a_killed_slam_is_respawned_and_resumes_its_map(ros, tmp_path):
     keep what they had, and the run completes."""
     import re
     from multibot_msgs.msg import PoseGraph
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock
     run_dir = tmp_path / "run"
     # The kill waits for a state worth resuming rather than for a fixed time: robot1's graph
@@ -258,9 +258,7 @@ def test_a_killed_slam_is_respawned_and_resumes_its_map(ros, tmp_path):
     # progress line (~10 s) once found only 2 nodes: robot1 had set off late (CI, 2026-12-24).
     MIN_NODES = 5
     graphs, clock = [], []
-    ros.node.create_subscription(PoseGraph, "/robot1/slam/pose_graph", graphs.append,
-                                 QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                                            durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    ros.node.create_subscription(PoseGraph, "/robot1/slam/pose_graph", graphs.append, LATCHED)
     ros.node.create_subscription(Clock, "/clock", lambda m: clock.append(m.clock.sec + 1e-9 * m.clock.nanosec),
                                  QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
     la = Launcher("explore", "--duration", "40", "--no-record", run_dir=run_dir, domain=ros.domain)

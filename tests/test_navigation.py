@@ -12,12 +12,11 @@ import pytest
 from geometry_msgs.msg import PoseStamped
 from multibot_msgs.msg import Collision, NavigationStatus
 from nav_msgs.msg import Odometry, Path
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-from conftest import output
+from conftest import LATCHED, output
 
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 RTF = 2.0
 
 

@@ -25,15 +25,14 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist, Twi
 from multibot_msgs.msg import (GameState, LandmarkBearing, LandmarkBearings, LearningStats, RelativeObservation,
                                RelativeObservations)
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Float64MultiArray, String
 
 import fuzz
-from conftest import BIN, output
+from conftest import LATCHED, BIN, output
 
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 BEST_EFFORT = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
 RATE = 200.0  # Hz per topic, the minimum
 FLOOD_S = 3.0

@@ -10,14 +10,13 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from multibot_msgs.msg import PoseGraph
 from multibot_msgs.srv import SaveMap
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import MarkerArray
 
-from conftest import output
+from conftest import LATCHED, output
 
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 START = (3.0, 8.0)
 LOOP = [START, (7.45, 8.0), (7.45, 6.0), (9.4, 5.0), (9.4, 2.45), (10.7, 2.45), (13.3, 3.0), (13.3, 6.0),
         (12.65, 8.0), (7.45, 8.0), (3.6, 8.0)]  # ends 0.6 m short of the start: a path must not end where it begins

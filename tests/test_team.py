@@ -8,13 +8,12 @@ import time
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-from conftest import output
+from conftest import LATCHED, output
 from test_explorer import explored_share
 
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 STARTS = {"robot1": (3.0, 8.0, 0.0), "robot2": (17.0, 8.0, math.pi)}
 BUDGET = 40.0  # s of simulated time
 
