@@ -14,4 +14,11 @@ cargo test --workspace --release --quiet
 echo "[test] system tests (pytest + rclpy over DDS), $((SECONDS - T0)) s in"
 # shellcheck disable=SC1091
 . launch_scripts/env.sh
+# Two workers: the system tests mostly wait on DDS with the CPU idle; the ones that load
+# both cores run one at a time (marker `serial`, tests/conftest.py). MULTIBOT_TEST_WORKERS=0
+# runs everything in this process, one test at a time.
+WORKERS=${MULTIBOT_TEST_WORKERS:-2}
+if [ "$WORKERS" -gt 0 ]; then
+  set -- -n "$WORKERS" --dist loadgroup "$@"
+fi
 python -m pytest -q --durations=15 "$@"

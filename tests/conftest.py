@@ -29,6 +29,17 @@ BIN = ROOT / "target" / PROFILE
 _domains = itertools.count((os.getpid() * 17) % len(domains.SAFE))
 
 
+# The test command runs these tests on two pytest-xdist workers (`-n 2 --dist loadgroup`),
+# most of them waiting on discovery and replies with the CPU idle. A test marked `serial`
+# (a whole team on both cores, or a figure measured against the wall clock) joins the
+# "serial" group, which xdist runs on one worker, one test at a time: two of them side by
+# side on a 2-core machine would slow each other into their time limits.
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if item.get_closest_marker("serial"):
+            item.add_marker(pytest.mark.xdist_group("serial"))
+
+
 # Every kind of node, with the arguments it needs to start alone (namespace given by the test).
 STACK = {
     "sim": ("multibot_sim", "-r", "__node:=sim"),

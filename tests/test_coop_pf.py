@@ -9,6 +9,7 @@ import time
 from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped, TwistStamped
 from multibot_msgs.msg import RelativeObservation, RelativeObservations
 from nav_msgs.msg import Odometry
+import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from conftest import output
@@ -39,6 +40,7 @@ def bringup(ros, *coop_params):
     return coop
 
 
+@pytest.mark.serial
 def test_low_level_robots_stay_localized_while_odometry_drifts(ros):
     coop = bringup(ros)
     truth, odom, est = {}, {}, {}

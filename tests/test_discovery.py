@@ -30,6 +30,7 @@ import time
 from pathlib import Path
 
 from geometry_msgs.msg import Point
+import pytest
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from conftest import STACK, output
@@ -47,6 +48,7 @@ def report(p):
     return json.loads(lines[-1])
 
 
+@pytest.mark.serial
 def test_every_pair_of_simultaneous_participants_delivers(ros):
     latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -78,6 +80,7 @@ def test_every_pair_of_simultaneous_participants_delivers(ros):
 # launcher's is).
 
 
+@pytest.mark.serial
 def test_a_running_rclpy_participant_lists_every_node_started_next_to_it(ros):
     """Issue 17's discovery miss. Measured 2026-12-23 with this set-up: Fast DDS
     acknowledged one of a new Rust participant's first SEDP samples (usually its

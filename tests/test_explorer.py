@@ -11,6 +11,7 @@ import subprocess
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from multibot_msgs.msg import ExplorationStatus
 from nav_msgs.msg import OccupancyGrid, Path
+import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
@@ -39,6 +40,7 @@ def explored_share(est, truth):
     return hit / free
 
 
+@pytest.mark.serial
 def test_the_explored_share_grows_in_the_office(ros):
     ros.start("multibot_sim", "--ros-args", "-p", "world:=office", "-p", "robots:=[robot1]",
               "-p", f"robot_x:=[{START[0]}]", "-p", f"robot_y:=[{START[1]}]", "-p", "robot_yaw:=[0.0]",

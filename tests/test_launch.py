@@ -132,6 +132,7 @@ SHORT_RUNS = {
 }
 
 
+@pytest.mark.serial
 @pytest.mark.parametrize("scenario", list(SHORT_RUNS))
 def test_a_short_run_ends_by_itself_with_a_complete_run_folder(scenario, tmp_path):
     args, bounds = SHORT_RUNS[scenario]
@@ -242,6 +243,7 @@ def test_a_killed_node_stops_the_rest_and_fails_the_run(tmp_path):
     assert strict_json(run_dir / "metrics.json")["status"] == "failed"
 
 
+@pytest.mark.serial
 def test_a_killed_slam_is_respawned_and_resumes_its_map(ros, tmp_path):
     """The main scenario respawns a node that dies (launch option respawn): robot1's SLAM,
     killed with SIGKILL while its robot explores, comes back from its autosaved state (at
@@ -313,6 +315,7 @@ def grid_classes(msg):
     return out
 
 
+@pytest.mark.serial
 def test_a_main_scenario_bag_replayed_into_a_fresh_slam_rebuilds_its_map(ros, tmp_path):
     """Bags that replay (issue 20): the main scenario records in simulated time (the bag's
     time line is the /clock the nodes ran on) with the scans; `ros2 bag play --clock`

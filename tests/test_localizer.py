@@ -9,6 +9,7 @@ import time
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistStamped
 from multibot_msgs.msg import LandmarkBearing, LandmarkBearings
 from nav_msgs.msg import Odometry
+import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from tf2_msgs.msg import TFMessage
 
@@ -21,6 +22,7 @@ def stamp(h):
     return h.stamp.sec + h.stamp.nanosec * 1e-9
 
 
+@pytest.mark.serial
 def test_poses_converge_to_ground_truth_and_follow_the_robot(ros):
     ros.start("multibot_sim", "--ros-args", "-p", "world:=lab", "-p", "robots:=[robot1]", "-p", "robot_x:=[1.0]",
               "-p", "robot_y:=[1.0]", "-p", "robot_yaw:=[0.0]", "-p", "real_time_factor:=2.0")

@@ -9,7 +9,12 @@ import json
 import os
 import subprocess
 
+import pytest
+
 from conftest import ROOT, next_domain
+
+# A team on both cores: one at a time (see tests/conftest.py).
+pytestmark = pytest.mark.serial
 
 
 DURATION = 60

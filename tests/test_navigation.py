@@ -16,6 +16,9 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from conftest import LATCHED, output
 
+# A team on both cores: one at a time (see tests/conftest.py).
+pytestmark = pytest.mark.serial
+
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 RTF = 2.0
 

@@ -7,6 +7,7 @@ import random
 import threading
 import time
 
+import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
@@ -15,6 +16,7 @@ from multibot_launch.observer import Observer
 TOPICS = [f"/starve/t{i}" for i in range(4)]
 
 
+@pytest.mark.serial
 def test_an_overloaded_observer_serves_every_topic(ros):
     qos = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
     obs = Observer(ros.domain, name="observer_under_test")

@@ -25,6 +25,7 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist, Twi
 from multibot_msgs.msg import (GameState, LandmarkBearing, LandmarkBearings, LearningStats, RelativeObservation,
                                RelativeObservations)
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
+import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Float64MultiArray, String
@@ -97,6 +98,7 @@ def odom_msg(t, x=0.0, y=0.0, frame="robot1/odom", child="robot1/base_link", v=0
     return m
 
 
+@pytest.mark.serial
 def test_localizer_survives_bad_input_and_relocalizes(ros):
     loc = ros.start("multibot_localizer", "--ros-args", "-r", "__ns:=/robot1", "-p", "initial_yaw:=0.0")
     ros.wait_node("localizer", "/robot1")
@@ -622,6 +624,7 @@ class Team:
         return math.hypot(a.x - b.x, a.y - b.y)
 
 
+@pytest.mark.serial
 def test_each_node_killed_and_restarted_the_others_run_on_and_it_catches_up(ros):
     team = Team(ros)
     ros.wait_for(lambda: team.now() > 6.0 and team.heard["coop"] and team.heard["slam"] and team.heard["map"]
@@ -724,6 +727,7 @@ def test_one_message_stamped_0_or_an_hour_ahead_erases_nothing(ros):
     assert sum(coop_err) / len(coop_err) < 0.2, coop_err
 
 
+@pytest.mark.serial
 def test_simulator_restarted_under_the_running_team(ros):
     team = Team(ros)
     ros.wait_for(lambda: team.now() > 8.0 and team.heard["coop"] and team.heard["slam"], timeout=30,
@@ -756,6 +760,7 @@ def test_simulator_restarted_under_the_running_team(ros):
 # Load: 16 robots in real time, a localizer each
 
 
+@pytest.mark.serial
 def test_sixteen_robots_in_real_time_nobody_falls_behind(ros):
     import sys
     from conftest import ROOT

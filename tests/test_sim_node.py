@@ -142,6 +142,7 @@ def test_services_teleport_reset_pause_step(ros):
     assert not refused.success and "not paused" in refused.message
 
 
+@pytest.mark.serial
 @pytest.mark.parametrize("factor", [1.0, 4.0])
 def test_clock_advances_at_the_real_time_factor(ros, factor):
     start_sim(ros, f"real_time_factor:={factor}")
@@ -244,6 +245,7 @@ def test_collisions_are_reported_on_a_topic_and_stop_the_robot(ros):
     assert "collision with a wall" in output(p)
 
 
+@pytest.mark.serial
 def test_lockstep_delivers_every_sample_faster_than_real_time(ros):
     """real_time_factor 0: the simulator waits for each reliable subscriber's acknowledgement,
     so a KEEP_ALL subscriber gets every odometry message even while the run is many times
@@ -296,6 +298,7 @@ def test_the_same_seed_gives_the_same_run_over_dds(ros):
     assert a == b
 
 
+@pytest.mark.serial
 def test_pacing_holds_the_simulation_for_a_lagging_navigator_and_never_stops_it(ros):
     """`max_lag`: a navigator that can only keep up at 4 Hz of wall time (it reports the
     latest /clock it has seen every 0.25 s) holds a simulator asked for rtf 2 to within

@@ -10,6 +10,7 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from multibot_msgs.msg import PoseGraph
 from multibot_msgs.srv import SaveMap
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
+import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import MarkerArray
@@ -92,6 +93,7 @@ def plan_through(world, waypoints, clearance=0.3):
     return out
 
 
+@pytest.mark.serial
 def test_mapping_a_loop_in_the_office(ros, tmp_path):
     ros.start("multibot_sim", "--ros-args", "-p", "world:=office", "-p", "robots:=[robot1]",
               "-p", f"robot_x:=[{START[0]}]", "-p", f"robot_y:=[{START[1]}]", "-p", "robot_yaw:=[0.0]",
@@ -135,7 +137,12 @@ def test_mapping_a_loop_in_the_office(ros, tmp_path):
         last = truth[ts[-1]]
         return far and math.hypot(last.x - LOOP[-1][0], last.y - LOOP[-1][1]) < 0.25
     ros.wait_for(back_home, timeout=120, what="the robot back at the start after the loop")
-    ros.spin(3.0)  # a map render after the last node
+    ros.spin(3.0)
+    # The map rendered with the last graph (every map_interval of simulated time, after the
+    # scan that added a node: under load, seconds of wall time after it). An older render
+    # lacks the last loop closure's correction: the end of the loop drawn twice.
+    newest = stamp(graphs[-1].header)
+    ros.wait_for(lambda: stamp(maps[-1].header) >= newest, timeout=30, what="a map rendered with the last graph")
     t = stamp(est[-1].header)
     g = truth[t]
     e = est[-1].pose.pose.position

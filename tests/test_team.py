@@ -8,6 +8,7 @@ import time
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid
+import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from conftest import LATCHED, output
@@ -18,6 +19,7 @@ STARTS = {"robot1": (3.0, 8.0, 0.0), "robot2": (17.0, 8.0, math.pi)}
 BUDGET = 40.0  # s of simulated time
 
 
+@pytest.mark.serial
 def test_two_robots_share_a_map_and_split_the_frontiers(ros):
     xs, ys, yaws = ([str(s[k]) for s in STARTS.values()] for k in range(3))
     ros.start("multibot_sim", "--ros-args", "-p", "world:=office", "-p", "robots:=[robot1, robot2]",
