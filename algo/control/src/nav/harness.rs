@@ -89,6 +89,64 @@ pub fn box_world(name: &str, w: f64, h: f64, blocks: &[[f64; 4]]) -> World {
     World::new(name, g)
 }
 
+/// Waypoints every 0.2 m along the polyline through `pts`.
+pub fn polyline(pts: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut out = pts.first().copied().into_iter().collect::<Vec<_>>();
+    for w in pts.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let n = ((b.0 - a.0).hypot(b.1 - a.1) / 0.2).ceil().max(1.0) as usize;
+        for k in 1..=n {
+            let f = k as f64 / n as f64;
+            out.push((a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1)));
+        }
+    }
+    out
+}
+
+/// The junction of the navigation tests: a plus of 1.2 m corridors centred at (5, 5) in a
+/// 10 x 10 m room. robot1 starts at (`west`, 5) heading east for the east end (9, 5);
+/// robot2 at (`east`, 5) heading west, through the centre to the north end (5, 9); robot3
+/// at (5, `south`) heading north, through the centre to the west end (1, 5). 120 s at most.
+pub fn junction(
+    west: f64,
+    east: f64,
+    south: f64,
+    cfg: &NavigatorConfig,
+    seed: u64,
+) -> Result<TeamOutcome, String> {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let blocks = [
+        [0.0, 0.0, 4.4, 4.4],
+        [5.6, 0.0, 10.0, 4.4],
+        [0.0, 5.6, 4.4, 10.0],
+        [5.6, 5.6, 10.0, 10.0],
+    ];
+    let robot = |name: &str, start: (f64, f64, f64), pts: &[(f64, f64)]| HarnessRobot {
+        name: name.into(),
+        start,
+        path: Some(polyline(pts)),
+    };
+    run_team(
+        box_world("junction", 10.0, 10.0, &blocks),
+        &[
+            robot("robot1", (west, 5.0, 0.0), &[(west, 5.0), (9.0, 5.0)]),
+            robot(
+                "robot2",
+                (east, 5.0, PI),
+                &[(east, 5.0), (5.0, 5.0), (5.0, 9.0)],
+            ),
+            robot(
+                "robot3",
+                (5.0, south, FRAC_PI_2),
+                &[(5.0, south), (5.0, 5.0), (1.0, 5.0)],
+            ),
+        ],
+        cfg,
+        120.0,
+        seed,
+    )
+}
+
 /// Runs the team for at most `duration` s (ends early once every navigating robot has
 /// arrived), stepping at 20 Hz.
 pub fn run_team(

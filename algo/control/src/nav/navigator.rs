@@ -23,7 +23,8 @@ use super::costmap::{LocalCostmap, LocalCostmapConfig, StaticMap};
 use super::dwa::{LocalPlanner, LocalPlannerConfig, PlanOutcome, PlanRequest};
 use super::safety::{SafetyAction, SafetyConfig, SafetyLayer};
 use super::team::{
-    make_way_goal, right_of_way, waiting_cycle, Me, NavState, RightOfWay, TeamConfig, Teammate,
+    breaks_cycle, in_conflict, make_way_goal, right_of_way, waiting_cycle, waits, Me, NavState,
+    RightOfWay, TeamConfig, Teammate,
 };
 use crate::error::{positive, ControlError};
 use crate::follower::{FollowStatus, FollowerConfig, PathFollower};
@@ -258,6 +259,10 @@ pub struct Navigator {
     gave_up: Option<(String, f64)>,
     /// Since when I have been in a waiting cycle of three or more (s).
     cycle_since: Option<f64>,
+    /// The teammates of the waiting cycle I broke, still waiting in my way, and since when
+    /// (see [`Me::passing`]).
+    passing: Vec<String>,
+    passing_since: f64,
     last_safety: SafetyAction,
     /// The state published last (what the teammates see of me).
     last_state: NavState,
@@ -280,6 +285,9 @@ const MAKE_WAY_TURN_WEIGHT: f64 = 0.3;
 /// After giving up, the robot does not try to make way for the same teammate again for
 /// this long (s); meanwhile it reports itself blocked by it, for that one to give room.
 const GAVE_UP_FOR: f64 = 10.0;
+
+/// The way through a waiting cycle I broke lasts at most this long (s).
+const PASS_FOR: f64 = 20.0;
 
 /// Planning period of the local planner (s): 20 Hz.
 const PLAN_PERIOD: f64 = 0.05;
@@ -311,6 +319,8 @@ impl Navigator {
             making_way: None,
             gave_up: None,
             cycle_since: None,
+            passing: vec![],
+            passing_since: 0.0,
             last_safety: SafetyAction::None,
             last_state: NavState::Idle,
             last_other: String::new(),
@@ -397,6 +407,7 @@ impl Navigator {
         self.clear_since = None;
         self.gave_up = None;
         self.cycle_since = None;
+        self.passing.clear();
         self.last_state = NavState::Idle;
         self.last_other.clear();
         self.best_progress = f64::INFINITY;
@@ -612,6 +623,7 @@ impl Navigator {
             blocked_for: t - self.blocked_since,
             gave_up_on: self.gave_up.as_ref().map(|g| g.0.as_str()),
             in_cycle_for: 0.0,
+            passing: &self.passing,
         };
         if waiting_cycle(&me, teammates).len() >= 2 {
             me.in_cycle_for = t - *self.cycle_since.get_or_insert(t);
@@ -619,6 +631,39 @@ impl Navigator {
             self.cycle_since = None;
         }
         let decision = right_of_way(&self.cfg.team, &me, teammates);
+        let mut cycle_note = None;
+        // The way through a cycle I broke lasts while its teammates wait in conflict with me
+        // (at most PASS_FOR): then they are behind me, or moving, and the rules apply again.
+        let passing: Vec<String> =
+            if decision == RightOfWay::Proceed && breaks_cycle(&self.cfg.team, &me, teammates) {
+                let cycle = waiting_cycle(&me, teammates);
+                if self.passing.is_empty() {
+                    cycle_note = Some(format!(
+                        "waiting cycle with {} for {:.1} s: I go through",
+                        cycle.join(", "),
+                        me.in_cycle_for
+                    ));
+                }
+                cycle
+            } else {
+                self.passing
+                    .iter()
+                    .filter(|n| {
+                        teammates.iter().any(|m| {
+                            m.name == **n && waits(m.state) && in_conflict(&self.cfg.team, &me, m)
+                        })
+                    })
+                    .cloned()
+                    .collect()
+            };
+        if passing.is_empty() || self.passing.is_empty() {
+            self.passing_since = t;
+        }
+        self.passing = if t - self.passing_since <= PASS_FOR {
+            passing
+        } else {
+            vec![]
+        };
         if decision != RightOfWay::Proceed {
             self.clear_since = None;
         }
@@ -758,6 +803,12 @@ impl Navigator {
                 self.making_way = None;
                 (v, w, out.state, out.other) = self.proceed(t, pose, teammates, &mut out.event);
             }
+        }
+        if let Some(note) = cycle_note {
+            out.event = Some(match out.event.take() {
+                Some(e) => format!("{note}; {e}"),
+                None => note,
+            });
         }
         self.stats.stalled = t - self.best_progress_t;
         if out.state != NavState::Yielding && out.state != NavState::MakingWay {

@@ -226,6 +226,9 @@ pub struct Me<'a> {
     pub gave_up_on: Option<&'a str>,
     /// How long (s) [`waiting_cycle`] has found me in a waiting cycle without a break.
     pub in_cycle_for: f64,
+    /// The teammates of a waiting cycle I broke ([`breaks_cycle`]): while they still wait,
+    /// they are no conflict (until I am past them: the navigator).
+    pub passing: &'a [String],
 }
 
 /// The decision.
@@ -375,6 +378,57 @@ pub const MUTUAL_BLOCK_PATIENCE: f64 = 1.0;
 /// How long a waiting cycle of three or more robots lasts before its smallest name goes (s).
 pub const CYCLE_PATIENCE: f64 = 3.0;
 
+/// A waiting cycle's member for [`cycle_goer`]: name, position, radius, intent.
+type Member<'a> = (&'a str, (f64, f64), f64, Vec<(f64, f64)>);
+
+/// Who goes in a waiting cycle (`me` and the teammates `cycle` names): among those whose
+/// path ahead keeps clear of every other member's body (both radii plus `conflict_margin`),
+/// the smallest name; if none does, the smallest name of all. The one that can move goes
+/// (in a junction, the robot whose way out does not pass another's nose), and all read the
+/// same published states, so all agree.
+pub fn cycle_goer(cfg: &TeamConfig, me: &Me, teammates: &[Teammate], cycle: &[String]) -> String {
+    let mut members: Vec<Member> = vec![(
+        me.name,
+        (me.x, me.y),
+        me.radius,
+        intent(me.x, me.y, me.path_ahead),
+    )];
+    for t in teammates.iter().filter(|t| cycle.contains(&t.name)) {
+        members.push((
+            &t.name,
+            (t.x, t.y),
+            t.radius,
+            intent(t.x, t.y, &t.path_ahead),
+        ));
+    }
+    let clear = |i: usize| {
+        let (_, _, r, way) = &members[i];
+        members
+            .iter()
+            .enumerate()
+            .all(|(j, (_, p, rj, _))| j == i || closest(way, &[*p]) >= r + rj + cfg.conflict_margin)
+    };
+    let free: Vec<&str> = (0..members.len())
+        .filter(|&i| clear(i))
+        .map(|i| members[i].0)
+        .collect();
+    let pool: Vec<&str> = if free.is_empty() {
+        members.iter().map(|m| m.0).collect()
+    } else {
+        free
+    };
+    pool.into_iter().min().unwrap_or(me.name).to_string()
+}
+
+/// Whether I go through the waiting cycle I am in: it has lasted [`CYCLE_PATIENCE`] and
+/// [`cycle_goer`] names me.
+pub fn breaks_cycle(cfg: &TeamConfig, me: &Me, teammates: &[Teammate]) -> bool {
+    let cycle = waiting_cycle(me, teammates);
+    cycle.len() >= 2
+        && me.in_cycle_for >= CYCLE_PATIENCE
+        && cycle_goer(cfg, me, teammates, &cycle) == me.name
+}
+
 /// The teammates in a waiting cycle through me: I yield to `a`, `a` yields to (or makes way
 /// for) `b`, and so on back to me; empty when my chain of waits ends elsewhere.
 pub fn waiting_cycle(me: &Me, teammates: &[Teammate]) -> Vec<String> {
@@ -451,15 +505,17 @@ pub fn right_of_way(cfg: &TeamConfig, me: &Me, teammates: &[Teammate]) -> RightO
     }
     // A waiting cycle of three or more through me (I yield to a, a to b, ..., someone to
     // me: every one of them waits, directly or not, for me; two are rule 1) that has lasted
-    // CYCLE_PATIENCE (most resolve themselves as robots pass): its smallest name goes. Ranks cannot settle it:
-    // with the hysteresis they need not be transitive, and they age alike while all wait.
-    let cycle = waiting_cycle(me, teammates);
-    if cycle.len() >= 2
-        && me.in_cycle_for >= CYCLE_PATIENCE
-        && cycle.iter().all(|n| me.name < n.as_str())
-    {
+    // CYCLE_PATIENCE (most resolve themselves as robots pass): one of them goes
+    // ([`cycle_goer`]). Ranks cannot settle it: with the hysteresis they need not be
+    // transitive, and they age alike while all wait.
+    if breaks_cycle(cfg, me, teammates) {
+        let cycle = waiting_cycle(me, teammates);
         conflicts.retain(|t| !cycle.contains(&t.name));
     }
+    // Teammates of a cycle I broke, while they still wait: I keep the way through them
+    // (once I no longer waited the cycle was gone, and the ranks made me yield again at
+    // once: a junction livelocked so for 120 s over DDS).
+    conflicts.retain(|t| !(me.passing.contains(&t.name) && waits(t.state)));
     if conflicts.is_empty() {
         return RightOfWay::Proceed;
     }
@@ -651,6 +707,7 @@ mod tests {
             blocked_for: 0.0,
             gave_up_on: None,
             in_cycle_for: 0.0,
+            passing: &[],
         }
     }
 
@@ -1057,6 +1114,85 @@ mod tests {
         assert_eq!(
             make_way_goal(&cfg, (0.0, 0.0), 0.18, &robot2, &|_, _| false),
             None
+        );
+    }
+
+    #[test]
+    fn the_cycle_member_whose_way_is_clear_goes_and_keeps_the_way_while_the_others_wait() {
+        let cfg = TeamConfig::default();
+        // The junction's cycle over DDS: robot1 at the west mouth heading east (its way runs
+        // through robot2), robot2 at the east mouth heading west then north (clear of both),
+        // robot3 at the south mouth heading north then west (its way runs through robot1).
+        let p1 = line((4.09, 5.0), (6.09, 5.0));
+        let p2 = [line((5.94, 5.0), (5.0, 5.0)), line((5.0, 5.0), (5.0, 6.0))].concat();
+        let p3 = [line((5.0, 3.91), (5.0, 5.0)), line((5.0, 5.0), (4.1, 5.0))].concat();
+        let status = |name: &str, x, y, path: &[(f64, f64)], pr, other: &str| {
+            let mut t = mate(name, x, y, path.to_vec(), pr);
+            t.state = NavState::Yielding;
+            t.other = other.into();
+            t
+        };
+        let r1 = status("robot1", 4.09, 5.0, &p1, 40.0, "robot3");
+        let r2 = status("robot2", 5.94, 5.0, &p2, 40.5, "robot1");
+        let r3 = status("robot3", 5.0, 3.91, &p3, 41.0, "robot2");
+        fn as_me(t: &Teammate, cycle_for: f64) -> Me<'_> {
+            Me {
+                yielding_to: Some(t.other.as_str()),
+                waiting: true,
+                in_cycle_for: cycle_for,
+                ..me(&t.name, t.x, t.y, &t.path_ahead, t.priority)
+            }
+        }
+        let m2 = as_me(&r2, CYCLE_PATIENCE);
+        let cycle = waiting_cycle(&m2, &[r1.clone(), r3.clone()]);
+        assert_eq!(cycle.len(), 2);
+        assert_eq!(
+            cycle_goer(&cfg, &m2, &[r1.clone(), r3.clone()], &cycle),
+            "robot2"
+        );
+        // Every member names the same one; robot2 goes, the others keep waiting.
+        assert!(breaks_cycle(&cfg, &m2, &[r1.clone(), r3.clone()]));
+        assert_eq!(
+            right_of_way(&cfg, &m2, &[r1.clone(), r3.clone()]),
+            RightOfWay::Proceed
+        );
+        for (t, others) in [(&r1, [&r2, &r3]), (&r3, [&r1, &r2])] {
+            let m = as_me(t, CYCLE_PATIENCE);
+            let others: Vec<Teammate> = others.into_iter().cloned().collect();
+            assert!(!breaks_cycle(&cfg, &m, &others));
+            assert!(matches!(
+                right_of_way(&cfg, &m, &others),
+                RightOfWay::Yield(_)
+            ));
+        }
+        // Going, robot2 no longer waits, so the cycle is gone: without the pass it would
+        // yield to robot1 again at once (rule 2); with it, it keeps going while they wait.
+        let going = Me {
+            waiting: false,
+            in_cycle_for: 0.0,
+            ..m2.clone()
+        };
+        assert_eq!(
+            right_of_way(&cfg, &going, &[r1.clone(), r3.clone()]),
+            RightOfWay::Yield("robot1".into())
+        );
+        let pass = vec!["robot1".to_string(), "robot3".to_string()];
+        let passing = Me {
+            passing: &pass,
+            ..going.clone()
+        };
+        assert_eq!(
+            right_of_way(&cfg, &passing, &[r1.clone(), r3.clone()]),
+            RightOfWay::Proceed
+        );
+        // A member that moves again is a conflict as before.
+        let mut moving = r1.clone();
+        moving.state = NavState::Following;
+        moving.other.clear();
+        moving.priority = 60.0;
+        assert_eq!(
+            right_of_way(&cfg, &passing, &[moving, r3.clone()]),
+            RightOfWay::Yield("robot1".into())
         );
     }
 }
