@@ -4,20 +4,25 @@
 //! half-open cells, corners, direction vectors) are in the `dda` module's docs.
 
 #[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)] // SIMD intrinsics, each path behind a run-time CPU check
 mod avx2;
+#[allow(unsafe_code)] // dispatches to the SIMD kernels after the CPU check
 mod batch;
 pub mod bench;
 mod dda;
 mod edt;
 mod fan;
 mod fast;
+#[allow(unsafe_code)] // the SIMD kernels' lane traits (unsafe loads and stores)
 mod kernel;
 mod lanes;
 pub mod maps;
 mod sector;
 #[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)] // SIMD intrinsics, each path behind a run-time CPU check
 mod simd;
 mod table;
+#[allow(unsafe_code)] // the vector sine/cosine, behind a run-time CPU check
 pub mod trig;
 
 #[cfg(test)]
