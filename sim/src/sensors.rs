@@ -36,15 +36,8 @@ impl AngleNoise {
     }
 }
 
-/// Wraps an angle to (-pi, pi].
-pub fn wrap_angle(a: f64) -> f64 {
-    let two_pi = std::f64::consts::TAU;
-    let mut x = a.rem_euclid(two_pi);
-    if x > std::f64::consts::PI {
-        x -= two_pi;
-    }
-    x
-}
+/// Angles wrap to (-pi, pi], the stack's one convention (`multibot_core::angle`).
+pub use multibot_core::wrap_angle;
 
 /// A landmark bearing sensor.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -310,12 +303,5 @@ mod tests {
         let mean = rs.iter().sum::<f64>() / rs.len() as f64;
         let sd = (rs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / rs.len() as f64).sqrt();
         assert!((mean - 2.0).abs() < 0.005 && (sd / 0.05 - 1.0).abs() < 0.05);
-    }
-
-    #[test]
-    fn wrap_angle_range() {
-        assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
-        assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
-        assert!((wrap_angle(0.5) - 0.5).abs() < 1e-15);
     }
 }

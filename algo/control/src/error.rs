@@ -46,21 +46,12 @@ pub(crate) fn invalid(name: impl Into<String>, reason: impl Into<String>) -> Con
     }
 }
 
-/// `Ok` when `v` is finite and strictly positive, else an error naming `name`.
-pub(crate) fn positive(name: &str, v: f64) -> Result<(), ControlError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(invalid(name, format!("must be finite and > 0, got {v}")))
-    }
-}
+// The parameter checks every crate shares (name first, then the value).
+pub(crate) use multibot_core::check::{non_negative, positive};
 
-/// `Ok` when `v` is finite and >= 0, else an error naming `name`.
-pub(crate) fn non_negative(name: &str, v: f64) -> Result<(), ControlError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(invalid(name, format!("must be finite and >= 0, got {v}")))
+impl From<multibot_core::Invalid> for ControlError {
+    fn from(e: multibot_core::Invalid) -> Self {
+        invalid(e.name, e.reason)
     }
 }
 

@@ -297,7 +297,7 @@ impl PathFollower {
 
     /// The reference for the robot at `pose`. Non-finite poses are refused.
     pub fn update(&mut self, pose: &Pose2) -> Result<FollowerOutput, ControlError> {
-        pose.check()?;
+        crate::types::check_pose(pose)?;
         let stop = |azimuth: f64, status, target| FollowerOutput {
             reference: MotionReference {
                 v: 0.0,
@@ -310,12 +310,12 @@ impl PathFollower {
             target,
         };
         if self.status == FollowStatus::Idle || self.path.is_empty() {
-            let hold = *self.hold_azimuth.get_or_insert(pose.yaw);
+            let hold = *self.hold_azimuth.get_or_insert(pose.theta);
             return Ok(stop(hold, FollowStatus::Idle, (pose.x, pose.y)));
         }
         let goal = self.path[self.path.len() - 1];
         if self.status == FollowStatus::Arrived {
-            let hold = *self.hold_azimuth.get_or_insert(pose.yaw);
+            let hold = *self.hold_azimuth.get_or_insert(pose.theta);
             return Ok(stop(hold, FollowStatus::Arrived, goal));
         }
         let p = (pose.x, pose.y);
@@ -326,8 +326,8 @@ impl PathFollower {
         let to_goal = ((goal.0 - p.0).powi(2) + (goal.1 - p.1).powi(2)).sqrt();
         if to_goal < c.goal_tolerance && remaining < c.goal_tolerance + c.lookahead {
             self.status = FollowStatus::Arrived;
-            self.hold_azimuth = Some(pose.yaw);
-            let mut out = stop(pose.yaw, FollowStatus::Arrived, goal);
+            self.hold_azimuth = Some(pose.theta);
+            let mut out = stop(pose.theta, FollowStatus::Arrived, goal);
             out.cross_track = cross_track;
             return Ok(out);
         }
@@ -335,7 +335,7 @@ impl PathFollower {
         let (dx, dy) = (target.0 - p.0, target.1 - p.1);
         let dist = (dx * dx + dy * dy).sqrt().max(1e-6);
         let bearing = dy.atan2(dx);
-        let alpha = wrap_angle(bearing - pose.yaw);
+        let alpha = wrap_angle(bearing - pose.theta);
         let kappa = 2.0 * alpha.sin() / dist.max(c.goal_tolerance);
         let d_end = remaining.max(to_goal);
         let mut v = (c.max_speed * (d_end / c.slow_down_distance).min(1.0)).max(c.min_speed);
@@ -380,7 +380,7 @@ mod tests {
         let pose = Pose2 {
             x: 0.0,
             y: 0.0,
-            yaw: 0.3,
+            theta: 0.3,
         };
         let out = f.update(&pose).unwrap();
         assert_eq!(out.reference.v, 0.0);
@@ -403,7 +403,7 @@ mod tests {
             .update(&Pose2 {
                 x: 2.0,
                 y: 0.0,
-                yaw: 0.0,
+                theta: 0.0,
             })
             .unwrap();
         assert_eq!(out.target, (2.6, 0.0));
@@ -414,7 +414,7 @@ mod tests {
             .update(&Pose2 {
                 x: 5.0,
                 y: -0.3,
-                yaw: 0.0,
+                theta: 0.0,
             })
             .unwrap();
         let alpha = (0.3f64).atan2(0.6);
@@ -428,7 +428,7 @@ mod tests {
             .update(&Pose2 {
                 x: 9.5,
                 y: 0.0,
-                yaw: 0.0,
+                theta: 0.0,
             })
             .unwrap();
         assert!((out.reference.v - 0.5 * cfg.max_speed).abs() < 1e-12);
@@ -437,7 +437,7 @@ mod tests {
             .update(&Pose2 {
                 x: 9.95,
                 y: 0.02,
-                yaw: 0.1,
+                theta: 0.1,
             })
             .unwrap();
         assert_eq!(out.status, FollowStatus::Arrived);
@@ -446,7 +446,7 @@ mod tests {
             .update(&Pose2 {
                 x: 9.0,
                 y: 0.0,
-                yaw: 0.2,
+                theta: 0.2,
             })
             .unwrap();
         assert_eq!(out.status, FollowStatus::Arrived);
@@ -473,7 +473,7 @@ mod tests {
             .update(&Pose2 {
                 x: 1.0,
                 y: 0.1,
-                yaw: 0.0,
+                theta: 0.0,
             })
             .unwrap();
         assert!(out.remaining > 9.0, "{}", out.remaining);
@@ -482,7 +482,7 @@ mod tests {
             .update(&Pose2 {
                 x: 1.5,
                 y: 0.3,
-                yaw: 0.0,
+                theta: 0.0,
             })
             .unwrap();
         assert!(out.remaining > 8.0, "{}", out.remaining);

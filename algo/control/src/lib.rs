@@ -36,4 +36,4 @@ pub use pid::{Pid, PidConfig};
 pub use sfsmnn::{Sfsmnn, SfsmnnConfig};
 pub use smc::{Smc, SmcConfig};
 pub use teleop::TeleopReference;
-pub use types::{wrap_angle, Feedback, MotionReference, Pose2, WheelEffort};
+pub use types::{check_pose, wrap_angle, Feedback, MotionReference, Pose2, WheelEffort};

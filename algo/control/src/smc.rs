@@ -42,7 +42,8 @@ impl SmcConfig {
     /// Rejects non-positive or non-finite values, naming the field.
     pub fn validate(&self) -> Result<(), ControlError> {
         positive("slope", self.slope)?;
-        positive("gain", self.gain)
+        positive("gain", self.gain)?;
+        Ok(())
     }
 }
 

@@ -4,36 +4,18 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{finite, ControlError};
 
-/// Wraps an angle to [-pi, pi).
-pub fn wrap_angle(a: f64) -> f64 {
-    let two_pi = 2.0 * std::f64::consts::PI;
-    let w = (a + std::f64::consts::PI).rem_euclid(two_pi) - std::f64::consts::PI;
-    // rem_euclid can return exactly two_pi for tiny negative inputs.
-    if w >= std::f64::consts::PI {
-        w - two_pi
-    } else {
-        w
-    }
-}
+/// Angles wrap to (-pi, pi], the stack's one convention (`multibot_core::angle`).
+pub use multibot_core::wrap_angle;
 
-/// A planar pose (map_from_base): position (m) and yaw (rad, counter-clockwise from +x).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Pose2 {
-    /// x (m).
-    pub x: f64,
-    /// y (m).
-    pub y: f64,
-    /// Yaw (rad).
-    pub yaw: f64,
-}
+/// The stack's planar pose (`multibot_core::pose`); here `map_from_base`: position (m) and
+/// heading `theta` (rad, counter-clockwise from +x).
+pub use multibot_core::Pose2;
 
-impl Pose2 {
-    /// Error unless all three components are finite.
-    pub fn check(&self) -> Result<(), ControlError> {
-        finite("pose.x", self.x)?;
-        finite("pose.y", self.y)?;
-        finite("pose.yaw", self.yaw)
-    }
+/// Error unless all three components of a pose are finite.
+pub fn check_pose(pose: &Pose2) -> Result<(), ControlError> {
+    finite("pose.x", pose.x)?;
+    finite("pose.y", pose.y)?;
+    finite("pose.theta", pose.theta)
 }
 
 /// What the torque loops track: a forward speed, an azimuth and the azimuth's rate
@@ -90,24 +72,5 @@ impl WheelEffort {
     /// As `[right, left]`, the order of `multibot_sim::dynamics::step`.
     pub fn as_array(&self) -> [f64; 2] {
         [self.right, self.left]
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use std::f64::consts::PI;
-
-    #[test]
-    fn wrap_angle_stays_in_range_and_keeps_the_direction() {
-        for k in -20..=20 {
-            let a = k as f64 * 0.7 - 0.3;
-            let w = wrap_angle(a);
-            assert!((-PI..PI).contains(&w), "{a} -> {w}");
-            assert!((w.sin() - a.sin()).abs() < 1e-9 && (w.cos() - a.cos()).abs() < 1e-9);
-        }
-        assert_eq!(wrap_angle(PI), -PI);
-        assert!((wrap_angle(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-12);
-        assert!(wrap_angle(-1e-18) <= 0.0);
     }
 }

@@ -7,71 +7,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{check_finite, CoopPfError, Result};
 
-/// Wraps an angle to (-pi, pi].
-pub fn wrap_angle(a: f64) -> f64 {
-    let two_pi = std::f64::consts::TAU;
-    let mut x = a.rem_euclid(two_pi);
-    if x > std::f64::consts::PI {
-        x -= two_pi;
-    }
-    x
-}
+/// Angles wrap to (-pi, pi], the stack's one convention (`multibot_core::angle`).
+pub use multibot_core::wrap_angle;
 
-/// A planar pose (x, y in m, heading theta in rad, counter-clockwise from the frame's x axis).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Pose2 {
-    /// x (m).
-    pub x: f64,
-    /// y (m).
-    pub y: f64,
-    /// Heading (rad).
-    pub theta: f64,
-}
-
-impl Pose2 {
-    /// A pose from its parts.
-    pub fn new(x: f64, y: f64, theta: f64) -> Self {
-        Pose2 { x, y, theta }
-    }
-
-    /// Whether all three parts are finite.
-    pub fn is_finite(&self) -> bool {
-        self.x.is_finite() && self.y.is_finite() && self.theta.is_finite()
-    }
-
-    /// `self * other`: `other` expressed in `self`'s frame, moved to `self`'s parent frame
-    /// (`map_from_a * a_from_b = map_from_b`). The heading is wrapped.
-    pub fn compose(&self, other: &Pose2) -> Pose2 {
-        let (s, c) = self.theta.sin_cos();
-        Pose2 {
-            x: self.x + c * other.x - s * other.y,
-            y: self.y + s * other.x + c * other.y,
-            theta: wrap_angle(self.theta + other.theta),
-        }
-    }
-
-    /// `self^-1 * other`: the pose of `other` in `self`'s frame (an odometry increment when
-    /// both are odometry poses, `before.between(after)`).
-    pub fn between(&self, other: &Pose2) -> Pose2 {
-        let (s, c) = self.theta.sin_cos();
-        let (dx, dy) = (other.x - self.x, other.y - self.y);
-        Pose2 {
-            x: c * dx + s * dy,
-            y: -s * dx + c * dy,
-            theta: wrap_angle(other.theta - self.theta),
-        }
-    }
-
-    /// As a vector (x, y, theta).
-    pub fn to_vector(&self) -> Vector3<f64> {
-        Vector3::new(self.x, self.y, self.theta)
-    }
-
-    /// Euclidean distance between the positions (m).
-    pub fn distance(&self, other: &Pose2) -> f64 {
-        (self.x - other.x).hypot(self.y - other.y)
-    }
-}
+/// The stack's planar pose (x, y, theta; `multibot_core::pose`).
+pub use multibot_core::Pose2;
 
 /// A pose estimate: mean and 3x3 covariance over (x, y, theta) (m^2, m rad, rad^2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -213,27 +153,6 @@ impl Gaussian3 {
 mod tests {
     use super::*;
     use std::f64::consts::PI;
-
-    #[test]
-    fn wrap_angle_is_in_half_open_range() {
-        assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
-        assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
-        assert!((wrap_angle(-3.5 * PI) - 0.5 * PI).abs() < 1e-12);
-        assert_eq!(wrap_angle(0.25), 0.25);
-    }
-
-    #[test]
-    fn compose_and_between_are_inverse() {
-        let a = Pose2::new(1.0, 2.0, 0.7);
-        let d = Pose2::new(0.3, -0.2, 2.9);
-        let b = a.compose(&d);
-        let back = a.between(&b);
-        assert!((back.x - d.x).abs() < 1e-12 && (back.y - d.y).abs() < 1e-12);
-        assert!((back.theta - d.theta).abs() < 1e-12);
-        // Known answer: facing +y, one metre forward is +y.
-        let q = Pose2::new(0.0, 0.0, PI / 2.0).compose(&Pose2::new(1.0, 0.0, 0.0));
-        assert!(q.x.abs() < 1e-12 && (q.y - 1.0).abs() < 1e-12);
-    }
 
     #[test]
     fn circular_mean_across_the_wrap() {

@@ -9,7 +9,7 @@ pub enum ExploreError {
     #[error("bad parameter `{name}`: {reason}")]
     BadParameter {
         /// The parameter's name.
-        name: &'static str,
+        name: String,
         /// What is wrong with it.
         reason: String,
     },
@@ -46,21 +46,14 @@ pub enum ExploreError {
 /// The crate's result type.
 pub type Result<T> = std::result::Result<T, ExploreError>;
 
-/// `Ok` if `ok`, else a [`ExploreError::BadParameter`] naming `name`.
-pub(crate) fn check(ok: bool, name: &'static str, reason: impl FnOnce() -> String) -> Result<()> {
-    if ok {
-        Ok(())
-    } else {
-        Err(ExploreError::BadParameter {
-            name,
-            reason: reason(),
-        })
-    }
-}
+// The parameter checks every crate shares (name first, then the value).
+pub(crate) use multibot_core::check::{positive, require as check};
 
-/// Checks that `v` is finite and positive.
-pub(crate) fn positive(v: f64, name: &'static str) -> Result<()> {
-    check(v.is_finite() && v > 0.0, name, || {
-        format!("must be a positive number, got {v}")
-    })
+impl From<multibot_core::Invalid> for ExploreError {
+    fn from(e: multibot_core::Invalid) -> Self {
+        ExploreError::BadParameter {
+            name: e.name,
+            reason: e.reason,
+        }
+    }
 }

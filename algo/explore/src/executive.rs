@@ -94,11 +94,11 @@ impl Default for ExecutiveConfig {
 impl ExecutiveConfig {
     /// Validates every field, naming the bad one.
     pub fn validate(&self) -> Result<()> {
-        positive(self.replan_period, "replan_period")?;
-        positive(self.goal_tolerance, "goal_tolerance")?;
-        positive(self.progress_distance, "progress_distance")?;
-        positive(self.progress_timeout, "progress_timeout")?;
-        positive(self.early_failure, "early_failure")?;
+        positive("replan_period", self.replan_period)?;
+        positive("goal_tolerance", self.goal_tolerance)?;
+        positive("progress_distance", self.progress_distance)?;
+        positive("progress_timeout", self.progress_timeout)?;
+        positive("early_failure", self.early_failure)?;
         check(
             self.team_radius >= 0.0 && self.team_radius.is_finite(),
             "team_radius",
@@ -123,7 +123,8 @@ impl ExecutiveConfig {
             self.return_window >= 0.0 && self.return_window.is_finite(),
             "return_window",
             || format!("must be finite and >= 0, got {}", self.return_window),
-        )
+        )?;
+        Ok(())
     }
 }
 

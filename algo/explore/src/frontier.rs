@@ -39,7 +39,8 @@ impl FrontierConfig {
         check(self.min_cluster_cells >= 1, "min_cluster_cells", || {
             "must be at least 1".into()
         })?;
-        positive(self.goal_search_radius, "goal_search_radius")
+        positive("goal_search_radius", self.goal_search_radius)?;
+        Ok(())
     }
 }
 

@@ -1,9 +1,10 @@
 //! The planner's view of the map: a probability grid (p = P(occupied)) classified into
 //! free / occupied / unknown by two thresholds.
 
+use multibot_core::GridGeometry;
 use multibot_slam::OccupancyGrid;
 
-use crate::error::{check, positive, ExploreError, Result};
+use crate::error::{check, ExploreError, Result};
 
 /// Thresholds that classify a cell's occupancy probability.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -43,7 +44,8 @@ impl CellThresholds {
                     self.occupied_above, self.free_below
                 )
             },
-        )
+        )?;
+        Ok(())
     }
 }
 
@@ -61,10 +63,7 @@ pub enum CellState {
 /// A row-major probability grid (row 0 at the bottom, as `nav_msgs/OccupancyGrid`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ProbabilityGrid {
-    width: usize,
-    height: usize,
-    resolution: f64,
-    origin: (f64, f64),
+    geometry: GridGeometry,
     p: Vec<f64>,
 }
 
@@ -78,15 +77,7 @@ impl ProbabilityGrid {
         origin: (f64, f64),
         p: Vec<f64>,
     ) -> Result<Self> {
-        check(width > 0 && height > 0, "width", || {
-            "grid must be non-empty".into()
-        })?;
-        positive(resolution, "resolution")?;
-        check(
-            origin.0.is_finite() && origin.1.is_finite(),
-            "origin",
-            || "must be finite".into(),
-        )?;
+        let geometry = GridGeometry::new(width, height, resolution, origin)?;
         if p.len() != width * height {
             return Err(ExploreError::BadSize {
                 what: "probabilities",
@@ -99,13 +90,7 @@ impl ProbabilityGrid {
                 what: "probabilities",
             });
         }
-        Ok(ProbabilityGrid {
-            width,
-            height,
-            resolution,
-            origin,
-            p,
-        })
+        Ok(ProbabilityGrid { geometry, p })
     }
 
     /// An all-unknown grid (p = 0.5).
@@ -131,19 +116,23 @@ impl ProbabilityGrid {
 
     /// Grid width (cells).
     pub fn width(&self) -> usize {
-        self.width
+        self.geometry.width()
     }
     /// Grid height (cells).
     pub fn height(&self) -> usize {
-        self.height
+        self.geometry.height()
     }
     /// Cell side (m).
     pub fn resolution(&self) -> f64 {
-        self.resolution
+        self.geometry.resolution()
     }
     /// Map coordinates of the lower-left corner of cell (0, 0) (m).
     pub fn origin(&self) -> (f64, f64) {
-        self.origin
+        self.geometry.origin()
+    }
+    /// Size, resolution and origin, with the cell/world conversions.
+    pub fn geometry(&self) -> &GridGeometry {
+        &self.geometry
     }
     /// All probabilities, row-major.
     pub fn probabilities(&self) -> &[f64] {
@@ -151,15 +140,15 @@ impl ProbabilityGrid {
     }
     /// Whether (ix, iy) lies in the grid.
     pub fn contains(&self, ix: i64, iy: i64) -> bool {
-        ix >= 0 && iy >= 0 && ix < self.width as i64 && iy < self.height as i64
+        self.geometry.contains(ix, iy)
     }
     /// Row-major index of an in-grid cell.
     pub fn index(&self, ix: i64, iy: i64) -> usize {
-        iy as usize * self.width + ix as usize
+        self.geometry.index(ix, iy)
     }
     /// The cell of an index.
     pub fn cell(&self, index: usize) -> (i64, i64) {
-        ((index % self.width) as i64, (index / self.width) as i64)
+        self.geometry.cell(index)
     }
     /// P(occupied) of (ix, iy); 0.5 outside the grid.
     pub fn probability(&self, ix: i64, iy: i64) -> f64 {
@@ -179,17 +168,11 @@ impl ProbabilityGrid {
     }
     /// The cell containing map point (x, y) (may lie outside).
     pub fn cell_of(&self, x: f64, y: f64) -> (i64, i64) {
-        (
-            ((x - self.origin.0) / self.resolution).floor() as i64,
-            ((y - self.origin.1) / self.resolution).floor() as i64,
-        )
+        self.geometry.cell_of(x, y)
     }
     /// The centre of cell (ix, iy) (m).
     pub fn center_of(&self, ix: i64, iy: i64) -> (f64, f64) {
-        (
-            self.origin.0 + (ix as f64 + 0.5) * self.resolution,
-            self.origin.1 + (iy as f64 + 0.5) * self.resolution,
-        )
+        self.geometry.center_of(ix, iy)
     }
     /// The state of (ix, iy) (unknown outside the grid).
     pub fn state(&self, ix: i64, iy: i64, t: &CellThresholds) -> CellState {

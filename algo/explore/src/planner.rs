@@ -2,7 +2,7 @@
 //! actions, the best one and a status out. Also replanning, blacklisting of failed goals
 //! and the next-best action after an early failure.
 
-use multibot_slam::Pose2;
+use multibot_slam::Se2;
 use nalgebra::Matrix3;
 
 use crate::costmap::{Costmap, CostmapConfig, DistanceField};
@@ -71,10 +71,11 @@ impl PlannerConfig {
             "unknown_prior",
             || format!("must be in (0, 1), got {}", self.unknown_prior),
         )?;
-        crate::error::positive(self.blacklist_radius, "blacklist_radius")?;
+        crate::error::positive("blacklist_radius", self.blacklist_radius)?;
         check(self.max_candidates >= 1, "max_candidates", || {
             "must be at least 1".into()
-        })
+        })?;
+        Ok(())
     }
 }
 
@@ -82,7 +83,7 @@ impl PlannerConfig {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RobotEstimate {
     /// `map_from_base`.
-    pub pose: Pose2,
+    pub pose: Se2,
     /// Covariance of (x, y, theta).
     pub covariance: Matrix3<f64>,
 }
@@ -91,7 +92,7 @@ pub struct RobotEstimate {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NodeEstimate {
     /// Optimised `map_from_node`.
-    pub pose: Pose2,
+    pub pose: Se2,
     /// Marginal covariance.
     pub covariance: Matrix3<f64>,
 }

@@ -14,7 +14,7 @@
 //! optimising (multibot-slam's `PoseGraph`).
 
 use multibot_slam::se2::pose;
-use multibot_slam::{EdgeKind, NodeId, OdometryNoiseModel, Pose2, PoseGraph};
+use multibot_slam::{EdgeKind, NodeId, OdometryNoiseModel, PoseGraph, Se2};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use crate::error::{check, positive, ExploreError, Result};
@@ -64,15 +64,15 @@ impl Default for PredictionConfig {
 impl PredictionConfig {
     /// Rejects non-positive distances and deviations, naming the field.
     pub fn validate(&self) -> Result<()> {
-        positive(self.node_step, "node_step")?;
-        positive(self.closure_radius, "closure_radius")?;
-        positive(self.structure_radius, "structure_radius")?;
-        positive(self.closure_stddev.0, "closure_stddev.0")?;
-        positive(self.closure_stddev.1, "closure_stddev.1")?;
+        positive("node_step", self.node_step)?;
+        positive("closure_radius", self.closure_radius)?;
+        positive("structure_radius", self.structure_radius)?;
+        positive("closure_stddev.0", self.closure_stddev.0)?;
+        positive("closure_stddev.1", self.closure_stddev.1)?;
         self.noise
             .validate()
             .map_err(|e| ExploreError::BadParameter {
-                name: "noise",
+                name: "noise".into(),
                 reason: e.to_string(),
             })
     }
@@ -82,7 +82,7 @@ impl PredictionConfig {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlamNode {
     /// Its optimised pose (`map_from_node`).
-    pub pose: Pose2,
+    pub pose: Se2,
     /// Its marginal covariance (x, y, theta).
     pub covariance: Matrix3<f64>,
     /// Occupied cells within the structure radius (see [`PredictionConfig`]).
@@ -93,7 +93,7 @@ pub struct SlamNode {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Prediction {
     /// Plan node poses (node 0 = the current pose).
-    pub poses: Vec<Pose2>,
+    pub poses: Vec<Se2>,
     /// Marginal covariance of each plan node.
     pub marginals: Vec<Matrix3<f64>>,
     /// Joint covariance of all plan nodes (3N x 3N, node order).
@@ -104,7 +104,7 @@ pub struct Prediction {
 
 /// Poses every `step` metres along `path` (m), heading along the path; the first is
 /// `start` itself, the last the path's end.
-pub fn interpolate(start: &Pose2, path: &[(f64, f64)], step: f64) -> Vec<Pose2> {
+pub fn interpolate(start: &Se2, path: &[(f64, f64)], step: f64) -> Vec<Se2> {
     let mut out = vec![*start];
     let mut pts: Vec<(f64, f64)> = vec![(start.translation.x, start.translation.y)];
     pts.extend_from_slice(path);
@@ -136,7 +136,7 @@ pub fn interpolate(start: &Pose2, path: &[(f64, f64)], step: f64) -> Vec<Pose2> 
 
 /// Predicts the covariance along `path` from the current `start` with `covariance`.
 pub fn predict(
-    start: &Pose2,
+    start: &Se2,
     covariance: &Matrix3<f64>,
     path: &[(f64, f64)],
     slam_nodes: &[SlamNode],

@@ -36,7 +36,7 @@ impl Default for SensorModel {
 impl SensorModel {
     /// Rejects non-positive range or field of view, or fewer than 2 beams.
     pub fn validate(&self) -> Result<()> {
-        positive(self.range, "range")?;
+        positive("range", self.range)?;
         check(
             self.fov.is_finite() && self.fov > 0.0 && self.fov <= std::f64::consts::TAU,
             "fov",
@@ -44,7 +44,8 @@ impl SensorModel {
         )?;
         check(self.beams >= 2, "beams", || {
             format!("must be at least 2, got {}", self.beams)
-        })
+        })?;
+        Ok(())
     }
 
     /// Calls `visit(index)` for each cell crossed by the rays from (x, y, heading); a cell may

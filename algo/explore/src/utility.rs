@@ -32,7 +32,86 @@ pub enum Utility {
     },
 }
 
+impl std::str::FromStr for Optimality {
+    type Err = String;
+    /// `a`, `d` or `e` (either case).
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "a" | "A" => Ok(Optimality::A),
+            "d" | "D" => Ok(Optimality::D),
+            "e" | "E" => Ok(Optimality::E),
+            _ => Err(format!("'{s}' is not a criterion: must be a, d or e")),
+        }
+    }
+}
+
+impl std::fmt::Display for Optimality {
+    /// The parameter name: `a`, `d` or `e`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Optimality::A => "a",
+            Optimality::D => "d",
+            Optimality::E => "e",
+        })
+    }
+}
+
+impl std::str::FromStr for CovarianceMode {
+    type Err = String;
+    /// `full` or `per_node`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "full" => Ok(CovarianceMode::Full),
+            "per_node" => Ok(CovarianceMode::PerNode),
+            _ => Err(format!(
+                "'{s}' is not a covariance mode: must be full or per_node"
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for CovarianceMode {
+    /// The parameter name: `full` or `per_node`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            CovarianceMode::Full => "full",
+            CovarianceMode::PerNode => "per_node",
+        })
+    }
+}
+
 impl Utility {
+    /// The utility names a configuration may give: `shannon_renyi` (the paper's proposed
+    /// utility; `renyi` is accepted for it), `shannon` (SH) and `nearest` (nearest frontier).
+    pub const NAMES: [&'static str; 3] = ["shannon_renyi", "shannon", "nearest"];
+
+    /// The utility a name gives (one of [`Utility::NAMES`], or `renyi`), with the criterion
+    /// and covariance mode that `shannon_renyi` uses.
+    pub fn from_name(
+        name: &str,
+        criterion: Optimality,
+        mode: CovarianceMode,
+    ) -> Result<Utility, String> {
+        match name {
+            "shannon_renyi" | "renyi" => Ok(Utility::Renyi { criterion, mode }),
+            "shannon" => Ok(Utility::Shannon),
+            "nearest" => Ok(Utility::NearestFrontier),
+            _ => Err(format!(
+                "'{name}' is not a utility: must be {}",
+                Utility::NAMES.join(", ")
+            )),
+        }
+    }
+
+    /// The configuration name of this utility ([`Utility::from_name`]'s inverse).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Utility::Renyi { .. } => "shannon_renyi",
+            Utility::Shannon => "shannon",
+            Utility::NearestFrontier => "nearest",
+        }
+    }
+
     /// A short label (`NF`, `SH`, `A-opt`, `D-opt`, `E-opt`; per-node modes get `/node`).
     pub fn label(&self) -> String {
         match self {
@@ -236,5 +315,40 @@ pub fn evaluate(
         cells_seen,
         sigma,
         alpha,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_parse_once_and_round_trip() {
+        for u in [
+            Utility::Shannon,
+            Utility::NearestFrontier,
+            Utility::Renyi {
+                criterion: Optimality::D,
+                mode: CovarianceMode::PerNode,
+            },
+        ] {
+            let (c, m) = match u {
+                Utility::Renyi { criterion, mode } => (criterion, mode),
+                _ => (Optimality::A, CovarianceMode::Full),
+            };
+            assert_eq!(Utility::from_name(u.name(), c, m), Ok(u));
+        }
+        for o in [Optimality::A, Optimality::D, Optimality::E] {
+            assert_eq!(o.to_string().parse::<Optimality>(), Ok(o));
+            assert_eq!(o.to_string().to_uppercase().parse::<Optimality>(), Ok(o));
+        }
+        for m in [CovarianceMode::Full, CovarianceMode::PerNode] {
+            assert_eq!(m.to_string().parse::<CovarianceMode>(), Ok(m));
+        }
+        let renyi = Utility::from_name("renyi", Optimality::A, CovarianceMode::Full).unwrap();
+        assert_eq!(renyi.name(), "shannon_renyi");
+        let e = Utility::from_name("bogus", Optimality::A, CovarianceMode::Full).unwrap_err();
+        assert!(e.contains("shannon_renyi, shannon, nearest"), "{e}");
+        assert!("x".parse::<Optimality>().is_err() && "diag".parse::<CovarianceMode>().is_err());
     }
 }

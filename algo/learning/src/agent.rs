@@ -71,7 +71,8 @@ impl AgentConfig {
         check_positive("agent.decision_period", self.decision_period)?;
         check_positive("agent.line_factor", self.line_factor)?;
         check_positive("agent.max_distance", self.max_distance)?;
-        check_positive("agent.max_speed", self.max_speed)
+        check_positive("agent.max_speed", self.max_speed)?;
+        Ok(())
     }
 }
 
@@ -118,7 +119,8 @@ impl MotionModel {
         }
         check_positive("motion.max_speed", self.max_speed)?;
         check_positive("motion.max_acceleration", self.max_acceleration)?;
-        check_positive("motion.dt", self.dt)
+        check_positive("motion.dt", self.dt)?;
+        Ok(())
     }
 
     /// One controller step (the same law as `multibot_sim::game`).

@@ -86,26 +86,11 @@ pub(crate) fn invalid(name: &str, reason: impl Into<String>) -> LearningError {
     }
 }
 
-/// Checks that `value` is finite and positive.
-pub(crate) fn check_positive(name: &str, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(invalid(
-            name,
-            format!("must be finite and > 0, got {value}"),
-        ))
-    }
-}
+// The parameter checks every crate shares (name first, then the value).
+pub(crate) use multibot_core::check::{in_range as check_range, positive as check_positive};
 
-/// Checks that `value` lies in `[lo, hi]`.
-pub(crate) fn check_range(name: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
-    if value.is_finite() && (lo..=hi).contains(&value) {
-        Ok(())
-    } else {
-        Err(invalid(
-            name,
-            format!("must lie in [{lo}, {hi}], got {value}"),
-        ))
+impl From<multibot_core::Invalid> for LearningError {
+    fn from(e: multibot_core::Invalid) -> Self {
+        invalid(&e.name, e.reason)
     }
 }

@@ -481,12 +481,5 @@ struct HeadingResidual {
     variance: f64,
 }
 
-/// Wraps an angle to (-pi, pi].
-pub fn wrap(a: f64) -> f64 {
-    let w = a.sin().atan2(a.cos());
-    if w <= -std::f64::consts::PI {
-        w + 2.0 * std::f64::consts::PI
-    } else {
-        w
-    }
-}
+/// Wraps an angle to (-pi, pi] (`multibot_core::wrap_angle`).
+pub use multibot_core::wrap_angle as wrap;

@@ -1,104 +1,73 @@
 //! A short history of odometry poses, interpolated at the stamps of bearing measurements.
 
-use std::collections::VecDeque;
-
+use multibot_core::History;
 use nalgebra::{Isometry2, UnitComplex, Vector2};
 
-/// Odometry poses (`odom_from_base`) by time, oldest first.
+/// Odometry poses (`odom_from_base`) by time, oldest first, each with the distance
+/// travelled (m) since the history started.
 #[derive(Debug, Clone)]
 pub struct OdomBuffer {
-    poses: VecDeque<(f64, Isometry2<f64>)>,
-    /// Seconds of history kept.
-    horizon: f64,
-    /// Distance travelled (m) since the buffer was created or reset, by time.
-    travelled: VecDeque<f64>,
+    poses: History<(Isometry2<f64>, f64)>,
 }
 
 impl OdomBuffer {
     /// Keeps `horizon` seconds of poses.
     pub fn new(horizon: f64) -> OdomBuffer {
         OdomBuffer {
-            poses: VecDeque::new(),
-            horizon,
-            travelled: VecDeque::new(),
+            poses: History::new(horizon),
         }
     }
 
     /// Appends a pose; a stamp older than the newest one restarts the history (the clock
     /// jumped back: a simulator reset or a replayed bag). Returns true when it restarted.
     pub fn push(&mut self, t: f64, pose: Isometry2<f64>) -> bool {
-        let mut restarted = false;
-        if let Some(&(last_t, last)) = self.poses.back() {
-            if t < last_t {
-                self.clear();
-                restarted = true;
-            } else {
-                let d = (pose.translation.vector - last.translation.vector).norm();
-                let total = self.travelled.back().copied().unwrap_or(0.0) + d;
-                self.poses.push_back((t, pose));
-                self.travelled.push_back(total);
-                while self
-                    .poses
-                    .front()
-                    .is_some_and(|&(t0, _)| t - t0 > self.horizon)
-                {
-                    self.poses.pop_front();
-                    self.travelled.pop_front();
-                }
-                return false;
+        let total = match self.poses.latest() {
+            Some(&(last_t, (last, travelled))) if t >= last_t => {
+                travelled + (pose.translation.vector - last.translation.vector).norm()
             }
-        }
-        self.poses.push_back((t, pose));
-        self.travelled.push_back(0.0);
-        restarted
+            _ => 0.0,
+        };
+        self.poses.push(t, (pose, total))
     }
 
     /// Forgets everything.
     pub fn clear(&mut self) {
         self.poses.clear();
-        self.travelled.clear();
     }
 
     /// The newest pose and its stamp.
     pub fn latest(&self) -> Option<(f64, Isometry2<f64>)> {
-        self.poses.back().copied()
+        self.poses.latest().map(|&(t, (p, _))| (t, p))
     }
 
     /// The oldest stamp kept.
     pub fn first(&self) -> Option<f64> {
-        self.poses.front().map(|&(t, _)| t)
+        self.poses.first().map(|&(t, _)| t)
     }
 
     /// Distance travelled by the newest pose (m, since the history started).
     pub fn travelled(&self) -> f64 {
-        self.travelled.back().copied().unwrap_or(0.0)
+        self.poses.latest().map_or(0.0, |&(_, (_, d))| d)
     }
 
     /// The pose at `t` (linear interpolation of position, shortest-arc interpolation of
     /// heading) and the distance travelled by then; `None` when `t` is more than `slack`
     /// seconds outside the history.
     pub fn at(&self, t: f64, slack: f64) -> Option<(Isometry2<f64>, f64)> {
-        let (t0, p0) = *self.poses.front()?;
-        let (t1, p1) = *self.poses.back()?;
-        if t < t0 - slack || t > t1 + slack {
-            return None;
+        let b = self.poses.bracket(t, slack)?;
+        let (_, (a, da)) = *b.before;
+        let (_, (c, dc)) = *b.after;
+        if b.fraction == 0.0 {
+            return Some((a, da));
         }
-        if t <= t0 {
-            return Some((p0, self.travelled[0]));
+        if b.fraction == 1.0 {
+            return Some((c, dc));
         }
-        if t >= t1 {
-            return Some((p1, self.travelled()));
-        }
-        // First index with stamp >= t.
-        let k = self.poses.partition_point(|&(s, _)| s < t);
-        let (ta, a) = self.poses[k - 1];
-        let (tb, b) = self.poses[k];
-        let f = if tb > ta { (t - ta) / (tb - ta) } else { 1.0 };
-        let pos: Vector2<f64> = a.translation.vector.lerp(&b.translation.vector, f);
-        let dyaw = (b.rotation * a.rotation.inverse()).angle();
+        let f = b.fraction;
+        let pos: Vector2<f64> = a.translation.vector.lerp(&c.translation.vector, f);
+        let dyaw = (c.rotation * a.rotation.inverse()).angle();
         let yaw = UnitComplex::new(a.rotation.angle() + f * dyaw);
-        let dist = self.travelled[k - 1] + f * (self.travelled[k] - self.travelled[k - 1]);
-        Some((Isometry2::from_parts(pos.into(), yaw), dist))
+        Some((Isometry2::from_parts(pos.into(), yaw), da + f * (dc - da)))
     }
 }
 

@@ -7,7 +7,7 @@ pub enum SlamError {
     #[error("bad parameter `{name}`: {reason}")]
     BadParameter {
         /// The parameter's name, e.g. `"node_distance"`.
-        name: &'static str,
+        name: String,
         /// What is wrong with it.
         reason: String,
     },
@@ -64,21 +64,14 @@ pub enum SlamError {
 /// Shorthand for results of this crate.
 pub type Result<T> = std::result::Result<T, SlamError>;
 
-/// `BadParameter` unless `ok`.
-pub(crate) fn check(ok: bool, name: &'static str, reason: impl FnOnce() -> String) -> Result<()> {
-    if ok {
-        Ok(())
-    } else {
-        Err(SlamError::BadParameter {
-            name,
-            reason: reason(),
-        })
-    }
-}
+// The parameter checks every crate shares (name first, then the value).
+pub(crate) use multibot_core::check::{positive, require as check};
 
-/// `BadParameter` unless `v` is finite and > 0.
-pub(crate) fn positive(v: f64, name: &'static str) -> Result<()> {
-    check(v.is_finite() && v > 0.0, name, || {
-        format!("must be a positive number, got {v}")
-    })
+impl From<multibot_core::Invalid> for SlamError {
+    fn from(e: multibot_core::Invalid) -> Self {
+        SlamError::BadParameter {
+            name: e.name,
+            reason: e.reason,
+        }
+    }
 }

@@ -27,7 +27,7 @@ use nalgebra::Matrix3;
 
 use crate::error::{Result, SlamError};
 use crate::graph::{EdgeKind, PoseGraph};
-use crate::se2::{pose, to_vector, Pose2};
+use crate::se2::{pose, to_vector, Se2};
 
 /// A pose-graph text format (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -291,7 +291,7 @@ fn parse_isam(text: &str, path: &str) -> Result<G2oGraph> {
         line: usize,
         from: i64,
         to: i64,
-        delta: Pose2,
+        delta: Se2,
         information: Matrix3<f64>,
         kind: EdgeKind,
     }
@@ -377,7 +377,7 @@ fn parse_isam(text: &str, path: &str) -> Result<G2oGraph> {
             reason,
         };
         if ids.is_empty() {
-            ids.insert(r.from, graph.add_node(Pose2::identity())?);
+            ids.insert(r.from, graph.add_node(Se2::identity())?);
             file_ids.push(r.from);
             graph.set_fixed(0, true)?;
         }

@@ -12,7 +12,7 @@
 use nalgebra::{DMatrix, Matrix3};
 
 use crate::error::{positive, Result, SlamError};
-use crate::se2::{is_finite, is_positive_definite, to_vector, Pose2};
+use crate::se2::{is_finite, is_positive_definite, to_vector, Se2};
 use crate::sparse::{Factor, Pattern};
 
 /// Index of a node in its graph (nodes are numbered 0, 1, ... in insertion order).
@@ -36,7 +36,7 @@ pub struct Edge {
     /// Second node.
     pub to: NodeId,
     /// Measured `from_from_to`.
-    pub measurement: Pose2,
+    pub measurement: Se2,
     /// Information (inverse covariance) of the (x, y, theta) error, symmetric positive definite.
     pub information: Matrix3<f64>,
     /// Origin of the edge.
@@ -51,7 +51,7 @@ pub struct Prior {
     /// The node.
     pub node: NodeId,
     /// Prior mean.
-    pub mean: Pose2,
+    pub mean: Se2,
     /// Information of the (x, y, theta) error, symmetric positive definite.
     pub information: Matrix3<f64>,
 }
@@ -99,15 +99,16 @@ impl Default for OdometryNoiseModel {
 impl OdometryNoiseModel {
     /// Rejects non-positive values, naming the field.
     pub fn validate(&self) -> Result<()> {
-        positive(self.translation_stddev_per_m, "translation_stddev_per_m")?;
-        positive(self.rotation_stddev_per_45deg, "rotation_stddev_per_45deg")?;
-        positive(self.min_variance.0, "min_variance.0")?;
-        positive(self.min_variance.1, "min_variance.1")
+        positive("translation_stddev_per_m", self.translation_stddev_per_m)?;
+        positive("rotation_stddev_per_45deg", self.rotation_stddev_per_45deg)?;
+        positive("min_variance.0", self.min_variance.0)?;
+        positive("min_variance.1", self.min_variance.1)?;
+        Ok(())
     }
 
     /// Covariance of the (x, y, theta) error of a body-frame motion `delta`
     /// (`before_from_after`), diagonal.
-    pub fn covariance(&self, delta: &Pose2) -> Matrix3<f64> {
+    pub fn covariance(&self, delta: &Se2) -> Matrix3<f64> {
         let d = delta.translation.vector.norm();
         let th = delta.rotation.angle().abs();
         let vt = self.translation_stddev_per_m.powi(2) * d + self.min_variance.0;
@@ -117,7 +118,7 @@ impl OdometryNoiseModel {
     }
 
     /// Information of the motion `delta`: the inverse of [`OdometryNoiseModel::covariance`].
-    pub fn information(&self, delta: &Pose2) -> Matrix3<f64> {
+    pub fn information(&self, delta: &Se2) -> Matrix3<f64> {
         let c = self.covariance(delta);
         Matrix3::from_diagonal(&c.diagonal().map(|v| 1.0 / v))
     }
@@ -134,7 +135,7 @@ pub(crate) struct Linearization {
 /// A pose graph.
 #[derive(Debug, Clone, Default)]
 pub struct PoseGraph {
-    pub(crate) poses: Vec<Pose2>,
+    pub(crate) poses: Vec<Se2>,
     pub(crate) fixed: Vec<bool>,
     pub(crate) edges: Vec<Edge>,
     pub(crate) priors: Vec<Prior>,
@@ -167,7 +168,7 @@ impl PoseGraph {
     }
 
     /// Adds a node at the initial estimate `map_from_node`; returns its id.
-    pub fn add_node(&mut self, map_from_node: Pose2) -> Result<NodeId> {
+    pub fn add_node(&mut self, map_from_node: Se2) -> Result<NodeId> {
         if !is_finite(&map_from_node) {
             return Err(SlamError::NotFinite {
                 what: "node pose".into(),
@@ -217,7 +218,7 @@ impl PoseGraph {
         &mut self,
         from: NodeId,
         to: NodeId,
-        from_from_to: Pose2,
+        from_from_to: Se2,
         information: Matrix3<f64>,
         kind: EdgeKind,
     ) -> Result<usize> {
@@ -258,12 +259,7 @@ impl PoseGraph {
     }
 
     /// Adds a unary prior on a node (this also fixes the gauge).
-    pub fn add_prior(
-        &mut self,
-        node: NodeId,
-        mean: Pose2,
-        information: Matrix3<f64>,
-    ) -> Result<()> {
+    pub fn add_prior(&mut self, node: NodeId, mean: Se2, information: Matrix3<f64>) -> Result<()> {
         self.check_node(node)?;
         if !is_finite(&mean) {
             return Err(SlamError::NotFinite {
@@ -364,17 +360,17 @@ impl PoseGraph {
     }
 
     /// The current estimate of a node (`map_from_node`).
-    pub fn pose(&self, node: NodeId) -> Option<&Pose2> {
+    pub fn pose(&self, node: NodeId) -> Option<&Se2> {
         self.poses.get(node)
     }
 
     /// All node estimates, by id.
-    pub fn poses(&self) -> &[Pose2] {
+    pub fn poses(&self) -> &[Se2] {
         &self.poses
     }
 
     /// Overwrites a node's estimate (e.g. a better initial guess).
-    pub fn set_pose(&mut self, node: NodeId, map_from_node: Pose2) -> Result<()> {
+    pub fn set_pose(&mut self, node: NodeId, map_from_node: Se2) -> Result<()> {
         self.check_node(node)?;
         if !is_finite(&map_from_node) {
             return Err(SlamError::NotFinite {

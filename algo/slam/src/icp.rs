@@ -15,7 +15,7 @@
 use nalgebra::{Matrix2, Matrix3, Point2, SymmetricEigen, Vector2, Vector3};
 
 use crate::error::{check, positive, Result, SlamError};
-use crate::se2::{pose, to_vector, wrap_angle, Pose2};
+use crate::se2::{pose, to_vector, wrap_angle, Se2};
 
 /// ICP settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -69,21 +69,22 @@ impl IcpConfig {
         check(self.max_iterations > 0, "max_iterations", || {
             "must be >= 1".into()
         })?;
-        positive(self.max_correspondence, "max_correspondence")?;
-        positive(self.min_correspondence, "min_correspondence")?;
+        positive("max_correspondence", self.max_correspondence)?;
+        positive("min_correspondence", self.min_correspondence)?;
         check(
             self.min_correspondence <= self.max_correspondence,
             "min_correspondence",
             || "must be <= max_correspondence".into(),
         )?;
-        positive(self.huber, "huber")?;
-        positive(self.normal_radius, "normal_radius")?;
-        positive(self.grid_cell, "grid_cell")?;
-        positive(self.inlier_distance, "inlier_distance")?;
-        positive(self.sigma_floor, "sigma_floor")?;
-        positive(self.covariance_inflation, "covariance_inflation")?;
+        positive("huber", self.huber)?;
+        positive("normal_radius", self.normal_radius)?;
+        positive("grid_cell", self.grid_cell)?;
+        positive("inlier_distance", self.inlier_distance)?;
+        positive("sigma_floor", self.sigma_floor)?;
+        positive("covariance_inflation", self.covariance_inflation)?;
         check(self.min_points >= 3, "min_points", || "must be >= 3".into())?;
-        positive(self.step_tolerance, "step_tolerance")
+        positive("step_tolerance", self.step_tolerance)?;
+        Ok(())
     }
 }
 
@@ -265,7 +266,7 @@ impl Reference {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MatchResult {
     /// The scan's pose in the reference frame (`reference_from_scan`).
-    pub reference_from_scan: Pose2,
+    pub reference_from_scan: Se2,
     /// Covariance of the match alone (without the prior), (x, y, theta) in the reference frame.
     pub covariance: Matrix3<f64>,
     /// Information of the match alone (inverse of `covariance`, possibly near singular).
@@ -287,8 +288,8 @@ pub struct MatchResult {
 pub fn match_scan(
     reference: &Reference,
     scan: &[Point2<f64>],
-    initial: &Pose2,
-    prior: Option<(&Pose2, &Matrix3<f64>)>,
+    initial: &Se2,
+    prior: Option<(&Se2, &Matrix3<f64>)>,
     config: &IcpConfig,
 ) -> Result<MatchResult> {
     config.validate()?;

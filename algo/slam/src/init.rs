@@ -299,7 +299,7 @@ impl PoseGraph {
             pos.add_g2(i, w * Vector2::new(m.x, m.y));
         }
         let xy = pos.solve()?;
-        let placed: Vec<(usize, crate::se2::Pose2)> = (0..n)
+        let placed: Vec<(usize, crate::se2::Se2)> = (0..n)
             .filter(|&i| var[i] != usize::MAX)
             .map(|i| {
                 (
@@ -355,7 +355,7 @@ mod tests {
 
     /// Three laps of a circle (radius 5 m, 60 poses a lap: the heading winds through 6 pi),
     /// exact odometry and exact closures between laps, every estimate but node 0's wrong.
-    fn laps() -> (PoseGraph, Vec<crate::se2::Pose2>) {
+    fn laps() -> (PoseGraph, Vec<crate::se2::Se2>) {
         let per_lap = 60;
         let truth: Vec<_> = (0..3 * per_lap)
             .map(|k| {

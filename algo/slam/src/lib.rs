@@ -23,7 +23,7 @@ pub use error::{Result, SlamError};
 pub use graph::{Edge, EdgeKind, NodeId, OdometryNoiseModel, PointEdge, PointId, PoseGraph, Prior};
 pub use init::InitReport;
 pub use optimize::{OptimizeReport, OptimizerConfig, RobustKernel, StopReason};
-pub use se2::Pose2;
+pub use se2::Se2;
 pub mod g2o;
 pub mod manhattan;
 pub use g2o::{

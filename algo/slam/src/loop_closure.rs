@@ -17,7 +17,7 @@ use nalgebra::{Matrix3, Point2, Vector3};
 
 use crate::error::{check, positive, Result};
 use crate::icp::{match_scan, IcpConfig, MatchResult, Reference};
-use crate::se2::{relative_error, Pose2};
+use crate::se2::{relative_error, Se2};
 
 /// Loop-closure settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -76,8 +76,8 @@ impl LoopClosureConfig {
         check(self.min_separation >= 1, "min_separation", || {
             "must be >= 1".into()
         })?;
-        positive(self.search_radius, "search_radius")?;
-        positive(self.gate_chi2, "gate_chi2")?;
+        positive("search_radius", self.search_radius)?;
+        positive("gate_chi2", self.gate_chi2)?;
         check(self.max_candidates >= 1, "max_candidates", || {
             "must be >= 1".into()
         })?;
@@ -86,15 +86,15 @@ impl LoopClosureConfig {
             "min_inlier_ratio",
             || "must be in [0, 1]".into(),
         )?;
-        positive(self.max_rms, "max_rms")?;
+        positive("max_rms", self.max_rms)?;
         check(
             (0.0..=1.0).contains(&self.min_degeneracy),
             "min_degeneracy",
             || "must be in [0, 1]".into(),
         )?;
-        positive(self.max_consistency_chi2, "max_consistency_chi2")?;
-        positive(self.consistency_floor.0, "consistency_floor.0")?;
-        positive(self.consistency_floor.1, "consistency_floor.1")?;
+        positive("max_consistency_chi2", self.max_consistency_chi2)?;
+        positive("consistency_floor.0", self.consistency_floor.0)?;
+        positive("consistency_floor.1", self.consistency_floor.1)?;
         self.icp.validate()
     }
 }
@@ -129,7 +129,7 @@ pub enum Verdict {
 pub fn verify_closure(
     reference: &Reference,
     scan: &[Point2<f64>],
-    predicted: &Pose2,
+    predicted: &Se2,
     predicted_covariance: &Matrix3<f64>,
     config: &LoopClosureConfig,
 ) -> Result<Verdict> {
@@ -156,7 +156,7 @@ pub fn verify_closure(
             Some(m),
         ));
     }
-    let (e, _, _) = relative_error(&Pose2::identity(), predicted, &m.reference_from_scan);
+    let (e, _, _) = relative_error(&Se2::identity(), predicted, &m.reference_from_scan);
     let (ft, fr) = config.consistency_floor;
     let floor = Matrix3::from_diagonal(&Vector3::new(ft * ft, ft * ft, fr * fr));
     let s = predicted_covariance + m.covariance + floor;
@@ -173,10 +173,10 @@ pub fn verify_closure(
 /// The predicted `j_from_i` and its covariance from the joint marginal of (j, i) (6x6,
 /// j first), to first order.
 pub fn predicted_relative(
-    map_from_j: &Pose2,
-    map_from_i: &Pose2,
+    map_from_j: &Se2,
+    map_from_i: &Se2,
     joint: &nalgebra::DMatrix<f64>,
-) -> (Pose2, Matrix3<f64>) {
+) -> (Se2, Matrix3<f64>) {
     let z = map_from_j.inverse() * map_from_i;
     let (_, ja, jb) = relative_error(map_from_j, map_from_i, &z);
     let mut j = nalgebra::Matrix3x6::zeros();
@@ -188,7 +188,7 @@ pub fn predicted_relative(
 
 /// The gate statistic of a candidate: the shrunk position difference's squared Mahalanobis
 /// distance.
-pub fn gate_statistic(predicted: &Pose2, covariance: &Matrix3<f64>, search_radius: f64) -> f64 {
+pub fn gate_statistic(predicted: &Se2, covariance: &Matrix3<f64>, search_radius: f64) -> f64 {
     let d = predicted.translation.vector;
     let n = d.norm();
     if n <= search_radius {

@@ -11,7 +11,7 @@ use rand_distr::{Distribution, Normal};
 
 use crate::error::{check, positive, Result};
 use crate::graph::{EdgeKind, PoseGraph};
-use crate::se2::{pose, Pose2};
+use crate::se2::{pose, Se2};
 
 /// Parameters of [`manhattan`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,7 +54,7 @@ impl ManhattanConfig {
     /// Rejects impossible values, naming the parameter.
     pub fn validate(&self) -> Result<()> {
         check(self.nodes >= 2, "nodes", || "must be >= 2".into())?;
-        positive(self.step, "step")?;
+        positive("step", self.step)?;
         check(self.half_extent >= 0, "half_extent", || {
             "must be >= 0".into()
         })?;
@@ -66,8 +66,9 @@ impl ManhattanConfig {
                 format!("must be in [0, 1], got {p}")
             })?;
         }
-        positive(self.translation_stddev, "translation_stddev")?;
-        positive(self.rotation_stddev, "rotation_stddev")
+        positive("translation_stddev", self.translation_stddev)?;
+        positive("rotation_stddev", self.rotation_stddev)?;
+        Ok(())
     }
 }
 
@@ -77,7 +78,7 @@ pub struct ManhattanGraph {
     /// The graph: node 0 at the true start, the rest at composed odometry.
     pub graph: PoseGraph,
     /// True poses.
-    pub truth: Vec<Pose2>,
+    pub truth: Vec<Se2>,
 }
 
 /// Generates a Manhattan-world graph.
@@ -95,7 +96,7 @@ pub fn manhattan<R: Rng + ?Sized>(config: &ManhattanConfig, rng: &mut R) -> Resu
         1.0 / config.translation_stddev.powi(2),
         1.0 / config.rotation_stddev.powi(2),
     ));
-    let noisy = |z: Pose2, rng: &mut R| {
+    let noisy = |z: Se2, rng: &mut R| {
         let v = crate::se2::to_vector(&z);
         pose(
             v.x + nt.sample(rng),
@@ -153,7 +154,7 @@ pub fn manhattan<R: Rng + ?Sized>(config: &ManhattanConfig, rng: &mut R) -> Resu
 
 /// Root-mean-square position error (m) and heading error (rad) of `estimate` against
 /// `truth`, node by node (same frame: node 0 anchored at the truth).
-pub fn rms_error(estimate: &[Pose2], truth: &[Pose2]) -> (f64, f64) {
+pub fn rms_error(estimate: &[Se2], truth: &[Se2]) -> (f64, f64) {
     let n = estimate.len().min(truth.len()).max(1) as f64;
     let (mut sp, mut sr) = (0.0, 0.0);
     for (e, t) in estimate.iter().zip(truth) {

@@ -11,9 +11,11 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Point2;
 
+use multibot_core::GridGeometry;
+
 use crate::error::{check, positive, Result, SlamError};
 use crate::scan::{KeyScan, ScanGeometry};
-use crate::se2::Pose2;
+use crate::se2::Se2;
 use crate::walk::CellWalk;
 
 /// map_server's standard thresholds (nav2 map_saver defaults).
@@ -63,8 +65,8 @@ impl Default for MapConfig {
 impl MapConfig {
     /// Rejects impossible values, naming the parameter.
     pub fn validate(&self) -> Result<()> {
-        positive(self.resolution, "resolution")?;
-        positive(self.l_occupied, "l_occupied")?;
+        positive("resolution", self.resolution)?;
+        positive("l_occupied", self.l_occupied)?;
         check(
             self.l_free.is_finite() && self.l_free < 0.0,
             "l_free",
@@ -73,7 +75,7 @@ impl MapConfig {
         check(self.l_min.is_finite() && self.l_min < 0.0, "l_min", || {
             format!("must be < 0, got {}", self.l_min)
         })?;
-        positive(self.l_max, "l_max")?;
+        positive("l_max", self.l_max)?;
         check(
             self.free_range_no_return.is_finite() && self.free_range_no_return >= 0.0,
             "free_range_no_return",
@@ -83,7 +85,8 @@ impl MapConfig {
             self.margin.is_finite() && self.margin >= 0.0,
             "margin",
             || "must be >= 0".into(),
-        )
+        )?;
+        Ok(())
     }
 }
 
@@ -101,33 +104,19 @@ pub enum Trinary {
 /// A log-odds occupancy grid (row-major, row 0 at the bottom, as `nav_msgs/OccupancyGrid`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct OccupancyGrid {
-    width: usize,
-    height: usize,
-    resolution: f64,
-    origin: (f64, f64),
+    geometry: GridGeometry,
     log_odds: Vec<f32>,
 }
 
 impl OccupancyGrid {
     /// An all-unknown grid.
     pub fn new(width: usize, height: usize, resolution: f64, origin: (f64, f64)) -> Result<Self> {
-        check(width > 0 && height > 0, "width", || {
-            "grid must be non-empty".into()
-        })?;
         check(width.saturating_mul(height) <= 100_000_000, "width", || {
             "grid too large (over 1e8 cells)".into()
         })?;
-        positive(resolution, "resolution")?;
-        check(
-            origin.0.is_finite() && origin.1.is_finite(),
-            "origin",
-            || "must be finite".into(),
-        )?;
+        let geometry = GridGeometry::new(width, height, resolution, origin)?;
         Ok(OccupancyGrid {
-            width,
-            height,
-            resolution,
-            origin,
+            geometry,
             log_odds: vec![0.0; width * height],
         })
     }
@@ -136,8 +125,8 @@ impl OccupancyGrid {
     /// origin a multiple of the resolution.
     pub fn render(
         scans: &[&KeyScan],
-        map_from_base: &[Pose2],
-        base_from_laser: &Pose2,
+        map_from_base: &[Se2],
+        base_from_laser: &Se2,
         config: &MapConfig,
     ) -> Result<Self> {
         config.validate()?;
@@ -175,7 +164,7 @@ impl OccupancyGrid {
         &mut self,
         ranges: &[f32],
         geometry: &ScanGeometry,
-        map_from_laser: &Pose2,
+        map_from_laser: &Se2,
         config: &MapConfig,
     ) {
         let o = map_from_laser.translation.vector;
@@ -201,12 +190,12 @@ impl OccupancyGrid {
 
     /// DDA through the cells from (x, y) along angle `a` for `len` metres.
     fn trace(&mut self, x: f64, y: f64, a: f64, len: f64, hit: bool, config: &MapConfig) {
-        let res = self.resolution;
+        let res = self.geometry.resolution();
         let (dx, dy) = (a.cos(), a.sin());
-        let fx = (x - self.origin.0) / res;
-        let fy = (y - self.origin.1) / res;
-        let ex = ((x + dx * len - self.origin.0) / res).floor() as i64;
-        let ey = ((y + dy * len - self.origin.1) / res).floor() as i64;
+        let fx = (x - self.geometry.origin().0) / res;
+        let fy = (y - self.geometry.origin().1) / res;
+        let ex = ((x + dx * len - self.geometry.origin().0) / res).floor() as i64;
+        let ey = ((y + dy * len - self.geometry.origin().1) / res).floor() as i64;
         for (ix, iy) in CellWalk::new(fx, fy, dx, dy, len / res + 1.0) {
             if ix == ex && iy == ey {
                 let l = if hit {
@@ -222,28 +211,32 @@ impl OccupancyGrid {
     }
 
     fn add(&mut self, ix: i64, iy: i64, l: f64, config: &MapConfig) {
-        if ix < 0 || iy < 0 || ix >= self.width as i64 || iy >= self.height as i64 {
+        let Some(i) = self.geometry.checked_index(ix, iy) else {
             return;
-        }
-        let c = &mut self.log_odds[iy as usize * self.width + ix as usize];
+        };
+        let c = &mut self.log_odds[i];
         *c = (*c as f64 + l).clamp(config.l_min, config.l_max) as f32;
     }
 
     /// Cells per row.
     pub fn width(&self) -> usize {
-        self.width
+        self.geometry.width()
     }
     /// Rows.
     pub fn height(&self) -> usize {
-        self.height
+        self.geometry.height()
     }
     /// Cell side (m).
     pub fn resolution(&self) -> f64 {
-        self.resolution
+        self.geometry.resolution()
     }
     /// Map position of cell (0, 0)'s lower-left corner (m).
     pub fn origin(&self) -> (f64, f64) {
-        self.origin
+        self.geometry.origin()
+    }
+    /// Size, resolution and origin, with the cell/world conversions.
+    pub fn geometry(&self) -> &GridGeometry {
+        &self.geometry
     }
     /// Log-odds, row-major from the bottom row.
     pub fn log_odds(&self) -> &[f32] {
@@ -252,18 +245,15 @@ impl OccupancyGrid {
 
     /// The cell containing map point (x, y) (may lie outside the grid).
     pub fn cell_of(&self, x: f64, y: f64) -> (i64, i64) {
-        (
-            ((x - self.origin.0) / self.resolution).floor() as i64,
-            ((y - self.origin.1) / self.resolution).floor() as i64,
-        )
+        self.geometry.cell_of(x, y)
     }
 
     /// P(occupied) of cell (ix, iy); 0.5 outside the grid or never seen.
     pub fn probability(&self, ix: i64, iy: i64) -> f64 {
-        if ix < 0 || iy < 0 || ix >= self.width as i64 || iy >= self.height as i64 {
+        let Some(i) = self.geometry.checked_index(ix, iy) else {
             return 0.5;
-        }
-        let l = self.log_odds[iy as usize * self.width + ix as usize] as f64;
+        };
+        let l = self.log_odds[i] as f64;
         1.0 - 1.0 / (1.0 + l.exp())
     }
 
@@ -308,15 +298,20 @@ impl OccupancyGrid {
             base.file_name()
                 .and_then(|s| s.to_str())
                 .ok_or_else(|| SlamError::BadParameter {
-                    name: "base",
+                    name: "base".into(),
                     reason: format!("{} has no UTF-8 file name", base.display()),
                 })?;
         let image = format!("{stem}.pgm");
         let image_path = base.with_file_name(&image);
         let yaml_path = base.with_file_name(format!("{stem}.yaml"));
-        let mut pgm = format!("P5\n{} {}\n255\n", self.width, self.height).into_bytes();
-        for iy in (0..self.height).rev() {
-            for ix in 0..self.width {
+        let mut pgm = format!(
+            "P5\n{} {}\n255\n",
+            self.geometry.width(),
+            self.geometry.height()
+        )
+        .into_bytes();
+        for iy in (0..self.geometry.height()).rev() {
+            for ix in 0..self.geometry.width() {
                 pgm.push(match self.trinary(ix as i64, iy as i64) {
                     Trinary::Free => PGM_FREE,
                     Trinary::Occupied => PGM_OCCUPIED,
@@ -327,7 +322,7 @@ impl OccupancyGrid {
         write(&image_path, &pgm)?;
         let yaml = format!(
             "image: {image}\nmode: trinary\nresolution: {:?}\norigin: [{:?}, {:?}, 0.0]\nnegate: 0\noccupied_thresh: {OCCUPIED_THRESH}\nfree_thresh: {FREE_THRESH}\n",
-            self.resolution, self.origin.0, self.origin.1
+            self.geometry.resolution(), self.geometry.origin().0, self.geometry.origin().1
         );
         write(&yaml_path, yaml.as_bytes())?;
         Ok(yaml_path)

@@ -104,12 +104,12 @@ impl OptimizerConfig {
             "relative_tolerance",
             || format!("must be >= 0, got {}", self.relative_tolerance),
         )?;
-        positive(self.initial_lambda, "initial_lambda")?;
-        positive(self.initial_trust_radius, "initial_trust_radius")?;
+        positive("initial_lambda", self.initial_lambda)?;
+        positive("initial_trust_radius", self.initial_trust_radius)?;
         match self.kernel {
             RobustKernel::None => Ok(()),
-            RobustKernel::Huber { delta } => positive(delta, "kernel.delta"),
-            RobustKernel::Dcs { phi } => positive(phi, "kernel.phi"),
+            RobustKernel::Huber { delta } => Ok(positive("kernel.delta", delta)?),
+            RobustKernel::Dcs { phi } => Ok(positive("kernel.phi", phi)?),
         }
     }
 }
@@ -592,7 +592,7 @@ fn converged(config: &OptimizerConfig, decrease: f64, cost: f64, step: f64) -> O
 /// landmark `l`, with its Jacobians: 2 x 3 in the node's (x, y, theta) and 2 x 3 in the
 /// landmark's slot (x, y, unused).
 pub(crate) fn point_error(
-    node: &crate::se2::Pose2,
+    node: &crate::se2::Se2,
     l: &nalgebra::Vector2<f64>,
     pe: &crate::graph::PointEdge,
 ) -> (
@@ -612,7 +612,7 @@ pub(crate) fn point_error(
 }
 
 /// Error of a prior: (x, y) difference and wrapped heading difference, in map coordinates.
-fn prior_error(x: &crate::se2::Pose2, mean: &crate::se2::Pose2) -> Vector3<f64> {
+fn prior_error(x: &crate::se2::Se2, mean: &crate::se2::Se2) -> Vector3<f64> {
     let d = to_vector(x) - to_vector(mean);
     Vector3::new(d.x, d.y, wrap_angle(d.z))
 }

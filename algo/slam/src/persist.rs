@@ -24,7 +24,7 @@ use nalgebra::Matrix3;
 use crate::error::{Result, SlamError};
 use crate::graph::{EdgeKind, PoseGraph};
 use crate::scan::{scan_points, thin, KeyScan, ScanGeometry};
-use crate::se2::{is_finite, pose, to_vector, Pose2};
+use crate::se2::{is_finite, pose, to_vector, Se2};
 use crate::slam::{Resume, Slam, SlamConfig};
 
 const MAGIC: &[u8; 7] = b"MBSLAM\0";
@@ -54,11 +54,11 @@ impl Out {
     fn f64(&mut self, v: f64) {
         self.0.extend_from_slice(&v.to_le_bytes());
     }
-    fn pose(&mut self, p: &Pose2) {
+    fn pose(&mut self, p: &Se2) {
         let v = to_vector(p);
         (0..3).for_each(|k| self.f64(v[k]));
     }
-    fn opt_pose(&mut self, p: &Option<Pose2>) {
+    fn opt_pose(&mut self, p: &Option<Se2>) {
         match p {
             Some(p) => {
                 self.u8(1);
@@ -122,11 +122,11 @@ impl<'a> In<'a> {
             Err(self.bad(format!("{what}: non-finite value")))
         }
     }
-    fn pose(&mut self, what: &str) -> Result<Pose2> {
+    fn pose(&mut self, what: &str) -> Result<Se2> {
         let (x, y, t) = (self.finite(what)?, self.finite(what)?, self.finite(what)?);
         Ok(pose(x, y, t))
     }
-    fn opt_pose(&mut self, what: &str) -> Result<Option<Pose2>> {
+    fn opt_pose(&mut self, what: &str) -> Result<Option<Se2>> {
         match self.u8()? {
             0 => Ok(None),
             1 => Ok(Some(self.pose(what)?)),
@@ -356,7 +356,7 @@ mod tests {
         RUN.get_or_init(|| run(&Scenario::office_loop(3), SlamConfig::default(), &|| 0.0).unwrap())
     }
 
-    fn same_pose(a: &Pose2, b: &Pose2) -> bool {
+    fn same_pose(a: &Se2, b: &Se2) -> bool {
         to_vector(&(a.inverse() * b)).norm() < 1e-12
     }
 
@@ -486,7 +486,7 @@ mod tests {
         // map is kept, and the robot is placed at the first node ("start at dock").
         let slam = &whole().final_slam;
         let mut s = Slam::from_state(*slam.config(), &slam.to_state(), "mem").unwrap();
-        let rep = s.add_odometry(0.0, &Pose2::identity()).unwrap();
+        let rep = s.add_odometry(0.0, &Se2::identity()).unwrap();
         assert!(!rep.reset && rep.resumed == Some(false), "{rep:?}");
         assert_eq!(s.graph().len(), slam.graph().len());
         let p = s.pose().unwrap().unwrap().map_from_base;

@@ -4,7 +4,7 @@
 use nalgebra::Point2;
 
 use crate::error::{Result, SlamError};
-use crate::se2::Pose2;
+use crate::se2::Se2;
 
 /// Beam geometry of a scan (`sensor_msgs/LaserScan` fields, radians and metres).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,7 +62,7 @@ pub struct KeyScan {
 pub fn scan_points(
     ranges: &[f32],
     geometry: &ScanGeometry,
-    base_from_laser: &Pose2,
+    base_from_laser: &Se2,
 ) -> Vec<Point2<f64>> {
     ranges
         .iter()
@@ -93,7 +93,7 @@ pub fn thin(points: &[Point2<f64>], spacing: f64) -> Vec<Point2<f64>> {
 }
 
 /// Transforms points by a pose.
-pub fn transform(points: &[Point2<f64>], pose: &Pose2) -> Vec<Point2<f64>> {
+pub fn transform(points: &[Point2<f64>], pose: &Se2) -> Vec<Point2<f64>> {
     points.iter().map(|p| pose * p).collect()
 }
 
@@ -110,7 +110,7 @@ mod tests {
             range_min: 0.05,
         };
         let r = [1.0, f32::NAN, f32::INFINITY, 0.01, 2.0, 10.0];
-        let p = scan_points(&r, &g, &Pose2::identity());
+        let p = scan_points(&r, &g, &Se2::identity());
         assert_eq!(p.len(), 2);
         assert!((p[0] - Point2::new(1.0, 0.0)).norm() < 1e-12);
         assert!((p[1] - Point2::new(2.0, 0.0)).norm() < 1e-9); // beam 4: angle 2 pi

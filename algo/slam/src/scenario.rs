@@ -12,7 +12,7 @@ use multibot_sim::sim::{RobotConfig, Sim};
 use multibot_sim::World;
 
 use crate::error::{Result, SlamError};
-use crate::se2::{pose, wrap_angle, Pose2};
+use crate::se2::{pose, wrap_angle, Se2};
 use crate::slam::{Slam, SlamConfig};
 
 /// A scripted run.
@@ -85,11 +85,11 @@ impl Scenario {
 #[derive(Debug, Clone)]
 pub struct RunResult {
     /// True poses at the nodes.
-    pub truth: Vec<Pose2>,
+    pub truth: Vec<Se2>,
     /// SLAM estimates (after the run).
-    pub slam: Vec<Pose2>,
+    pub slam: Vec<Se2>,
     /// Raw odometry in the map frame (start pose times odometry).
-    pub odometry: Vec<Pose2>,
+    pub odometry: Vec<Se2>,
     /// Scans fed.
     pub scans: usize,
     /// Loop closures accepted.
@@ -242,7 +242,7 @@ fn run_inner(
 
 /// Mean relative translation error per metre: for each node, the node `d` metres further
 /// along the true path, error of the estimated relative translation over the distance.
-pub fn relative_error_per_metre(estimate: &[Pose2], truth: &[Pose2], d: f64) -> f64 {
+pub fn relative_error_per_metre(estimate: &[Se2], truth: &[Se2], d: f64) -> f64 {
     let mut along = vec![0.0];
     for w in truth.windows(2) {
         along.push(

@@ -3,35 +3,31 @@
 
 use nalgebra::{Isometry2, Matrix3, Vector2, Vector3};
 
-/// A 2D pose (`Isometry2<f64>`); the name says the direction, e.g. `map_from_base`.
-pub type Pose2 = Isometry2<f64>;
+/// An element of SE(2) as nalgebra's `Isometry2<f64>`, the back end's pose (the rest of the
+/// stack uses `multibot_core::Pose2`; `Pose2::to_isometry` / `from_isometry` convert). The
+/// variable's name says the direction, e.g. `map_from_base`.
+pub type Se2 = Isometry2<f64>;
 
-/// Wraps an angle to (-pi, pi].
-pub fn wrap_angle(a: f64) -> f64 {
-    let mut w = a.rem_euclid(std::f64::consts::TAU);
-    if w > std::f64::consts::PI {
-        w -= std::f64::consts::TAU;
-    }
-    w
-}
+/// Angles wrap to (-pi, pi], the stack's one convention (`multibot_core::angle`).
+pub use multibot_core::wrap_angle;
 
 /// A pose from (x, y, theta).
-pub fn pose(x: f64, y: f64, theta: f64) -> Pose2 {
+pub fn pose(x: f64, y: f64, theta: f64) -> Se2 {
     Isometry2::new(Vector2::new(x, y), theta)
 }
 
 /// (x, y, theta) of a pose, theta in (-pi, pi].
-pub fn to_vector(p: &Pose2) -> Vector3<f64> {
+pub fn to_vector(p: &Se2) -> Vector3<f64> {
     Vector3::new(p.translation.x, p.translation.y, p.rotation.angle())
 }
 
 /// The pose of a vector (x, y, theta).
-pub fn from_vector(v: &Vector3<f64>) -> Pose2 {
+pub fn from_vector(v: &Vector3<f64>) -> Se2 {
     pose(v.x, v.y, v.z)
 }
 
 /// Whether all three components are finite.
-pub fn is_finite(p: &Pose2) -> bool {
+pub fn is_finite(p: &Se2) -> bool {
     p.translation.x.is_finite()
         && p.translation.y.is_finite()
         && p.rotation.re.is_finite()
@@ -41,11 +37,7 @@ pub fn is_finite(p: &Pose2) -> bool {
 /// The error of a relative-pose measurement `z` (`a_from_b`) between `a` and `b`:
 /// `e = log(z^-1 a^-1 b)` as (x, y, theta) of `z^-1 (a^-1 b)`, and its Jacobians with
 /// respect to the vectors of `a` and `b` (x, y, theta, global increments).
-pub fn relative_error(
-    a: &Pose2,
-    b: &Pose2,
-    z: &Pose2,
-) -> (Vector3<f64>, Matrix3<f64>, Matrix3<f64>) {
+pub fn relative_error(a: &Se2, b: &Se2, z: &Se2) -> (Vector3<f64>, Matrix3<f64>, Matrix3<f64>) {
     // Error in the g2o convention: e = [R_z^T (R_a^T (t_b - t_a) - t_z); th_b - th_a - th_z].
     let ta = a.translation.vector;
     let tb = b.translation.vector;

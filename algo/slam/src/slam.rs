@@ -32,7 +32,7 @@ use crate::loop_closure::{
 use crate::occupancy::{MapConfig, OccupancyGrid};
 use crate::optimize::OptimizerConfig;
 use crate::scan::{scan_points, thin, KeyScan, ScanGeometry};
-use crate::se2::{is_finite, pose, to_vector, Pose2};
+use crate::se2::{is_finite, pose, to_vector, Se2};
 
 /// SLAM settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,7 +42,7 @@ pub struct SlamConfig {
     /// Rotation that makes a new node (rad); 0.3.
     pub node_angle: f64,
     /// The laser in the base frame; identity (the simulator's is 0.1 m ahead: set it).
-    pub base_from_laser: Pose2,
+    pub base_from_laser: Se2,
     /// Readings below this are invalid (m); 0.05.
     pub range_min: f64,
     /// Readings at or beyond this count as no return, whatever a scan's `range_max` says
@@ -68,7 +68,7 @@ pub struct SlamConfig {
     /// Largest odometry turn between two readings before it is a jump (rad); 1.0.
     pub max_odometry_turn: f64,
     /// Initial pose of the first node (`map_from_base`); identity.
-    pub initial_pose: Pose2,
+    pub initial_pose: Se2,
 }
 
 impl Default for SlamConfig {
@@ -76,7 +76,7 @@ impl Default for SlamConfig {
         SlamConfig {
             node_distance: 0.3,
             node_angle: 0.3,
-            base_from_laser: Pose2::identity(),
+            base_from_laser: Se2::identity(),
             range_min: 0.05,
             range_limit: 50.0,
             point_spacing: 0.03,
@@ -91,7 +91,7 @@ impl Default for SlamConfig {
             },
             max_odometry_jump: 0.5,
             max_odometry_turn: 1.0,
-            initial_pose: Pose2::identity(),
+            initial_pose: Se2::identity(),
         }
     }
 }
@@ -99,8 +99,8 @@ impl Default for SlamConfig {
 impl SlamConfig {
     /// Rejects impossible values, naming the parameter.
     pub fn validate(&self) -> Result<()> {
-        positive(self.node_distance, "node_distance")?;
-        positive(self.node_angle, "node_angle")?;
+        positive("node_distance", self.node_distance)?;
+        positive("node_angle", self.node_angle)?;
         check(is_finite(&self.base_from_laser), "base_from_laser", || {
             "must be finite".into()
         })?;
@@ -122,7 +122,7 @@ impl SlamConfig {
                 )
             },
         )?;
-        positive(self.point_spacing, "point_spacing")?;
+        positive("point_spacing", self.point_spacing)?;
         check(self.submap_nodes >= 1, "submap_nodes", || {
             "must be >= 1".into()
         })?;
@@ -131,8 +131,8 @@ impl SlamConfig {
             "min_odometry_inlier_ratio",
             || "must be in [0, 1]".into(),
         )?;
-        positive(self.max_odometry_jump, "max_odometry_jump")?;
-        positive(self.max_odometry_turn, "max_odometry_turn")?;
+        positive("max_odometry_jump", self.max_odometry_jump)?;
+        positive("max_odometry_turn", self.max_odometry_turn)?;
         self.odometry_noise.validate()?;
         self.icp.validate()?;
         self.loop_closure.validate()?;
@@ -144,7 +144,7 @@ impl SlamConfig {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PoseEstimate {
     /// `map_from_base`.
-    pub map_from_base: Pose2,
+    pub map_from_base: Se2,
     /// Covariance of (x, y, theta).
     pub covariance: Matrix3<f64>,
 }
@@ -212,12 +212,12 @@ pub struct Slam {
     pub(crate) graph: PoseGraph,
     pub(crate) scans: Vec<KeyScan>,
     /// Odometry (`odom_from_base`, jumps removed) at each node.
-    pub(crate) node_odometry: Vec<Option<Pose2>>,
+    pub(crate) node_odometry: Vec<Option<Se2>>,
     /// Recent (time, odometry with jumps removed).
-    pub(crate) odometry: VecDeque<(f64, Pose2)>,
+    pub(crate) odometry: VecDeque<(f64, Se2)>,
     /// `corrected = correction * raw`: accumulates removed jumps.
-    pub(crate) correction: Pose2,
-    pub(crate) last_raw: Option<Pose2>,
+    pub(crate) correction: Se2,
+    pub(crate) last_raw: Option<Se2>,
     pub(crate) last_time: f64,
     pub(crate) beams: Option<usize>,
     pub(crate) jump_pending: bool,
@@ -235,7 +235,7 @@ impl Slam {
             scans: Vec::new(),
             node_odometry: Vec::new(),
             odometry: VecDeque::new(),
-            correction: Pose2::identity(),
+            correction: Se2::identity(),
             last_raw: None,
             last_time: f64::NEG_INFINITY,
             beams: None,
@@ -287,7 +287,7 @@ impl Slam {
     }
 
     /// Adds a wheel-odometry reading (`odom_from_base`) at time `t` (s).
-    pub fn add_odometry(&mut self, t: f64, odom_from_base: &Pose2) -> Result<OdometryReport> {
+    pub fn add_odometry(&mut self, t: f64, odom_from_base: &Se2) -> Result<OdometryReport> {
         if !is_finite(odom_from_base) {
             return Err(SlamError::NotFinite {
                 what: "odometry pose".into(),
@@ -341,7 +341,7 @@ impl Slam {
     }
 
     /// Odometry (jumps removed) interpolated at time `t`.
-    fn odometry_at(&self, t: f64) -> Option<Pose2> {
+    fn odometry_at(&self, t: f64) -> Option<Se2> {
         let (first, last) = (self.odometry.front()?, self.odometry.back()?);
         if t <= first.0 {
             return Some(first.1);
@@ -405,7 +405,7 @@ impl Slam {
         };
         let delta = match (self.node_odometry[last], odom) {
             (Some(a), Some(b)) => a.inverse() * b,
-            _ => Pose2::identity(),
+            _ => Se2::identity(),
         };
         let moved = delta.translation.vector.norm() >= self.config.node_distance
             || delta.rotation.angle().abs() >= self.config.node_angle;
@@ -462,7 +462,7 @@ impl Slam {
         Ok(report)
     }
 
-    fn push_scan(&mut self, ranges: &[f32], geometry: ScanGeometry, odom: Option<Pose2>) {
+    fn push_scan(&mut self, ranges: &[f32], geometry: ScanGeometry, odom: Option<Se2>) {
         let points = thin(
             &scan_points(ranges, &geometry, &self.config.base_from_laser),
             self.config.point_spacing,
@@ -563,7 +563,7 @@ impl Slam {
         let node = self.graph.poses()[last];
         let delta = match (self.node_odometry[last], self.odometry.back()) {
             (Some(a), Some(&(_, b))) => a.inverse() * b,
-            _ => Pose2::identity(),
+            _ => Se2::identity(),
         };
         let sigma = self.graph.marginal(last)?;
         let th = node.rotation.angle();
@@ -591,7 +591,7 @@ impl Slam {
     }
 
     /// `map_from_odom` for the tf tree: the current pose times the inverse raw odometry.
-    pub fn map_from_odom(&mut self) -> Result<Option<Pose2>> {
+    pub fn map_from_odom(&mut self) -> Result<Option<Se2>> {
         let Some(p) = self.pose()? else {
             return Ok(None);
         };

@@ -228,7 +228,7 @@ fn g2o_round_trip() {
 
 /// A noise-free graph: the Manhattan walk's true poses, every edge's measurement the true
 /// relative pose (so the optimum has cost 0 at the truth), full information matrices.
-fn noise_free(nodes: usize, seed: u64) -> (PoseGraph, Vec<Pose2>) {
+fn noise_free(nodes: usize, seed: u64) -> (PoseGraph, Vec<Se2>) {
     let m = small(nodes, seed);
     let mut g = PoseGraph::new();
     for p in &m.truth {
@@ -542,7 +542,7 @@ fn dogleg_reaches_the_same_optimum_as_lm_and_says_why_it_stopped() {
 
 /// A noise-free graph with landmarks: the Manhattan walk's true poses, its edges exact, and
 /// points on a 2 m grid, each observed exactly from the poses within 2.5 m of it.
-fn with_landmarks(nodes: usize, seed: u64) -> (PoseGraph, Vec<Pose2>, Vec<nalgebra::Vector2<f64>>) {
+fn with_landmarks(nodes: usize, seed: u64) -> (PoseGraph, Vec<Se2>, Vec<nalgebra::Vector2<f64>>) {
     let (mut g, truth) = noise_free(nodes, seed);
     let mut points = Vec::new();
     for gx in -6..=6 {

@@ -55,7 +55,7 @@ fn icp_recovers_known_offsets_in_the_office() {
             (base.0 + dx, base.1 + dy, base.2 + dth),
             10 + k as u64,
         );
-        let m = match_scan(&reference, &pts, &Pose2::identity(), None, &cfg).unwrap();
+        let m = match_scan(&reference, &pts, &Se2::identity(), None, &cfg).unwrap();
         let e = to_vector(&(truth.inverse() * m.reference_from_scan));
         // Tolerances: 1 cm and 0.3 degree (1 cm laser noise, 5 cm map cells).
         assert!(
@@ -83,7 +83,7 @@ fn a_corridor_is_degenerate() {
         .iter()
         .map(|p| p + nalgebra::Vector2::new(0.0, 0.03))
         .collect();
-    let m = match_scan(&reference, &scan, &Pose2::identity(), None, &cfg).unwrap();
+    let m = match_scan(&reference, &scan, &Se2::identity(), None, &cfg).unwrap();
     assert!(m.degeneracy < 1e-3, "{}", m.degeneracy);
     assert!(m.covariance[(0, 0)] > 1e3 * m.covariance[(1, 1)]);
     assert!((m.reference_from_scan.translation.y + 0.03).abs() < 0.005);
@@ -98,7 +98,7 @@ fn a_false_loop_closure_is_rejected() {
     let (_, room_b) = scan_at("office", (12.5, 3.0, 0.0), 2);
     let reference = Reference::new(&room_a, &icp).unwrap();
     let cov = Matrix3::from_diagonal(&nalgebra::Vector3::new(0.04, 0.04, 0.01));
-    let v = verify_closure(&reference, &room_b, &Pose2::identity(), &cov, &lc).unwrap();
+    let v = verify_closure(&reference, &room_b, &Se2::identity(), &cov, &lc).unwrap();
     assert!(matches!(v, Verdict::Rejected(..)), "{v:?}");
     // The true revisit of room A from 10 cm away is accepted.
     let (_, again) = scan_at("office", (7.6, 5.45, 0.05), 3);
@@ -210,7 +210,7 @@ fn slam_in_the_office_beats_odometry_by_far() {
     )
     .unwrap();
     assert!(r.distance > 25.0);
-    let end = |v: &[Pose2]| {
+    let end = |v: &[Se2]| {
         (v.last().unwrap().translation.vector - r.truth.last().unwrap().translation.vector).norm()
     };
     let (slam_final, odo_final) = (end(&r.slam), end(&r.odometry));
@@ -254,7 +254,7 @@ fn twice_the_odometry_noise_modelled_as_it_is_still_closes_the_loop() {
             ..SlamConfig::default()
         };
         let r = scenario::run(&sc, config, &|| 0.0).unwrap();
-        let end = |v: &[Pose2]| {
+        let end = |v: &[Se2]| {
             (v.last().unwrap().translation.vector - r.truth.last().unwrap().translation.vector)
                 .norm()
         };
@@ -276,7 +276,7 @@ fn slam_reports_resets_jumps_and_bad_scans() {
     let scan = |s: &mut Slam, t: f64, r: &[f32]| {
         s.add_scan(t, r, l.angle_min(), l.angle_increment(), l.max_range)
     };
-    slam.add_odometry(0.0, &Pose2::identity()).unwrap();
+    slam.add_odometry(0.0, &Se2::identity()).unwrap();
     assert_eq!(scan(&mut slam, 0.0, &r).unwrap().node, Some(0));
     // A changed beam count is an error, NaN beams are not.
     assert!(matches!(
@@ -318,7 +318,7 @@ fn a_scan_claiming_kilometres_does_not_size_the_map() {
     let mut slam = Slam::new(SlamConfig::default()).unwrap();
     let (r, _) = scan_at("office", (7.5, 5.5, 0.0), 1);
     let l = LaserConfig::default();
-    slam.add_odometry(0.0, &Pose2::identity()).unwrap();
+    slam.add_odometry(0.0, &Se2::identity()).unwrap();
     slam.add_scan(0.0, &r, l.angle_min(), l.angle_increment(), l.max_range)
         .unwrap();
     let normal = slam.map(&MapConfig::default()).unwrap();

@@ -63,7 +63,7 @@ fn pose2(p: &Pose) -> Pose2 {
     Pose2 {
         x: iso.translation.x,
         y: iso.translation.y,
-        yaw: iso.rotation.angle(),
+        theta: iso.rotation.angle(),
     }
 }
 
@@ -290,7 +290,7 @@ impl Node {
     }
 
     fn on_pose(&mut self, t: f64, p: Pose2, frame: &str) {
-        if p.check().is_err() {
+        if multibot_control::check_pose(&p).is_err() {
             self.warnings.warn("pose", "non-finite pose ignored");
             return;
         }
@@ -422,12 +422,12 @@ impl Node {
         let feedback = Feedback {
             v,
             yaw_rate: w,
-            azimuth: pose.yaw,
+            azimuth: pose.theta,
         };
         let reference = match self.teleop_cmd {
             Some((tv, tw, stamp)) if t - stamp <= self.cfg.reference_timeout => {
                 self.cross_track = 0.0;
-                self.teleop.update(tv, tw, pose.yaw, dt)
+                self.teleop.update(tv, tw, pose.theta, dt)
             }
             stale => {
                 if stale.is_some() {
@@ -452,7 +452,7 @@ impl Node {
                     Some((true, out, cross)) => {
                         self.cross_track = if cross.is_finite() { cross } else { 0.0 };
                         self.nav_cmd = Some((out.v, out.w));
-                        self.nav_reference.update(out.v, out.w, pose.yaw, dt)
+                        self.nav_reference.update(out.v, out.w, pose.theta, dt)
                     }
                     _ => {
                         self.nav_reference.reset();
@@ -485,7 +485,7 @@ impl Node {
                 // Turning in place towards the path: the follower's yaw rate is v * kappa = 0
                 // there, so the azimuth error sets the rate (the dynamic mode's azimuth loop
                 // does this on its own).
-                let err = multibot_control::wrap_angle(reference.azimuth - pose.yaw);
+                let err = multibot_control::wrap_angle(reference.azimuth - pose.theta);
                 let w_max = self.cfg.max_yaw_rate;
                 (0.0, (TURN_GAIN * err).clamp(-w_max, w_max))
             } else {

@@ -29,14 +29,14 @@ const STATUS_PERIOD: f64 = 0.05;
 const COSTMAP_PERIOD: f64 = 0.5;
 
 fn iso(p: Pose2) -> Isometry2<f64> {
-    Isometry2::new(nalgebra::Vector2::new(p.x, p.y), p.yaw)
+    Isometry2::new(nalgebra::Vector2::new(p.x, p.y), p.theta)
 }
 
 fn pose2(i: &Isometry2<f64>) -> Pose2 {
     Pose2 {
         x: i.translation.x,
         y: i.translation.y,
-        yaw: i.rotation.angle(),
+        theta: i.rotation.angle(),
     }
 }
 
@@ -95,7 +95,7 @@ impl NavGlue {
 
     /// An odometry pose (odom frame) at `t`.
     pub fn on_odom(&mut self, t: f64, p: Pose2) {
-        if p.check().is_err() || !t.is_finite() {
+        if multibot_control::check_pose(&p).is_err() || !t.is_finite() {
             return;
         }
         if self.odom.back().is_some_and(|(last, _)| t < *last) {
@@ -164,9 +164,9 @@ impl NavGlue {
         }
         let off = self.laser_offset_x;
         let sp = ScanPose {
-            x: pose.x + off * pose.yaw.cos(),
-            y: pose.y + off * pose.yaw.sin(),
-            yaw: pose.yaw,
+            x: pose.x + off * pose.theta.cos(),
+            y: pose.y + off * pose.theta.sin(),
+            yaw: pose.theta,
         };
         self.nav.costmap_mut().add_scan(
             sp,

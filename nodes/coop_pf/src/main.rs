@@ -8,7 +8,6 @@
 //! removes robots.
 
 mod config;
-mod sequencer;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::process::ExitCode;
@@ -17,6 +16,7 @@ use std::time::Duration;
 use multibot_coop_pf::{
     CoopPfError, Measurement, Outcome, Pose2, PoseEstimate, RelativeObservation, Team,
 };
+use multibot_core::Sequencer;
 use multibot_msgs::builtin_interfaces::Time;
 use multibot_msgs::geometry_msgs::{
     Pose, PoseArray, PoseWithCovariance, PoseWithCovarianceStamped,
@@ -34,7 +34,6 @@ use tokio::sync::mpsc;
 use tokio::task::JoinHandle;
 
 use config::Config;
-use sequencer::Sequencer;
 
 /// A message from one robot's topic.
 enum Event {
@@ -447,7 +446,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     loop {
         tokio::select! {
             _ = expiry.tick() => {
-                for e in sequencer.expire(Duration::from_millis(500)) {
+                for e in sequencer.expire(std::time::Instant::now(), Duration::from_millis(500)) {
                     node.handle(e);
                 }
             }
@@ -456,7 +455,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
                 if !node.admit(&e, t) {
                     continue;
                 }
-                for e in sequencer.push(t, e) {
+                for e in sequencer.push(t, e, std::time::Instant::now()) {
                     node.handle(e);
                 }
             }

@@ -64,6 +64,6 @@
     # Use the /clock topic's time (simulated) instead of the system clock; the timers and
     # message stamps of the node follow it.
     use_sim_time: false
-    # `shannon_renyi` (the paper's proposed utility), `shannon` (SH) or `nearest` (nearest
-    # frontier).
+    # `shannon_renyi` (the paper's proposed utility; `renyi` is accepted for it), `shannon` (SH)
+    # or `nearest` (nearest frontier).
     utility: "shannon_renyi"

@@ -11,8 +11,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Config {
-    /// `shannon_renyi` (the paper's proposed utility), `shannon` (SH) or `nearest`
-    /// (nearest frontier).
+    /// `shannon_renyi` (the paper's proposed utility; `renyi` is accepted for it), `shannon`
+    /// (SH) or `nearest` (nearest frontier).
     pub utility: String,
     /// sigma of the predicted covariance for `shannon_renyi`: `a`, `d` or `e` (A-, D-,
     /// E-optimality).
@@ -103,25 +103,16 @@ impl Default for Config {
 }
 
 impl Config {
-    /// The utility the parameters name.
-    pub fn utility(&self) -> Option<Utility> {
-        let criterion = match self.criterion.as_str() {
-            "a" | "A" => Optimality::A,
-            "d" | "D" => Optimality::D,
-            "e" | "E" => Optimality::E,
-            _ => return None,
+    /// The utility the parameters name (`utility`, `criterion`, `covariance`), parsed here
+    /// and nowhere else; the error names the parameter at fault.
+    pub fn utility(&self) -> Result<Utility, Invalid> {
+        let bad = |param: &str, reason: String| Invalid {
+            param: param.into(),
+            reason,
         };
-        let mode = match self.covariance.as_str() {
-            "full" => CovarianceMode::Full,
-            "per_node" => CovarianceMode::PerNode,
-            _ => return None,
-        };
-        match self.utility.as_str() {
-            "shannon_renyi" | "renyi" => Some(Utility::Renyi { criterion, mode }),
-            "shannon" => Some(Utility::Shannon),
-            "nearest" => Some(Utility::NearestFrontier),
-            _ => None,
-        }
+        let criterion: Optimality = self.criterion.parse().map_err(|e| bad("criterion", e))?;
+        let mode: CovarianceMode = self.covariance.parse().map_err(|e| bad("covariance", e))?;
+        Utility::from_name(&self.utility, criterion, mode).map_err(|e| bad("utility", e))
     }
 
     /// The planner configuration.
@@ -157,14 +148,13 @@ impl Config {
     /// The label of the selected utility (`exploration/status`'s `utility`).
     pub fn utility_label(&self) -> String {
         match self.utility() {
-            Some(Utility::Renyi { .. }) => format!(
-                "shannon_renyi ({}-opt, {})",
-                self.criterion.to_uppercase(),
-                self.covariance
+            Ok(u @ Utility::Renyi { criterion, mode }) => format!(
+                "{} ({}-opt, {mode})",
+                u.name(),
+                criterion.to_string().to_uppercase()
             ),
-            Some(Utility::Shannon) => "shannon".into(),
-            Some(Utility::NearestFrontier) => "nearest".into(),
-            None => self.utility.clone(),
+            Ok(u) => u.name().into(),
+            Err(_) => self.utility.clone(),
         }
     }
 }
@@ -176,24 +166,7 @@ impl NodeConfig for Config {
         PARAM_DOCS
     }
     fn validate(&self) -> Result<(), Invalid> {
-        require(
-            matches!(
-                self.utility.as_str(),
-                "shannon_renyi" | "renyi" | "shannon" | "nearest"
-            ),
-            "utility",
-            "must be shannon_renyi, shannon or nearest",
-        )?;
-        require(
-            matches!(self.criterion.as_str(), "a" | "d" | "e" | "A" | "D" | "E"),
-            "criterion",
-            "must be a, d or e",
-        )?;
-        require(
-            matches!(self.covariance.as_str(), "full" | "per_node"),
-            "covariance",
-            "must be full or per_node",
-        )?;
+        self.utility()?;
         require(!self.map_frame.is_empty(), "map_frame", "must not be empty")?;
         require_namespace_names(&self.team, "team")?;
         require(
@@ -218,7 +191,7 @@ impl NodeConfig for Config {
         )?;
         let named = |e: multibot_explore::ExploreError| match e {
             multibot_explore::ExploreError::BadParameter { name, reason } => Invalid {
-                param: name.into(),
+                param: name,
                 reason,
             },
             e => Invalid {

@@ -2,6 +2,8 @@
 //! row 0 at the bottom (smallest y), cell (0, 0)'s lower-left corner at `origin`, square
 //! cells of `resolution` metres. The world frame is the ROS `map` frame.
 
+use multibot_core::GridGeometry;
+
 /// State of one cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[repr(u8)]
@@ -44,11 +46,7 @@ pub enum GridError {
 /// An occupancy grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grid {
-    width: usize,
-    height: usize,
-    resolution: f64,
-    origin_x: f64,
-    origin_y: f64,
+    geometry: GridGeometry,
     cells: Vec<Cell>,
 }
 
@@ -74,14 +72,13 @@ impl Grid {
         if !(origin.0.is_finite() && origin.1.is_finite()) {
             return Err(GridError::Origin(origin.0, origin.1));
         }
-        Ok(Grid {
-            width,
-            height,
-            resolution,
-            origin_x: origin.0,
-            origin_y: origin.1,
-            cells,
-        })
+        let geometry =
+            GridGeometry::new(width, height, resolution, origin).map_err(|_| GridError::Size {
+                width,
+                height,
+                cells: cells.len(),
+            })?;
+        Ok(Grid { geometry, cells })
     }
 
     /// An all-free grid.
@@ -100,21 +97,30 @@ impl Grid {
         )
     }
 
+    /// Size, resolution and origin, with the cell/world conversions.
+    #[inline]
+    pub fn geometry(&self) -> &GridGeometry {
+        &self.geometry
+    }
     /// Cells per row.
+    #[inline]
     pub fn width(&self) -> usize {
-        self.width
+        self.geometry.width()
     }
     /// Rows.
+    #[inline]
     pub fn height(&self) -> usize {
-        self.height
+        self.geometry.height()
     }
     /// Cell side (m).
+    #[inline]
     pub fn resolution(&self) -> f64 {
-        self.resolution
+        self.geometry.resolution()
     }
     /// World position of cell (0, 0)'s lower-left corner (m).
+    #[inline]
     pub fn origin(&self) -> (f64, f64) {
-        (self.origin_x, self.origin_y)
+        self.geometry.origin()
     }
     /// All cells, row-major from the bottom row.
     pub fn cells(&self) -> &[Cell] {
@@ -124,16 +130,13 @@ impl Grid {
     /// The cell at column `ix`, row `iy`; `None` outside the grid.
     #[inline]
     pub fn get(&self, ix: i64, iy: i64) -> Option<Cell> {
-        if ix < 0 || iy < 0 || ix >= self.width as i64 || iy >= self.height as i64 {
-            return None;
-        }
-        Some(self.cells[iy as usize * self.width + ix as usize])
+        self.geometry.checked_index(ix, iy).map(|i| self.cells[i])
     }
 
     /// Sets a cell (ignored outside the grid).
     pub fn set(&mut self, ix: i64, iy: i64, c: Cell) {
-        if ix >= 0 && iy >= 0 && (ix as usize) < self.width && (iy as usize) < self.height {
-            self.cells[iy as usize * self.width + ix as usize] = c;
+        if let Some(i) = self.geometry.checked_index(ix, iy) {
+            self.cells[i] = c;
         }
     }
 
@@ -146,19 +149,13 @@ impl Grid {
     /// The cell containing world point (x, y) (may lie outside the grid).
     #[inline]
     pub fn cell_of(&self, x: f64, y: f64) -> (i64, i64) {
-        (
-            ((x - self.origin_x) / self.resolution).floor() as i64,
-            ((y - self.origin_y) / self.resolution).floor() as i64,
-        )
+        self.geometry.cell_of(x, y)
     }
 
     /// World position of a cell's centre.
     #[inline]
     pub fn center_of(&self, ix: i64, iy: i64) -> (f64, f64) {
-        (
-            self.origin_x + (ix as f64 + 0.5) * self.resolution,
-            self.origin_y + (iy as f64 + 0.5) * self.resolution,
-        )
+        self.geometry.center_of(ix, iy)
     }
 
     /// Whether world point (x, y) is in a blocking cell (or outside the grid).
@@ -178,10 +175,10 @@ impl Grid {
                     continue;
                 }
                 // Distance from the disc centre to the cell's square.
-                let cx0 = self.origin_x + ix as f64 * self.resolution;
-                let cy0 = self.origin_y + iy as f64 * self.resolution;
-                let dx = (cx0 - x).max(0.0).max(x - (cx0 + self.resolution));
-                let dy = (cy0 - y).max(0.0).max(y - (cy0 + self.resolution));
+                let (cx0, cy0) = self.geometry.corner_of(ix, iy);
+                let res = self.geometry.resolution();
+                let dx = (cx0 - x).max(0.0).max(x - (cx0 + res));
+                let dy = (cy0 - y).max(0.0).max(y - (cy0 + res));
                 if dx * dx + dy * dy < r * r {
                     return true;
                 }

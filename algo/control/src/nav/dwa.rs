@@ -176,19 +176,19 @@ pub fn rollout(pose: Pose2, v: f64, w: f64, horizon: f64, step: f64) -> Vec<Pose
     (1..=n)
         .map(|k| {
             let t = k as f64 * step;
-            let th = pose.yaw + w * t;
+            let th = pose.theta + w * t;
             let (x, y) = if w.abs() < 1e-9 {
                 (
-                    pose.x + v * t * pose.yaw.cos(),
-                    pose.y + v * t * pose.yaw.sin(),
+                    pose.x + v * t * pose.theta.cos(),
+                    pose.y + v * t * pose.theta.sin(),
                 )
             } else {
                 (
-                    pose.x + v / w * (th.sin() - pose.yaw.sin()),
-                    pose.y - v / w * (th.cos() - pose.yaw.cos()),
+                    pose.x + v / w * (th.sin() - pose.theta.sin()),
+                    pose.y - v / w * (th.cos() - pose.theta.cos()),
                 )
             };
-            Pose2 { x, y, yaw: th }
+            Pose2 { x, y, theta: th }
         })
         .collect()
 }
@@ -300,7 +300,7 @@ impl LocalPlanner {
         };
         // Facing away from where the field leads: turn in place first (Nav2's rotation
         // shim), instead of looping round on an arc.
-        let turn_first = wrap_angle(bearing_to(&pose) - pose.yaw).abs() > c.rotate_in_place_angle;
+        let turn_first = wrap_angle(bearing_to(&pose) - pose.theta).abs() > c.rotate_in_place_angle;
         let mut vs: Vec<f64> = if turn_first {
             vec![]
         } else {
@@ -352,7 +352,7 @@ impl LocalPlanner {
                 } else {
                     distance_to_path((end.x, end.y), path_ahead).min(2.0)
                 };
-                let heading = wrap_angle(bearing_to(&end) - end.yaw).abs();
+                let heading = wrap_angle(bearing_to(&end) - end.theta).abs();
                 let cost = c.goal_weight * goal
                     + c.path_weight * path
                     + c.heading_weight * heading
@@ -596,7 +596,7 @@ mod tests {
     }
 
     fn pose(x: f64, y: f64, yaw: f64) -> Pose2 {
-        Pose2 { x, y, yaw }
+        Pose2 { x, y, theta: yaw }
     }
 
     /// One plan along `path` (the carrot not the goal).

@@ -189,7 +189,7 @@ pub fn run_team(
             pose: Pose2 {
                 x: r.start.0,
                 y: r.start.1,
-                yaw: r.start.2,
+                theta: r.start.2,
             },
             state: None,
             events: vec![],
@@ -209,7 +209,7 @@ pub fn run_team(
             .map(|r| Pose2 {
                 x: r.pose.translation.x,
                 y: r.pose.translation.y,
-                yaw: r.pose.rotation.angle(),
+                theta: r.pose.rotation.angle(),
             })
             .collect();
         for i in 0..n {
@@ -230,9 +230,9 @@ pub fn run_team(
                 let l = sim.robots()[i].config.laser.expect("fitted");
                 let p = poses[i];
                 let sp = ScanPose {
-                    x: p.x + l.mount_x * p.yaw.cos(),
-                    y: p.y + l.mount_x * p.yaw.sin(),
-                    yaw: p.yaw,
+                    x: p.x + l.mount_x * p.theta.cos(),
+                    y: p.y + l.mount_x * p.theta.sin(),
+                    yaw: p.theta,
                 };
                 nav.costmap_mut().add_scan(
                     sp,
@@ -261,7 +261,7 @@ pub fn run_team(
                     stamp: t,
                     x: poses[i].x,
                     y: poses[i].y,
-                    yaw: poses[i].yaw,
+                    yaw: poses[i].theta,
                     radius: sim.robots()[i].config.radius,
                     speed: o.map(|o| o.v).unwrap_or(0.0),
                     priority: nav.priority(),
@@ -314,7 +314,7 @@ pub fn run_team(
         o.pose = Pose2 {
             x: r.pose.translation.x,
             y: r.pose.translation.y,
-            yaw: r.pose.rotation.angle(),
+            theta: r.pose.rotation.angle(),
         };
         if let Some(nav) = &navs[i] {
             o.stats = *nav.stats();

@@ -78,7 +78,8 @@ impl RecoveryConfig {
         positive("backup_speed", self.backup_speed)?;
         positive("spin_rate", self.spin_rate)?;
         positive("max_duration", self.max_duration)?;
-        positive("blocker_distance", self.blocker_distance)
+        positive("blocker_distance", self.blocker_distance)?;
+        Ok(())
     }
 }
 
@@ -438,7 +439,7 @@ impl Navigator {
             .filter(|t| {
                 let (dx, dy) = (t.x - pose.x, t.y - pose.y);
                 let d = dx.hypot(dy);
-                let ahead = wrap_angle(dy.atan2(dx) - pose.yaw).abs() < 1.9;
+                let ahead = wrap_angle(dy.atan2(dx) - pose.theta).abs() < 1.9;
                 d <= self.cfg.recovery.blocker_distance && ahead
             })
             .min_by(|a, b| {
@@ -454,7 +455,7 @@ impl Navigator {
         let steps = (distance / 0.05).ceil() as usize;
         (1..=steps).all(|k| {
             let s = k as f64 * 0.05;
-            let (x, y) = (pose.x - s * pose.yaw.cos(), pose.y - s * pose.yaw.sin());
+            let (x, y) = (pose.x - s * pose.theta.cos(), pose.y - s * pose.theta.sin());
             self.planner.admissible(&self.costmap, x, y)
         })
     }
@@ -464,7 +465,7 @@ impl Navigator {
         let carrot = self
             .follower
             .point_ahead(self.cfg.follower.lookahead)
-            .unwrap_or((pose.x + pose.yaw.cos(), pose.y + pose.yaw.sin()));
+            .unwrap_or((pose.x + pose.theta.cos(), pose.y + pose.theta.sin()));
         let target_yaw = (carrot.1 - pose.y).atan2(carrot.0 - pose.x);
         let (kind, other) = match self.blocker(pose, teammates) {
             Some(b) => (Recovery::WaitForTeammate, b),
@@ -477,7 +478,7 @@ impl Navigator {
                 {
                     k = Recovery::Spin;
                 }
-                if k == Recovery::Spin && wrap_angle(target_yaw - pose.yaw).abs() < 0.3 {
+                if k == Recovery::Spin && wrap_angle(target_yaw - pose.theta).abs() < 0.3 {
                     // Already facing the plan: turning achieves nothing; back up or wait.
                     k = if self.rear_clear(pose, self.cfg.recovery.backup_distance + 0.05) {
                         Recovery::BackUp
@@ -548,10 +549,11 @@ impl Navigator {
         self.last_pose = Some(pose);
         self.costmap.recentre(pose.x, pose.y);
         let discs = self.teammate_discs(teammates);
-        let footprint =
-            pose.check()
-                .is_ok()
-                .then_some((pose.x, pose.y, self.cfg.robot_radius + 0.02));
+        let footprint = crate::types::check_pose(&pose).is_ok().then_some((
+            pose.x,
+            pose.y,
+            self.cfg.robot_radius + 0.02,
+        ));
         self.costmap.update(self.map.as_ref(), &discs, footprint);
         let mut out = NavOutput {
             v: 0.0,
@@ -562,7 +564,7 @@ impl Navigator {
             safety: SafetyAction::None,
             event: None,
         };
-        if pose.check().is_err() {
+        if crate::types::check_pose(&pose).is_err() {
             self.command = (0.0, 0.0);
             return out;
         }
@@ -610,7 +612,7 @@ impl Navigator {
             name: &self.name,
             x: pose.x,
             y: pose.y,
-            yaw: pose.yaw,
+            yaw: pose.theta,
             radius: self.cfg.robot_radius,
             priority: self.priority(),
             yielding_to: self.yielding_to.as_deref(),
@@ -861,7 +863,7 @@ impl Navigator {
                     )
                 }
                 Recovery::Spin => {
-                    let e = wrap_angle(r.target_yaw - pose.yaw);
+                    let e = wrap_angle(r.target_yaw - pose.theta);
                     (
                         0.0,
                         (2.0 * e).clamp(-rc.spin_rate, rc.spin_rate),
@@ -991,7 +993,7 @@ fn along(path: &[(f64, f64)], p: (f64, f64)) -> (f64, (f64, f64)) {
 /// How far `carrot` is off my heading (rad, 0..π).
 fn heading_error(pose: Pose2, carrot: (f64, f64)) -> f64 {
     let a = (carrot.1 - pose.y).atan2(carrot.0 - pose.x);
-    crate::types::wrap_angle(a - pose.yaw).abs()
+    crate::types::wrap_angle(a - pose.theta).abs()
 }
 
 /// The longest a robot drives along a make-way path before it waits where it is (s): 8 s

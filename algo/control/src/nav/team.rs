@@ -191,7 +191,8 @@ impl TeamConfig {
         positive("path_ahead", self.path_ahead)?;
         positive("same_way_angle", self.same_way_angle)?;
         positive("stale_after", self.stale_after)?;
-        crate::error::non_negative("timing_slack", self.timing_slack)
+        crate::error::non_negative("timing_slack", self.timing_slack)?;
+        Ok(())
     }
 }
 

@@ -121,7 +121,7 @@ pub fn start_pose(path: &[(f64, f64)], cfg: &TrackingConfig) -> Result<Pose2, Co
     Ok(Pose2 {
         x: p0.0 - cfg.start_offset * tangent.sin(),
         y: p0.1 + cfg.start_offset * tangent.cos(),
-        yaw: wrap_angle(tangent + cfg.start_heading_error),
+        theta: wrap_angle(tangent + cfg.start_heading_error),
     })
 }
 
@@ -142,7 +142,7 @@ pub fn run_tracking(
     let dt = cfg.control_dt;
     let steps = (cfg.max_time / dt).ceil() as usize;
     let mut feedback = Feedback {
-        azimuth: plant.pose().yaw,
+        azimuth: plant.pose().theta,
         ..Feedback::default()
     };
     let mut trace = Vec::with_capacity(steps.min(1 << 20));
@@ -253,7 +253,7 @@ pub fn run_reference(
             reference: r,
             v: twist.v,
             yaw_rate: twist.w,
-            azimuth: plant.pose().yaw,
+            azimuth: plant.pose().theta,
             effort,
             azimuth_s: ctl.signals().azimuth_s,
             velocity_s: ctl.signals().velocity_s,

@@ -48,7 +48,8 @@ impl PlantConfig {
     pub fn validate(&self) -> Result<(), ControlError> {
         positive("plant_dt", self.plant_dt)?;
         positive("odometry_wheel_radius", self.odometry_wheel_radius)?;
-        positive("odometry_half_track", self.odometry_half_track)
+        positive("odometry_half_track", self.odometry_half_track)?;
+        Ok(())
     }
 }
 
@@ -71,13 +72,13 @@ impl Plant {
     pub fn new(params: WheelParams, cfg: PlantConfig, start: Pose2) -> Result<Self, ControlError> {
         params.validate().map_err(ControlError::Plant)?;
         cfg.validate()?;
-        start.check()?;
+        crate::types::check_pose(&start)?;
         let pending = std::iter::repeat_n(WheelEffort::default(), cfg.delay_steps).collect();
         Ok(Plant {
             params,
             cfg,
             wheels: WheelState::default(),
-            pose: Isometry2::new(Vector2::new(start.x, start.y), start.yaw),
+            pose: Isometry2::new(Vector2::new(start.x, start.y), start.theta),
             pending,
             last_counts: [0.0; 2],
             applied: WheelEffort::default(),
@@ -91,7 +92,7 @@ impl Plant {
         Pose2 {
             x: self.pose.translation.x,
             y: self.pose.translation.y,
-            yaw: self.pose.rotation.angle(),
+            theta: self.pose.rotation.angle(),
         }
     }
 

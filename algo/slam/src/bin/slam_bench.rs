@@ -99,7 +99,7 @@ fn main() -> anyhow::Result<()> {
             let (ate_odo, _) = rms_error(&r.odometry, &r.truth);
             let rpe = relative_error_per_metre(&r.slam, &r.truth, 1.0);
             let rpe_odo = relative_error_per_metre(&r.odometry, &r.truth, 1.0);
-            let fin = |v: &[Pose2]| {
+            let fin = |v: &[Se2]| {
                 (v.last().unwrap().translation.vector - r.truth.last().unwrap().translation.vector)
                     .norm()
             };
@@ -322,7 +322,7 @@ fn bench_file(
 fn bench_graph(
     name: &str,
     mut g: PoseGraph,
-    truth: Option<&[Pose2]>,
+    truth: Option<&[Se2]>,
     quick: bool,
 ) -> anyhow::Result<()> {
     let before = truth.map(|t| rms_error(g.poses(), t).0);
