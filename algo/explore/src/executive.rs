@@ -316,6 +316,19 @@ impl Executive {
         self.progress_index = 0;
     }
 
+    /// Distance still to go from `pos` along the action's path, by way of waypoint `i`
+    /// (infinite without an action).
+    fn path_distance(&self, i: usize, pos: (f64, f64)) -> f64 {
+        let Some(a) = &self.action else {
+            return f64::INFINITY;
+        };
+        let d = |p: &(f64, f64)| (p.0 - pos.0).hypot(p.1 - pos.1);
+        match a.path.get(i) {
+            Some(p) => d(p) + self.remaining.get(i).copied().unwrap_or(0.0),
+            None => d(&a.goal),
+        }
+    }
+
     /// The robot is at `pos` (m) at time `t` (s): progress bookkeeping, failure handling.
     pub fn on_position(&mut self, t: f64, pos: (f64, f64)) -> Progress {
         self.planner.notify_position(pos);
@@ -343,10 +356,7 @@ impl Executive {
             return Progress::Reached;
         }
         // Distance still to go along the path (a detour away from the goal is progress).
-        let dist = match a.path.get(i) {
-            Some(p) => d(p) + self.remaining.get(i).copied().unwrap_or(0.0),
-            None => d(&goal),
-        };
+        let dist = self.path_distance(i, pos);
         if dist < self.best_dist - self.config.progress_distance {
             self.best_dist = dist;
             self.best_dist_t = t;
@@ -415,14 +425,17 @@ impl Executive {
         let (idx, goal) = (a.candidate, a.goal);
         match self.planner.replan(grid, pos, goal) {
             Some(p) => {
-                // Same goal, same clock for progress: a detour is not a new action.
-                let (start, best, best_t) = (self.action_start, self.best_dist, self.best_dist_t);
+                // Same goal, same clock for progress: a detour is not a new action. The
+                // distance to go is measured on the new path from here (it may be metres
+                // longer: following it is progress), with at least half the timeout to
+                // start paying off.
+                let (start, best_t) = (self.action_start, self.best_dist_t);
                 let kept = self.kept;
                 self.set_action(Some((idx, p, goal)), t);
                 self.kept = kept;
                 self.action_start = start;
-                self.best_dist = best;
-                self.best_dist_t = best_t;
+                self.best_dist = self.path_distance(0, pos);
+                self.best_dist_t = best_t.max(t - 0.5 * self.config.progress_timeout);
             }
             None => {
                 self.set_action(None, t);
@@ -807,6 +820,77 @@ mod tests {
         assert!(e.check_path(&g, 2.0, (0.5, 1.5)));
         assert!(e.action().is_none());
         assert!(e.cycle_due(2.0));
+    }
+
+    /// The point `s` metres along `path`.
+    fn along(path: &[(f64, f64)], mut s: f64) -> (f64, f64) {
+        for w in path.windows(2) {
+            let l = (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1);
+            if s <= l {
+                let f = if l > 0.0 { s / l } else { 0.0 };
+                return (
+                    w[0].0 + f * (w[1].0 - w[0].0),
+                    w[0].1 + f * (w[1].1 - w[0].1),
+                );
+            }
+            s -= l;
+        }
+        *path.last().unwrap()
+    }
+
+    #[test]
+    fn a_detour_around_a_new_obstacle_is_progress_once_the_robot_follows_it() {
+        // The robot has made progress on its path when a wall appears across the room with
+        // a gap at the far side: the replanned path is metres longer. Following it at
+        // 0.2 m/s is progress (the distance still to go along the new path falls), not a
+        // failure because the new path is longer than the best distance on the old one (it
+        // was: 1.5 m longer, at 0.2 m/s it took 8 s to get below the old best, and the
+        // goal failed at 6 s).
+        let mut e = exec();
+        let mut g = room();
+        e.cycle(0.0, &g, &robot(0.5, 1.5), &[], &[], &[]).unwrap();
+        let path = e.action().unwrap().path.clone();
+        let mut t = 0.0;
+        let mut pos = path[0];
+        for k in 0..=6 {
+            t = k as f64 * 0.5;
+            pos = along(&path, 0.3 * t);
+            assert_eq!(e.on_position(t, pos), Progress::Running);
+        }
+        // A wall at x = 2.6 m with a 0.95 m gap on the side away from the goal: the
+        // detour goes round it.
+        let goal = e.action().unwrap().goal;
+        let wall = if goal.1 > 1.5 { 20..59 } else { 1..40 };
+        for j in wall {
+            g.set(52, j, 0.95);
+        }
+        assert!(e.check_path(&g, t, pos), "replanned");
+        let detour = e.action().expect("a path round the wall").path.clone();
+        let length: f64 = detour
+            .windows(2)
+            .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+            .sum();
+        let direct = (pos.0 - goal.0).hypot(pos.1 - goal.1);
+        assert!(
+            length > direct + 1.0,
+            "a real detour: {length} m against {direct} m"
+        );
+        let t0 = t;
+        for k in 1..=20 {
+            t = t0 + k as f64 * 0.5;
+            let p = along(&detour, 0.2 * (t - t0));
+            assert_eq!(e.on_position(t, p), Progress::Running, "at {t} s, {p:?}");
+        }
+        // Standing still on the detour is still a failure after the timeout.
+        let stop = along(&detour, 3.0);
+        let mut last = Progress::Running;
+        for k in 1..=16 {
+            last = e.on_position(t + k as f64 * 0.5, stop);
+            if last != Progress::Running {
+                break;
+            }
+        }
+        assert_ne!(last, Progress::Running, "no progress for 8 s fails");
     }
 
     #[test]
