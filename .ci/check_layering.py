@@ -9,6 +9,13 @@ import sys
 from pathlib import Path
 
 FORBIDDEN = {"ros2-client", "rustdds", "tokio"}
+# Second rule: these libraries depend on neither the simulator nor the command-line crates
+# (their benches live in bench/, their simulator runs behind an optional `scenario` feature).
+# Checked on the declared, non-optional normal dependencies, transitively through workspace
+# packages (the resolve unifies features across the workspace, so it cannot tell).
+SIM_FREE = {"multibot-core", "multibot-files", "multibot-rtls", "multibot-coop-pf",
+            "multibot-localizer", "multibot-slam", "multibot-explore"}
+NOT_IN_SIM_FREE = {"multibot-sim", "clap", "anyhow"}
 ROS_SIDE = {"multibot-msgs"}  # the message mirrors implement ros2-client's Message trait
 
 
@@ -49,6 +56,30 @@ def check(meta):
     return checked, bad
 
 
+def check_sim_free(meta):
+    """Violation messages of the second rule."""
+    members = {pid for pid in meta["workspace_members"]}
+    by_name = {p["name"]: p for p in meta["packages"] if p["id"] in members}
+
+    def declared(p):
+        for d in p.get("dependencies", []):
+            if d.get("kind") in (None, "normal") and not d.get("optional", False):
+                yield d["name"]
+
+    bad = []
+    for name in sorted(SIM_FREE & set(by_name)):
+        stack, seen = [(name, [name])], {name}
+        while stack:
+            cur, path = stack.pop()
+            for dep in declared(by_name[cur]):
+                if dep in NOT_IN_SIM_FREE:
+                    bad.append(f"{name} depends on {dep}: {' -> '.join(path + [dep])}")
+                elif dep in by_name and dep not in seen:
+                    seen.add(dep)
+                    stack.append((dep, path + [dep]))
+    return bad
+
+
 def self_test():
     def pkg(name, path):
         return {"id": name, "name": name, "manifest_path": f"/w/{path}/Cargo.toml"}
@@ -69,6 +100,18 @@ def self_test():
     checked, bad = check(meta)
     assert checked == ["algo", "clean"], checked
     assert bad == ["algo (algo) depends on tokio: algo -> helper -> tokio"], bad
+
+    def member(name, deps):
+        return {"id": name, "name": name, "dependencies": [
+            {"name": n, "kind": k, "optional": o} for n, k, o in deps]}
+    meta2 = {"workspace_members": ["multibot-slam", "multibot-explore", "mid", "multibot-sim"],
+             "packages": [member("multibot-slam", [("multibot-sim", None, True),
+                                                   ("clap", "dev", False)]),
+                          member("multibot-explore", [("mid", None, False)]),
+                          member("mid", [("anyhow", None, False)]),
+                          member("multibot-sim", [])]}
+    assert check_sim_free(meta2) == ["multibot-explore depends on anyhow: multibot-explore -> mid -> anyhow"], \
+        check_sim_free(meta2)
     print("layering self-test: ok")
 
 
@@ -79,6 +122,8 @@ def main():
                                      check=True, capture_output=True, text=True).stdout)
     checked, bad = check(meta)
     print(f"layering: {len(checked)} ROS-free libraries checked: {', '.join(checked) or '(none yet)'}")
+    bad += check_sim_free(meta)
+    print(f"layering: {len(SIM_FREE)} libraries free of the simulator and CLI crates: {', '.join(sorted(SIM_FREE))}")
     if bad:
         print("layering violations:\n  " + "\n  ".join(bad))
         sys.exit(1)

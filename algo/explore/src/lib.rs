@@ -8,7 +8,8 @@
 //! - [`frontier`]: frontier cells and regions; [`costmap`]: inflated grid, A*, Dijkstra.
 //! - [`entropy`]: Shannon, Renyi, pose entropy, optimality criteria; [`utility`]: the
 //!   utilities; [`mod@predict`]: predicted covariance along a plan; [`sensor`]: ray casting.
-//! - [`scenario`]: in-process exploration runs with the simulator and SLAM (tests, bench).
+//! - `scenario` (feature `scenario`): in-process exploration runs with the simulator and SLAM
+//!   (the tests, `bench/`).
 
 pub mod costmap;
 pub mod entropy;
@@ -18,6 +19,7 @@ pub mod frontier;
 pub mod grid;
 pub mod planner;
 pub mod predict;
+#[cfg(feature = "scenario")]
 pub mod scenario;
 pub mod sensor;
 pub mod utility;

@@ -9,8 +9,8 @@
 //! - [`match_scan`]: point-to-line ICP with covariance; [`verify_closure`]: loop-closure test.
 //! - [`OccupancyGrid`]: log-odds map, map_server save/load; [`merge_maps`]: team map fusion
 //!   with known start poses.
-//! - [`g2o`] files and [`manhattan()`] test graphs; [`scenario`]: simulator runs for tests and
-//!   the bench.
+//! - [`g2o`] files and [`manhattan()`] test graphs; `scenario` (feature `scenario`):
+//!   simulator runs for the tests and `bench/`.
 
 pub mod error;
 pub mod graph;
@@ -46,6 +46,7 @@ mod persist;
 pub mod slam;
 pub use loop_closure::{verify_closure, LoopClosureConfig, Rejection, Verdict};
 pub use slam::{ClosureReport, OdometryReport, PoseEstimate, ScanReport, Slam, SlamConfig};
+#[cfg(feature = "scenario")]
 pub mod scenario;
 pub mod sync;
 pub use sync::{GateCounts, OdometryGate, Released};

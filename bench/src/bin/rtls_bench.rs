@@ -2,7 +2,7 @@
 //! update of ULV updating against recomputing the SVD, in one run.
 //!
 //! ```text
-//! cargo run -p multibot-rtls --release --bin rtls_bench -- --trials 1000 --seed 1
+//! cargo run -p multibot-bench --release --bin rtls_bench -- --trials 1000 --seed 1
 //! ```
 
 use std::hint::black_box;
