@@ -22,12 +22,24 @@ from .scenario import ROOT, UsageError, known_scenarios, load
 from .supervisor import Supervisor, describe_exit, tail
 
 LOG = "[launch]"
+
+
+def _logged_started(proc):
+    """Whether a multibot node's log says it started (its participant and endpoints exist)."""
+    try:
+        with open(proc.log_path, "rb") as f:
+            return b"started" in f.read(1 << 16)
+    except OSError:
+        return False
 # Wall seconds before the launcher's participant rejoins the domain afresh while nodes are
 # still missing from its graph. Kept as a safety net and counted (metrics.json
 # launcher.rejoins, which the tests assert is 0): until issue 17's fix an rclpy participant
 # that was already running now and then never listed a Rust node that started next to
 # others (Fast DDS acknowledged one of its SEDP samples without taking it in; RustDDS now
 # re-announces its endpoints 1 s and 3 s after each new participant).
+# The clock starts when the node has logged "started" (its participant and endpoints exist),
+# not when its process was spawned: on a loaded machine a node can take longer than this
+# to come up, which is a slow start, not a discovery miss (a CI run counted one such rejoin).
 REJOIN_AFTER = 5.0
 # Wall seconds the launcher waits for its subscriptions to match the publishers the graph
 # lists, before it starts the simulation.
@@ -198,6 +210,7 @@ class Run:
         pending = list(self.sup.procs)
         start = time.monotonic()
         rejoined = start
+        up_since = {}
         next_check = 0.0
         while pending:
             self.obs.spin(0.1)
@@ -215,9 +228,14 @@ class Run:
             if self.recorder:
                 self.recorder.discover(self.obs)
             waited = now - start
-            if pending and now - rejoined > REJOIN_AFTER:
-                say(f"still waiting for {', '.join(p.spec.fqn for p in pending)} after {waited:.0f} s: "
-                    "rejoining the domain with a fresh participant")
+            for p in pending:
+                if p not in up_since and (not p.spec.binary.startswith("multibot_") or _logged_started(p)):
+                    up_since[p] = now
+            # Missing from the graph although up for REJOIN_AFTER s (and since the last rejoin).
+            missed = [p for p in pending if p in up_since and now - max(up_since[p], rejoined) > REJOIN_AFTER]
+            if missed:
+                say(f"still waiting for {', '.join(p.spec.fqn for p in missed)} after {waited:.0f} s "
+                    f"(up for {REJOIN_AFTER:.0f} s and more): rejoining the domain with a fresh participant")
                 self.obs.rejoin()
                 self.rejoins += 1
                 rejoined = now
