@@ -2,21 +2,7 @@
 //! asserts what a user would check: everyone arrives (or waits), no contact ever.
 
 use super::*;
-use crate::nav::harness::{box_world, run_team, HarnessRobot, TeamOutcome};
-
-/// Waypoints every 0.2 m along the polyline through `pts`.
-fn path(pts: &[(f64, f64)]) -> Vec<(f64, f64)> {
-    let mut out = vec![pts[0]];
-    for w in pts.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        let n = ((b.0 - a.0).hypot(b.1 - a.1) / 0.2).ceil().max(1.0) as usize;
-        for k in 1..=n {
-            let f = k as f64 / n as f64;
-            out.push((a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1)));
-        }
-    }
-    out
-}
+use crate::nav::harness::{box_world, polyline as path, run_team, HarnessRobot, TeamOutcome};
 
 fn robot(name: &str, start: (f64, f64, f64), pts: Option<&[(f64, f64)]>) -> HarnessRobot {
     HarnessRobot {
