@@ -124,7 +124,7 @@ def test_the_recorder_logs_a_message_at_its_header_stamp_unless_absurd(tmp_path)
     def at(clock_s, stamp_s):
         c = Clock()
         c.clock.sec, c.clock.nanosec = int(clock_s), round(clock_s % 1 * 1e9)
-        rec._on_clock(None, serialize_message(c))
+        rec.stamps._on_clock(None, serialize_message(c))
         m = PoseWithCovarianceStamped()
         m.header.stamp.sec, m.header.stamp.nanosec = int(stamp_s), round(stamp_s % 1 * 1e9)
         rec._write(T, serialize_message(m))

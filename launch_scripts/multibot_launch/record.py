@@ -60,6 +60,48 @@ def clock_ns(data):
     return sec * 1_000_000_000 + nsec if nsec < 1_000_000_000 else None
 
 
+def is_stamped(ts, type_name):
+    """Whether messages of `type_name` start with a std_msgs/Header."""
+    fields = ts.fielddefs[type_name][1]
+    return bool(fields) and fields[0][1][1] == "std_msgs/msg/Header"
+
+
+class SimStamps:
+    """The simulated time line of the run for messages taken raw (the bag's log times, the
+    live view's): a stamped message at its header stamp unless that is not trusted (see the
+    module's doc), any other at the last `/clock` followed (`follow`)."""
+
+    def __init__(self):
+        self.clock = 0          # ns: the last /clock
+        self.topic = None
+        self.listeners = []     # called with each new clock (ns)
+
+    def follow(self, obs):
+        """Subscribes `/clock` once it is in the graph (call again until it is)."""
+        if self.topic is None and obs.topic_types().get("/clock") == "rosgraph_msgs/msg/Clock":
+            qos = obs.qos_for("/clock")
+            if qos is not None:
+                self.topic = obs.topic("/clock", "rosgraph_msgs/msg/Clock", qos)
+                if self.topic is not None:
+                    self.topic.raw.insert(0, self._on_clock)
+
+    def _on_clock(self, topic, data):
+        t = clock_ns(bytes(data))
+        if t is not None and t >= 0:
+            self.clock = t
+            for f in self.listeners:
+                f(t)
+
+    def stamp(self, data, stamped):
+        """The log time (ns) of the CDR message `data`."""
+        if stamped:
+            t = clock_ns(data)   # a Header starts with the same Time as a Clock
+            if t is not None and (t or self.clock < 1_000_000_000) and \
+                    self.clock - 300_000_000_000 <= t <= self.clock + 30_000_000_000:
+                return t
+        return self.clock
+
+
 class Recorder:
     def __init__(self, path, exclude=(), subsample=None, storage="mcap", time_source="sim", select=None):
         if time_source not in ("sim", "wall"):
@@ -69,8 +111,7 @@ class Recorder:
         self.select = select      # topic -> bool: only these (None: all that are not excluded)
         self.subsample = dict(subsample or {})
         self.time_source = time_source
-        self.clock = 0          # ns: the last /clock (time: sim)
-        self.clock_topic = None
+        self.stamps = SimStamps()   # time: sim
         self.ts = typestore()
         self.storage = storage
         plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
@@ -83,12 +124,8 @@ class Recorder:
     def discover(self, obs):
         """Subscribes every new topic of the graph that is not excluded."""
         types = obs.topic_types()
-        if self.time_source == "sim" and self.clock_topic is None and types.get("/clock") == "rosgraph_msgs/msg/Clock":
-            qos = obs.qos_for("/clock")
-            if qos is not None:   # followed even when not recorded: it is the bag's time line
-                self.clock_topic = obs.topic("/clock", "rosgraph_msgs/msg/Clock", qos)
-                if self.clock_topic is not None:
-                    self.clock_topic.raw.insert(0, self._on_clock)
+        if self.time_source == "sim":
+            self.stamps.follow(obs)   # followed even when not recorded: it is the bag's time line
         for topic, type_name in types.items():
             if topic in self.connections or topic in self.skipped:
                 continue
@@ -111,17 +148,10 @@ class Recorder:
             conn = self.writer.add_connection(topic, type_name, typestore=self.ts,
                                               offered_qos_profiles=[bag_qos(qos)])
             every = next((n for p, n in self.subsample.items() if matches_any(topic, [p])), 1)
-            fields = self.ts.fielddefs[type_name][1]
-            stamped = bool(fields) and fields[0][1][1] == "std_msgs/msg/Header"
-            self.connections[topic] = [conn, max(int(every), 1), 0, 0, stamped]
+            self.connections[topic] = [conn, max(int(every), 1), 0, 0, is_stamped(self.ts, type_name)]
             t.raw.append(self._write)
             if t.last is not None:   # a latched message that arrived before the recorder joined
                 self._write(t, t.last)
-
-    def _on_clock(self, topic, data):
-        t = clock_ns(bytes(data))
-        if t is not None and t >= 0:
-            self.clock = t
 
     def _write(self, topic, data):
         if self.closed:
@@ -130,15 +160,7 @@ class Recorder:
         c[2] += 1
         if (c[2] - 1) % c[1] == 0:
             data = bytes(data)
-            if self.time_source == "wall":
-                stamp = time.time_ns()
-            else:
-                stamp = self.clock
-                if c[4]:
-                    t = clock_ns(data)   # a Header starts with the same Time as a Clock
-                    if t is not None and (t or self.clock < 1_000_000_000) and \
-                            self.clock - 300_000_000_000 <= t <= self.clock + 30_000_000_000:
-                        stamp = t
+            stamp = time.time_ns() if self.time_source == "wall" else self.stamps.stamp(data, c[4])
             self.writer.write(c[0], stamp, data)
             c[3] += 1
 

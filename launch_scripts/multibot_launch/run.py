@@ -63,6 +63,12 @@ def parse(argv):
     ap.add_argument("--rtf", type=float, metavar="X", help="the simulator's real-time factor (> 0)")
     ap.add_argument("--no-record", action="store_true", help="no rosbag2 recording")
     ap.add_argument("--domain", type=int, metavar="N", help="ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID, else 0)")
+    ap.add_argument("--view", action="store_true",
+                    help="serve the run live over the Foxglove WebSocket protocol (see --view-port)")
+    ap.add_argument("--view-port", type=int, default=8765, metavar="PORT",
+                    help="the live view's port (default 8765; 0: any free port, printed)")
+    ap.add_argument("--view-host", default="127.0.0.1", metavar="ADDR",
+                    help="the live view's address (default 127.0.0.1: this machine only)")
     return ap.parse_args(argv)
 
 
@@ -155,6 +161,15 @@ class Run:
         self.obs = Observer(self.domain)
         self.data = RunData(sc.robots, o["evaluate_poses"])
         self.data.subscribe(self.obs, game=getattr(sc.module, "GAME", False))
+        self.view = None
+        if self.args.view:
+            from .view import LiveView
+            try:
+                self.view = LiveView(self.args.view_host, self.args.view_port)
+            except Exception as e:  # noqa: BLE001 (the SDK's errors: port taken, bad address)
+                say(f"WARNING: no live view: {e}")
+            else:
+                say(self.view.describe())
         self.recorder = None
         if self.record:
             self.recorder = Recorder(self.run_dir / "bag", o["record"].get("exclude", []),
@@ -205,6 +220,13 @@ class Run:
             return True
         return False
 
+    def discover(self):
+        """New topics for the recorder and the live view."""
+        if self.recorder:
+            self.recorder.discover(self.obs)
+        if self.view:
+            self.view.discover(self.obs)
+
     def wait_up(self, interrupts):
         o = self.sc.options
         pending = list(self.sup.procs)
@@ -225,8 +247,7 @@ class Run:
             next_check = now + 0.5
             seen = self.obs.nodes()
             pending = [p for p in pending if not (p.spec.fqn in seen and self.obs.publishes(p.spec.fqn, p.spec.wait_topics))]
-            if self.recorder:
-                self.recorder.discover(self.obs)
+            self.discover()
             waited = now - start
             for p in pending:
                 if p not in up_since and (not p.spec.binary.startswith("multibot_") or _logged_started(p)):
@@ -288,8 +309,8 @@ class Run:
                 self.exit_code = 128 + interrupts.signal
                 return
             now = time.monotonic()
-            if now >= next_discover and self.recorder:
-                self.recorder.discover(self.obs)
+            if now >= next_discover:
+                self.discover()
                 next_discover = now + 1.0
             if now >= next_check:
                 next_check = now + 0.1
@@ -401,6 +422,8 @@ class Run:
             self.save_maps()
         if started and self.recorder:
             self.recorder.close()
+        if started and getattr(self, "view", None):
+            self.view.close()
         if interrupts.count >= 2:
             self.sup.kill_all()
         else:
