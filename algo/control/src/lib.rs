@@ -8,8 +8,7 @@
 //! * [`follower`]: pure pursuit on a path or goal; [`teleop`]: `(v, w)` commands as
 //!   references; [`nav`]: team navigation (local costmap, dynamic-window planner, safety
 //!   layer, recoveries, right of way between teammates).
-//! * [`tracking`]: the paper's tracking tasks on the simulator's dynamic model;
-//!   [`plot`]: font-free PNG plots for the bench (re-export of `multibot-plot`).
+//! * [`tracking`]: the paper's tracking tasks on the simulator's dynamic model.
 
 #![warn(missing_docs)]
 
@@ -21,7 +20,6 @@ pub mod fuzzy;
 pub mod loops;
 pub mod nav;
 pub mod pid;
-pub mod plot;
 pub mod sfsmnn;
 pub mod smc;
 pub mod teleop;

@@ -1,7 +1,7 @@
-//! The bench's PNG figures (multibot-plot): empirical CDFs of the uncertainties on a log10
-//! x axis with P50/P75/P95 reference lines, and explored share against sim time.
+//! The bench's PNG figures (`multibot_bench::plot`): empirical CDFs of the uncertainties on
+//! a log10 x axis with P50/P75/P95 reference lines, and explored share against sim time.
 
-use multibot_plot::{ecdf, Figure, LegendPlace, PlotError, PlotStyle, RefLine, Scale, Series};
+use multibot_bench::plot::{ecdf, Figure, Legend, PlotError, RefLine, Scale, Series};
 
 /// Colour per strategy in bench order (SH, A-opt, D-opt, E-opt, NF): Okabe-Ito blue,
 /// vermillion, bluish green, reddish purple, and black (distinct for colour-blind readers).
@@ -35,7 +35,7 @@ fn percentile_lines() -> Vec<RefLine> {
         .map(|&q| RefLine {
             y: q,
             label: format!("P{:.0}", 100.0 * q),
-            color: [140, 140, 140],
+            colour: [140, 140, 140],
         })
         .collect()
 }
@@ -55,12 +55,12 @@ pub fn cdf_figure(title: &str, x_label: &str, curves: &[Curve<f64>]) -> Result<F
     Ok(Figure {
         title: title.to_string(),
         x_label: x_label.to_string(),
-        y_label: "fraction of scans <= x (empirical CDF)".into(),
+        y_label: "fraction of scans ≤ x (empirical CDF)".into(),
         x_scale: Scale::Log10,
         y_range: Some((0.0, 1.0)),
         ref_lines: percentile_lines(),
-        legend: LegendPlace::Right,
-        ..Figure::new(series, PlotStyle::default())
+        legend: Legend::UpperLeft,
+        ..Figure::new(series)
     })
 }
 
@@ -76,12 +76,12 @@ pub fn explored_figure(title: &str, budget: f64, curves: &[Curve<(f64, f64)>]) -
         .collect();
     Figure {
         title: title.to_string(),
-        x_label: "sim time s".into(),
-        y_label: "explored share % (mean over starts)".into(),
+        x_label: "simulated time (s)".into(),
+        y_label: "explored share (%, mean over starts)".into(),
         x_range: Some((0.0, budget)),
         y_range: Some((0.0, 100.0)),
-        legend: LegendPlace::Right,
-        ..Figure::new(series, PlotStyle::default())
+        legend: Legend::UpperLeft,
+        ..Figure::new(series)
     }
 }
 
@@ -104,7 +104,7 @@ mod tests {
         let img = fig.render().unwrap();
         for k in 0..5 {
             assert!(
-                img.pixels().filter(|p| p.0 == colour(k)).count() > 200,
+                img.chunks_exact(3).filter(|p| p == &colour(k)).count() > 200,
                 "{k}"
             );
         }

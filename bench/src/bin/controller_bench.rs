@@ -2,15 +2,15 @@
 //! with SFSMNN, plain SMC and PID side by side, then the same over randomised physical
 //! parameters. Prints tables and writes PNG plots.
 //!
-//! `cargo run -p multibot-control --release --bin controller_bench -- --out DIR`
+//! `cargo run -p multibot-bench --release --bin controller_bench -- --out DIR`
 
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Parser;
+use multibot_bench::plot::{Figure, Legend, Series};
 use multibot_control::tracking::{run_tracking, PaperPath, TrackingConfig, TrackingRun};
 use multibot_control::{ControllerKind, VelocitySurface, WheelLoopConfig};
-use multibot_plot::{line_plot, PlotStyle, Series};
 use multibot_sim::dynamics::WheelParams;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -134,47 +134,79 @@ fn scaled_sfsmnn(args: &Args, factor: f64, tuning: bool) -> WheelLoopConfig {
 
 fn plots(args: &Args, path: PaperPath, pts: &[(f64, f64)], runs: &[TrackingRun]) -> Result<()> {
     let name = path.name();
-    let mut traj = vec![Series::new(pts.to_vec(), [0, 0, 0], 1)];
+    let mut traj = vec![Series::new(pts.to_vec(), [0, 0, 0], 1).labelled("reference path")];
     let mut err = Vec::new();
     let mut torque = Vec::new();
-    for (r, color) in runs.iter().zip(COLORS) {
-        traj.push(Series::new(
-            r.trace.iter().map(|s| (s.pose.x, s.pose.y)).collect(),
-            color,
-            2,
-        ));
-        err.push(Series::new(
-            r.trace.iter().map(|s| (s.t, s.cross_track)).collect(),
-            color,
-            2,
-        ));
-        torque.push(Series::new(
-            r.trace
-                .iter()
-                .filter(|s| s.t >= 20.0 && s.t < 25.0)
-                .map(|s| (s.t, s.u_right))
-                .collect(),
-            color,
-            1,
-        ));
+    for ((r, color), kind) in runs.iter().zip(COLORS).zip(ControllerKind::ALL) {
+        let label = kind.name();
+        traj.push(
+            Series::new(
+                r.trace.iter().map(|s| (s.pose.x, s.pose.y)).collect(),
+                color,
+                2,
+            )
+            .labelled(label),
+        );
+        err.push(
+            Series::new(
+                r.trace.iter().map(|s| (s.t, s.cross_track)).collect(),
+                color,
+                2,
+            )
+            .labelled(label),
+        );
+        torque.push(
+            Series::new(
+                r.trace
+                    .iter()
+                    .filter(|s| s.t >= 20.0 && s.t < 25.0)
+                    .map(|s| (s.t, s.u_right))
+                    .collect(),
+                color,
+                1,
+            )
+            .labelled(label),
+        );
     }
-    let square = PlotStyle {
-        width: 800,
-        height: 800,
-        equal_aspect: true,
+    let figure = |series, title: String, x: &str, y: &str| Figure {
+        title,
+        x_label: x.into(),
+        y_label: y.into(),
+        ..Figure::new(series)
     };
+    let mut trajectory = figure(
+        traj,
+        format!("{name} path: the robot's trajectory per controller"),
+        "x (m)",
+        "y (m)",
+    );
+    (trajectory.width, trajectory.height, trajectory.equal_aspect) = (800, 800, true);
+    trajectory.legend = Legend::LowerRight;
     let files = [
-        (format!("{name}_trajectory.png"), traj, square),
-        (format!("{name}_cross_track.png"), err, PlotStyle::default()),
+        (format!("{name}_trajectory.png"), trajectory),
+        (
+            format!("{name}_cross_track.png"),
+            figure(
+                err,
+                format!("{name} path: cross-track error"),
+                "time (s)",
+                "cross-track error (m)",
+            ),
+        ),
         (
             format!("{name}_torque_right.png"),
-            torque,
-            PlotStyle::default(),
+            figure(
+                torque,
+                format!("{name} path: right wheel torque, 20-25 s"),
+                "time (s)",
+                "right wheel torque (N m)",
+            ),
         ),
     ];
-    for (file, series, style) in files {
+    for (file, fig) in files {
         let p = args.out.join(file);
-        line_plot(&series, style, &p).with_context(|| format!("writing {}", p.display()))?;
+        fig.save(&p)
+            .with_context(|| format!("writing {}", p.display()))?;
     }
     Ok(())
 }

@@ -1,0 +1,7 @@
+//! What the bench binaries share: their PNG figures ([`plot`]).
+
+#![warn(missing_docs)]
+
+pub mod plot;
+#[cfg(test)]
+mod plot_tests;
