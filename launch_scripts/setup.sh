@@ -2,7 +2,8 @@
 # Takes a fresh Debian 12 machine (with the Rust toolchain) to a working multibot system:
 #   1. system packages (only if something is missing: C toolchain, Python 3.11 headers/venv);
 #   2. a Python 3.11 venv (.venv) with ROS 2 Jazzy's rclpy + Fast DDS RMW and message wheels;
-#   3. our interface package (msgs/ros/multibot_msgs) and tf2_msgs (no wheel) built into it;
+#   3. our interface package (msgs/ros/multibot_msgs), tf2_msgs and simulation_interfaces (no
+#      wheels) built into it;
 #   4. the Rust workspace in release mode.
 # Idempotent; each step is skipped when its inputs are unchanged (stamps in .venv/.stamps).
 # Usage: launch_scripts/setup.sh [--no-cargo]
@@ -84,7 +85,7 @@ fi
 
 # --- 3. interface packages into the venv prefix (no run-time environment needed) -------------
 export AMENT_PREFIX_PATH="$VENV"   # rosidl: else "No 'rosidl_typesupport_c' found"
-for pkg in tf2_msgs multibot_msgs; do
+for pkg in tf2_msgs simulation_interfaces multibot_msgs; do
   src="$ROOT/msgs/ros/$pkg"
   h=$(cd "$src" && find . -type f | sort | xargs cat | sha256sum | cut -d' ' -f1)
   if [ "$(cat "$STAMPS/iface-$pkg" 2>/dev/null)" != "$h" ]; then
@@ -101,7 +102,7 @@ for pkg in tf2_msgs multibot_msgs; do
     step_done "interface package $pkg"
   fi
 done
-python -c 'import rclpy, multibot_msgs.msg, tf2_msgs.msg' \
+python -c 'import rclpy, multibot_msgs.msg, tf2_msgs.msg, simulation_interfaces.srv' \
   || { echo "setup.sh: the venv cannot import rclpy and the interface packages" >&2; exit 1; }
 
 # --- 4. Rust workspace ---------------------------------------------------------------------

@@ -142,6 +142,104 @@ def test_services_teleport_reset_pause_step(ros):
     assert not refused.success and "not paused" in refused.message
 
 
+def test_the_standard_simulation_interfaces_drive_the_simulator(ros):
+    """simulation_interfaces (issue 20): state, play / pause / stop, step, reset, set entity
+    state, each answered with its Result code; refusals say why and change nothing."""
+    from geometry_msgs.msg import Quaternion
+    from simulation_interfaces.msg import EntityState, Result, SimulationState
+    from simulation_interfaces.srv import (GetSimulationState, ResetSimulation, SetEntityState, SetSimulationState,
+                                           StepSimulation)
+    start_sim(ros)
+    S = SimulationState
+
+    def state():
+        r = ros.call(GetSimulationState, "/sim/get_simulation_state", GetSimulationState.Request())
+        assert r.result.result == Result.OK
+        return r.state.state
+
+    def set_state(s):
+        return ros.call(SetSimulationState, "/sim/set_simulation_state",
+                        SetSimulationState.Request(state=SimulationState(state=s))).result
+
+    def sim_time():   # our own /sim/step with 0 steps reads the time without changing it
+        t = ros.call(Step, "/sim/step", Step.Request(steps=0)).sim_time
+        return t.sec + t.nanosec * 1e-9
+
+    def entity(name, x, y, yaw, frame="map", vx=0.0):
+        st = EntityState()
+        st.header.frame_id = frame
+        st.pose.position.x, st.pose.position.y = x, y
+        st.pose.orientation = Quaternion(z=math.sin(yaw / 2), w=math.cos(yaw / 2))
+        st.twist.linear.x = vx
+        return ros.call(SetEntityState, "/sim/set_entity_state", SetEntityState.Request(name=name, state=st)).result
+
+    def step(n=None):
+        req = StepSimulation.Request() if n is None else StepSimulation.Request(steps=n)
+        return ros.call(StepSimulation, "/sim/step_simulation", req).result
+
+    truth = []
+    ros.node.create_subscription(Odometry, "/robot1/ground_truth", truth.append, RELIABLE)
+    ros.wait_for(lambda: truth, what="ground truth")
+
+    def pose_after_a_step():   # paused, the simulator publishes only when it steps (at 50 Hz)
+        n = len(truth)
+        assert step(10).result == Result.OK
+        ros.wait_for(lambda: len(truth) > n, what="the step's ground truth")
+        return truth[-1].pose.pose
+
+    assert state() == S.STATE_PLAYING
+    assert set_state(S.STATE_PLAYING).result == SetSimulationState.Response.ALREADY_IN_TARGET_STATE
+    r = step(5)
+    assert r.result == Result.OPERATION_FAILED and "paused" in r.error_message, r
+    assert set_state(S.STATE_PAUSED).result == Result.OK and state() == S.STATE_PAUSED
+    t0 = sim_time()
+    assert step(50).result == Result.OK
+    assert abs(sim_time() - t0 - 0.5) < 1e-6
+    assert StepSimulation.Request().steps == 1 and step().result == Result.OK   # the file's default: 1 step
+    assert abs(sim_time() - t0 - 0.51) < 1e-6
+    ros.spin(0.3)
+    assert abs(sim_time() - t0 - 0.51) < 1e-6                                 # paused: time stands still
+    huge = step(2**40)
+    assert huge.result == Result.OPERATION_FAILED and "max_steps_per_request" in huge.error_message
+    assert abs(sim_time() - t0 - 0.51) < 1e-6
+
+    # Entities are the robots: a pose at rest in the world frame.
+    assert entity("robot1", 2.0, 1.0, 1.0).result == Result.OK
+    gt = pose_after_a_step()
+    assert abs(gt.position.x - 2.0) < 1e-9 and abs(gt.position.y - 1.0) < 1e-9 and abs(yaw(gt.orientation) - 1.0) < 1e-9
+    refusals = [(entity("robot9", 2.0, 2.0, 0.0), Result.NOT_FOUND, "robot9"),
+                (entity("robot1", 0.02, 2.5, 0.0), Result.OPERATION_FAILED, "wall"),
+                (entity("robot1", 2.0, 2.0, 0.0, vx=0.3), Result.FEATURE_UNSUPPORTED, "velocity"),
+                (entity("robot1", 2.0, 2.0, 0.0, frame="robot2/base_link"), Result.OPERATION_FAILED, "frame"),
+                (entity("robot1", float("nan"), 2.0, 0.0), Result.OPERATION_FAILED, "finite")]
+    for got, code, why in refusals:
+        assert got.result == code and why in got.error_message, (got, code, why)
+    gt = pose_after_a_step()
+    assert abs(gt.position.x - 2.0) < 1e-9 and abs(gt.position.y - 1.0) < 1e-9   # refusals moved nothing
+
+    # Reset: time and state together.
+    partial = ros.call(ResetSimulation, "/sim/reset_simulation",
+                       ResetSimulation.Request(scope=ResetSimulation.Request.SCOPE_TIME)).result
+    assert partial.result == Result.FEATURE_UNSUPPORTED and "together" in partial.error_message
+    assert sim_time() > 0.5
+    assert ros.call(ResetSimulation, "/sim/reset_simulation", ResetSimulation.Request()).result.result == Result.OK
+    assert sim_time() < 1e-9 and state() == S.STATE_PAUSED
+    gt = pose_after_a_step()
+    assert abs(gt.position.x - 1.0) < 1e-3 and abs(gt.position.y - 2.5) < 1e-3   # back at its start
+
+    # Stop = reset and paused; it is played, not paused or stepped, out of it.
+    assert set_state(S.STATE_PLAYING).result == Result.OK
+    ros.wait_for(lambda: sim_time() > 0.3, what="time running")
+    assert set_state(S.STATE_STOPPED).result == Result.OK and state() == S.STATE_STOPPED
+    assert sim_time() < 1e-9
+    assert step(1).result == Result.OPERATION_FAILED
+    assert set_state(S.STATE_PAUSED).result == SetSimulationState.Response.INCORRECT_TRANSITION
+    quit_ = set_state(S.STATE_QUITTING)
+    assert quit_.result == Result.FEATURE_UNSUPPORTED and "launcher" in quit_.error_message
+    assert set_state(S.STATE_PLAYING).result == Result.OK and state() == S.STATE_PLAYING
+    ros.wait_for(lambda: sim_time() > 0.3, what="time running again")
+
+
 @pytest.mark.serial
 @pytest.mark.parametrize("factor", [1.0, 4.0])
 def test_clock_advances_at_the_real_time_factor(ros, factor):

@@ -83,6 +83,14 @@ ros_message! {
 }
 
 ros_message! {
+    /// `geometry_msgs/Accel` (m/s^2, rad/s^2).
+    "geometry_msgs" / "Accel" => pub struct Accel {
+        pub linear: Vector3,
+        pub angular: Vector3,
+    }
+}
+
+ros_message! {
     /// `geometry_msgs/TwistStamped`.
     "geometry_msgs" / "TwistStamped" => pub struct TwistStamped {
         pub header: Header,

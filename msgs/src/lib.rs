@@ -2,7 +2,8 @@
 //!
 //! * Standard types (`builtin_interfaces`, `std_msgs`, `geometry_msgs`, `nav_msgs`,
 //!   `sensor_msgs`, `visualization_msgs`, `rosgraph_msgs`, `tf2_msgs`, `std_srvs`) mirror the
-//!   ROS 2 Jazzy definitions field for field.
+//!   ROS 2 Jazzy definitions field for field; `simulation_interfaces` (the part the simulator
+//!   serves) mirrors `msgs/ros/simulation_interfaces`, built like `tf2_msgs` (no Jazzy wheel).
 //! * Our own types (`multibot_msgs`) mirror the `.msg`/`.srv` files in `msgs/ros/multibot_msgs`,
 //!   which are the source of truth; `tests/msg_files.rs` fails when a mirror drifts from its file.
 //!
@@ -26,6 +27,7 @@ pub mod nav_msgs;
 pub mod registry;
 pub mod rosgraph_msgs;
 pub mod sensor_msgs;
+pub mod simulation_interfaces;
 pub mod std_msgs;
 pub mod std_srvs;
 pub mod tf2_msgs;

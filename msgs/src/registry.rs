@@ -26,6 +26,7 @@ macro_rules! for_each_message {
             $crate::geometry_msgs::Twist,
             $crate::geometry_msgs::TwistStamped,
             $crate::geometry_msgs::TwistWithCovariance,
+            $crate::geometry_msgs::Accel,
             $crate::geometry_msgs::Transform,
             $crate::geometry_msgs::TransformStamped,
             $crate::nav_msgs::Odometry,
@@ -41,6 +42,9 @@ macro_rules! for_each_message {
             $crate::visualization_msgs::MarkerArray,
             $crate::rosgraph_msgs::Clock,
             $crate::tf2_msgs::TFMessage,
+            $crate::simulation_interfaces::SimResult,
+            $crate::simulation_interfaces::SimulationState,
+            $crate::simulation_interfaces::EntityState,
             $crate::multibot_msgs::LandmarkBearing,
             $crate::multibot_msgs::LandmarkBearings,
             $crate::multibot_msgs::RelativeObservation,
@@ -67,7 +71,12 @@ macro_rules! for_each_service {
             $crate::multibot_msgs::Teleport,
             $crate::multibot_msgs::Reset,
             $crate::multibot_msgs::Step,
-            $crate::multibot_msgs::SaveMap
+            $crate::multibot_msgs::SaveMap,
+            $crate::simulation_interfaces::ResetSimulation,
+            $crate::simulation_interfaces::StepSimulation,
+            $crate::simulation_interfaces::GetSimulationState,
+            $crate::simulation_interfaces::SetSimulationState,
+            $crate::simulation_interfaces::SetEntityState
         )
     };
 }

@@ -4,12 +4,14 @@
 //! `/N/landmarks`, `/N/relative` (high-level robots), subscriptions `/N/cmd_vel` (kinematic)
 //! or `/N/wheel_effort` (dynamic); tf `N/odom -> N/base_link` and the static
 //! `N/base_link -> N/laser`; `/clock`; `/sim/world` (latched ground-truth map); services
-//! `/sim/reset`, `/sim/teleport`, `/sim/pause`, `/sim/step`; `/sim/collisions`.
+//! `/sim/reset`, `/sim/teleport`, `/sim/pause`, `/sim/step` and the standard
+//! `simulation_interfaces` ones ([`standard`]); `/sim/collisions`.
 
 mod config;
 mod contacts;
 mod convert;
 mod pacing;
+mod standard;
 
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -165,6 +167,8 @@ struct Node {
     clock: Publisher<Clock>,
     tf: multibot_ros::tf::TfBroadcaster,
     paused: bool,
+    /// Reset and paused by `set_simulation_state` STATE_STOPPED, until played or stepped.
+    stopped: bool,
     tick: u64,
     scan_buf: Vec<f32>,
     /// Rate-limited per kind and robot: a flood of one bad input must not hide the others.
@@ -186,6 +190,28 @@ struct Node {
 impl Node {
     fn warn(&mut self, key: &str, msg: String) {
         self.warnings.warn(key, msg);
+    }
+
+    /// `simulation_interfaces/SimulationState`'s value for where the simulation is.
+    fn run_state(&self) -> u8 {
+        use multibot_msgs::simulation_interfaces::SimulationState as S;
+        if self.stopped {
+            S::STATE_STOPPED
+        } else if self.paused {
+            S::STATE_PAUSED
+        } else {
+            S::STATE_PLAYING
+        }
+    }
+
+    /// The whole world back to its start (time included), contacts and pacing forgotten.
+    fn reset_world(&mut self) -> Result<(), multibot_sim::sim::SimError> {
+        self.sim.reset_world()?;
+        self.contacts.clear();
+        if let Some(p) = self.pacer.as_mut() {
+            p.reset();
+        }
+        Ok(())
     }
 
     fn read_commands(&mut self) {
@@ -585,6 +611,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     let teleport = ros.service::<Teleport>("/sim/teleport")?;
     let pause = ros.service::<SetBool>("/sim/pause")?;
     let step_srv = ros.service::<Step>("/sim/step")?;
+    let mut standard = standard::Standard::new(&mut ros)?;
     let clock = ros.publisher::<Clock>("/clock", qos::clock())?;
     let tf = ros.tf_broadcaster()?;
     log::info!(
@@ -631,6 +658,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         arena,
         _ros: ros,
         paused: cfg.paused,
+        stopped: false,
         cfg,
         sim,
         io,
@@ -649,7 +677,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         // Services first: they may pause, step, reset or move robots.
         while let Ok(Some((id, req))) = reset.receive_request() {
             let r = if req.robot.is_empty() {
-                node.sim.reset_world()
+                node.reset_world()
             } else {
                 node.sim
                     .index(&req.robot)
@@ -661,11 +689,11 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
             }
             if resp.success && req.robot.is_empty() {
                 (wall_start, sim_start) = (Instant::now(), node.sim.time());
-                if let Some(p) = node.pacer.as_mut() {
-                    p.reset();
-                }
             }
             let _ = reset.send_response(id, resp);
+        }
+        if standard.serve(&mut node).retime {
+            (wall_start, sim_start) = (Instant::now(), node.sim.time());
         }
         while let Ok(Some((id, req))) = teleport.receive_request() {
             let r = node
@@ -679,6 +707,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         }
         while let Ok(Some((id, req))) = pause.receive_request() {
             node.paused = req.data;
+            node.stopped &= req.data;
             (wall_start, sim_start) = (Instant::now(), node.sim.time());
             let message = if req.data { "paused" } else { "running" }.to_string();
             let _ = pause.send_response(
@@ -708,6 +737,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
                     node.sim.time(),
                 )
             } else if node.paused {
+                node.stopped &= req.steps == 0; // stepped away from the start
                 node.read_commands();
                 for _ in 0..req.steps {
                     node.step_once();
