@@ -87,6 +87,11 @@ def test_the_command_line(ros, tmp_path):
     p = ros.start("multibot_msg_probe", "--ros-args", "-r", "__ns:=/cli", "-p", "sample_period:=0.2")
     ros.wait_node("msg_probe", "/cli")
     assert "/cli/msg_probe" in ros2(ros, "node", "list").stdout.split()
+    node_info = ros2(ros, "node", "info", "/cli/msg_probe").stdout.splitlines()
+    sections = [line.strip() for line in node_info if line.startswith("  ") and not line.startswith("    ")]
+    assert node_info[0] == "/cli/msg_probe" and sections == [
+        "Subscribers:", "Publishers:", "Service Servers:", "Service Clients:", "Action Servers:", "Action Clients:"]
+    assert "    /cli/probe/sample/geometry_msgs_Point: geometry_msgs/msg/Point" in node_info
     topics = ros2(ros, "topic", "list", "-t").stdout
     assert "/cli/probe/sample/geometry_msgs_Point [geometry_msgs/msg/Point]" in topics and "_ros2cli_" not in topics
     echo = ros2(ros, "topic", "echo", "/cli/probe/sample/geometry_msgs_PoseStamped", "--once", "--field", "pose.position")

@@ -148,15 +148,21 @@ def node_cmd(cli, a):
             if not name.startswith("_ros2cli_"):
                 print(fqn(ns, name))
     elif a.verb == "info":
+        from rclpy.action import graph as action_graph
         name, ns = split_node(a.args[0])
         print(a.args[0])
         for title, fn in [("Subscribers", cli.node.get_subscriber_names_and_types_by_node),
                           ("Publishers", cli.node.get_publisher_names_and_types_by_node),
                           ("Service Servers", cli.node.get_service_names_and_types_by_node),
-                          ("Service Clients", cli.node.get_client_names_and_types_by_node)]:
+                          ("Service Clients", cli.node.get_client_names_and_types_by_node),
+                          ("Action Servers", lambda n, s: action_graph.get_action_server_names_and_types_by_node(
+                              cli.node, n, s)),
+                          ("Action Clients", lambda n, s: action_graph.get_action_client_names_and_types_by_node(
+                              cli.node, n, s))]:
             print(f"  {title}:")
             for t, types in sorted(fn(name, ns)):
-                print(f"    {t}: {', '.join(types)}")
+                if "/_action/" not in t:   # an action's own topics and services (ros2cli hides them)
+                    print(f"    {t}: {', '.join(types)}")
     else:
         raise SystemExit(f"unknown verb: node {a.verb}")
 
