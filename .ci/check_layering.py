@@ -13,8 +13,8 @@ FORBIDDEN = {"ros2-client", "rustdds", "tokio"}
 # (their benches live in bench/, their simulator runs behind an optional `scenario` feature).
 # Checked on the declared, non-optional normal dependencies, transitively through workspace
 # packages (the resolve unifies features across the workspace, so it cannot tell).
-SIM_FREE = {"multibot-core", "multibot-files", "multibot-rtls", "multibot-coop-pf",
-            "multibot-localizer", "multibot-slam", "multibot-explore"}
+SIM_FREE = {"multibot-core", "multibot-files", "multibot-game", "multibot-rtls", "multibot-coop-pf",
+            "multibot-localizer", "multibot-learning", "multibot-slam", "multibot-explore"}
 NOT_IN_SIM_FREE = {"multibot-sim", "clap", "anyhow"}
 ROS_SIDE = {"multibot-msgs"}  # the message mirrors implement ros2-client's Message trait
 

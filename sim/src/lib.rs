@@ -6,7 +6,8 @@ pub use multibot_grid as grid;
 
 pub mod drive;
 pub mod dynamics;
-pub mod game;
+/// The game arena's rules live in `multibot-game` (shared with the learners); re-exported here.
+pub use multibot_game as game;
 pub mod odometry;
 pub mod sensors;
 

@@ -22,7 +22,7 @@
 
 use std::collections::VecDeque;
 
-use multibot_sim::game::{GameConfig, Role};
+use multibot_game::{point_controller_step, GameConfig, Role};
 use nalgebra::Vector2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -123,27 +123,9 @@ impl MotionModel {
         Ok(())
     }
 
-    /// One controller step (the same law as `multibot_sim::game`).
+    /// One controller step: the arena's own law (`multibot_game::point_controller_step`).
     fn drive(&self, p: &mut Vector2<f64>, v: &mut Vector2<f64>, target: Vector2<f64>) {
-        let to = target - *p;
-        let dist = to.norm();
-        let desired = if dist < 1e-9 {
-            Vector2::zeros()
-        } else {
-            to / dist
-                * self
-                    .max_speed
-                    .min((2.0 * self.max_acceleration * dist).sqrt())
-                    .min(dist / self.dt)
-        };
-        let dv = desired - *v;
-        let max_dv = self.max_acceleration * self.dt;
-        *v += if dv.norm() > max_dv {
-            dv * (max_dv / dv.norm())
-        } else {
-            dv
-        };
-        *p += *v * self.dt;
+        point_controller_step(p, v, target, self.max_speed, self.max_acceleration, self.dt);
     }
 }
 

@@ -21,7 +21,7 @@
 use std::fs;
 use std::path::Path;
 
-use multibot_sim::game::{GameConfig, Role};
+use multibot_game::{GameConfig, Role};
 use nalgebra::Vector2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

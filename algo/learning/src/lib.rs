@@ -1,7 +1,7 @@
 //! GraWoLF attacker and defender learning on the adversarial game arena (ROS-free).
 //!
 //! Bowling and Veloso, "Simultaneous Adversarial Multi-Robot Learning" (IJCAI 2003), on
-//! `multibot_sim::game`: hashed tile coding of a rotation-invariant 7-dimensional state
+//! `multibot_game`: hashed tile coding of a rotation-invariant 7-dimensional state
 //! ([`tiles`], [`state`]), a Gibbs policy ([`policy`]), the GraWoLF actor-critic with the
 //! WoLF variable rate ([`grawolf`]), agents that decide every 0.1 s through the actuation
 //! latency ([`agent`]), in-process training and evaluation ([`session`]), exact-resume

@@ -1,4 +1,4 @@
-//! In-process training and evaluation against `multibot_sim::game::Game`.
+//! In-process training and evaluation against `multibot_game::Game`.
 //!
 //! A [`Session`] holds the two agents and a trial counter. Trial `n` is played in a fresh
 //! `Game` seeded from `(seed, n)` (the start angle about the circle is drawn from it), so a
@@ -6,7 +6,7 @@
 //! and the agents' generators: exactly what a checkpoint stores. Frames advance the game by
 //! `frame_dt`; both agents see the same frame, then the game steps.
 
-use multibot_sim::game::{Game, GameConfig, Outcome, Role};
+use multibot_game::{Game, GameConfig, Outcome, Role};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -26,7 +26,7 @@ pub const TRIAL_STREAM_BASE: u64 = 1 << 32;
 /// Everything a session is built from.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SessionConfig {
-    /// The arena (defaults: the paper's task, see `multibot_sim::game`).
+    /// The arena (defaults: the paper's task, see `multibot_game`).
     pub game: GameConfig,
     /// Frame period (s); 1/30 s, the paper's 30 Hz vision (3 frames per decision).
     pub frame_dt: f64,

@@ -1,10 +1,10 @@
 //! Agents on the game arena: latency prediction, decision timing, bad input, and learning
 //! that improves on the random starting policy for both sides.
 
+use multibot_game::{Game, GameConfig, Outcome, Role};
 use multibot_learning::agent::{Agent, AgentConfig, Brain, MotionModel};
 use multibot_learning::state::RobotState;
 use multibot_learning::{evaluate, Session, SessionConfig, TileCoder, TileConfig};
-use multibot_sim::game::{Game, GameConfig, Outcome, Role};
 use nalgebra::Vector2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

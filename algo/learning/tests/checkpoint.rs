@@ -2,9 +2,9 @@
 
 use std::path::Path;
 
+use multibot_game::Role;
 use multibot_learning::checkpoint::{decode, encode, FORMAT_VERSION};
 use multibot_learning::{load_policy, LearningError, Session, SessionConfig, TileConfig};
-use multibot_sim::game::Role;
 
 fn config() -> SessionConfig {
     SessionConfig {

@@ -11,6 +11,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
+use multibot_game::Role;
 use multibot_learning::state::RobotState;
 use multibot_learning::{Agent, Brain, Session, TileCoder};
 use multibot_msgs::geometry_msgs::{Point, Pose, PoseStamped, Quaternion};
@@ -18,7 +19,6 @@ use multibot_msgs::multibot_msgs::{GameState, LearningStats};
 use multibot_msgs::std_msgs::Header;
 use multibot_ros::PublishOrWarn;
 use multibot_ros::{qos, require, Invalid, NodeConfig, RosNode, Warnings};
-use multibot_sim::game::Role;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 

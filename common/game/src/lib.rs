@@ -93,28 +93,48 @@ impl GameRobot {
         }
     }
 
-    /// Point controller: the velocity that brakes in time to stop at the target.
     fn drive(&mut self, cfg: &GameConfig, dt: f64) {
-        let to = self.target - self.position;
-        let dist = to.norm();
-        let desired = if dist < 1e-9 {
-            Vector2::zeros()
-        } else {
-            to / dist
-                * cfg
-                    .max_speed
-                    .min((2.0 * cfg.max_acceleration * dist).sqrt())
-                    .min(dist / dt)
-        };
-        let dv = desired - self.velocity;
-        let max_dv = cfg.max_acceleration * dt;
-        self.velocity += if dv.norm() > max_dv {
-            dv * (max_dv / dv.norm())
-        } else {
-            dv
-        };
-        self.position += self.velocity * dt;
+        point_controller_step(
+            &mut self.position,
+            &mut self.velocity,
+            self.target,
+            cfg.max_speed,
+            cfg.max_acceleration,
+            dt,
+        );
     }
+}
+
+/// One step of `dt` of the game's point controller, the one law the arena moves its robots
+/// by and the learners predict their own motion with: the velocity towards `target` that
+/// brakes in time to stop there (`min(max_speed, sqrt(2 a d), d / dt)`), reached within the
+/// acceleration limit `max_acceleration * dt`; then the position moves by it.
+pub fn point_controller_step(
+    position: &mut Vector2<f64>,
+    velocity: &mut Vector2<f64>,
+    target: Vector2<f64>,
+    max_speed: f64,
+    max_acceleration: f64,
+    dt: f64,
+) {
+    let to = target - *position;
+    let dist = to.norm();
+    let desired = if dist < 1e-9 {
+        Vector2::zeros()
+    } else {
+        to / dist
+            * max_speed
+                .min((2.0 * max_acceleration * dist).sqrt())
+                .min(dist / dt)
+    };
+    let dv = desired - *velocity;
+    let max_dv = max_acceleration * dt;
+    *velocity += if dv.norm() > max_dv {
+        dv * (max_dv / dv.norm())
+    } else {
+        dv
+    };
+    *position += *velocity * dt;
 }
 
 /// Result of one step.

@@ -6,8 +6,8 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Parser;
+use multibot_game::Role;
 use multibot_learning::{challenge, evaluate, Brain, RateMode, Session, SessionConfig};
-use multibot_sim::game::Role;
 
 #[derive(Parser, Debug)]
 #[command(about = "GraWoLF benchmark: the paper's simulation experiments")]
