@@ -35,6 +35,6 @@ pub use node::{run, RosNode, Subscriber};
 pub use params::{
     require, require_namespace_names, ArrayKind, Invalid, NoConfig, NodeConfig, RunTime,
 };
-pub use publish::PublishOrWarn;
+pub use publish::{PublishOrWarn, RespondOrWarn};
 pub use stamps::{frame_ok, StampGate, Verdict};
 pub use throttle::Warnings;

@@ -3,12 +3,13 @@
 //! cannot be serialized; dropping that error (`let _ = p.publish(m)`) hides a stalled link.
 //! [`PublishOrWarn::publish_or_warn`] logs it as a warning, at most once per topic every
 //! [`PERIOD`], counts it, and lets the node go on: one slow subscriber never stops a node.
+//! [`RespondOrWarn::respond_or_warn`] does the same for a service's responses.
 
 use std::collections::HashMap;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use ros2_client::Publisher;
+use ros2_client::{Message, Publisher, RmwRequestId, Server};
 use serde::Serialize;
 
 /// At most one warning per topic label in this period.
@@ -31,6 +32,27 @@ impl<M: Serialize> PublishOrWarn<M> for Publisher<M> {
             Err(e) => {
                 if let Some(n) = note_failure(topic, Instant::now()) {
                     log::warn!("publishing on {topic} failed ({n} times in {PERIOD:?}): {e}");
+                }
+                false
+            }
+        }
+    }
+}
+
+/// Answering a request with the failure logged (see the module docs).
+pub trait RespondOrWarn<R> {
+    /// Sends `resp` to request `id` of the service that `service` names in the warning;
+    /// returns whether it went.
+    fn respond_or_warn(&self, service: &str, id: RmwRequestId, resp: R) -> bool;
+}
+
+impl<Q: Message + 'static, R: Message + 'static> RespondOrWarn<R> for Server<Q, R> {
+    fn respond_or_warn(&self, service: &str, id: RmwRequestId, resp: R) -> bool {
+        match self.send_response(id, resp) {
+            Ok(()) => true,
+            Err(e) => {
+                if let Some(n) = note_failure(service, Instant::now()) {
+                    log::warn!("answering {service} failed ({n} times in {PERIOD:?}): {e:?}");
                 }
                 false
             }

@@ -17,6 +17,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
+use multibot_game::{Game, GameConfig, Outcome, Role};
 use multibot_msgs::builtin_interfaces::Time;
 use multibot_msgs::geometry_msgs::PoseStamped;
 use multibot_msgs::geometry_msgs::{Twist, TwistStamped};
@@ -30,11 +31,10 @@ use multibot_msgs::sensor_msgs::{JointState, LaserScan};
 use multibot_msgs::std_msgs::Float64MultiArray;
 use multibot_msgs::std_srvs::{SetBool, SetBoolResponse};
 use multibot_ros::tf::transform_stamped;
-use multibot_ros::PublishOrWarn;
 use multibot_ros::{qos, RosNode, Subscriber, Warnings};
+use multibot_ros::{PublishOrWarn, RespondOrWarn};
 use multibot_sim::drive::Twist2;
 use multibot_sim::dynamics::WheelParams;
-use multibot_sim::game::{Game, GameConfig, Outcome, Role};
 use multibot_sim::odometry::OdometryNoise;
 use multibot_sim::sensors::{AngleNoise, BearingSensor, RelativeSensor};
 use multibot_sim::sim::{DriveMode, LaserConfig, RobotConfig, Sim};
@@ -690,7 +690,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
             if resp.success && req.robot.is_empty() {
                 (wall_start, sim_start) = (Instant::now(), node.sim.time());
             }
-            let _ = reset.send_response(id, resp);
+            reset.respond_or_warn("/sim/reset", id, resp);
         }
         if standard.serve(&mut node).retime {
             (wall_start, sim_start) = (Instant::now(), node.sim.time());
@@ -703,14 +703,15 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
             if r.is_ok() {
                 node.contacts.clear();
             }
-            let _ = teleport.send_response(id, convert::teleport_response(r));
+            teleport.respond_or_warn("/sim/teleport", id, convert::teleport_response(r));
         }
         while let Ok(Some((id, req))) = pause.receive_request() {
             node.paused = req.data;
             node.stopped &= req.data;
             (wall_start, sim_start) = (Instant::now(), node.sim.time());
             let message = if req.data { "paused" } else { "running" }.to_string();
-            let _ = pause.send_response(
+            pause.respond_or_warn(
+                "/sim/pause",
                 id,
                 SetBoolResponse {
                     success: true,
@@ -754,7 +755,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
                     node.sim.time(),
                 )
             };
-            let _ = step_srv.send_response(id, resp);
+            step_srv.respond_or_warn("/sim/step", id, resp);
         }
         if node.paused {
             tokio::time::sleep(Duration::from_millis(2)).await;

@@ -12,7 +12,7 @@ use multibot_msgs::simulation_interfaces::{
     ResetSimulation, ResetSimulationRequest, SetEntityState, SetSimulationState, SimResult,
     SimulationState, StepSimulation,
 };
-use multibot_ros::{GlueError, RosNode};
+use multibot_ros::{GlueError, RespondOrWarn, RosNode};
 use ros2_client::Server;
 
 use crate::config::Config;
@@ -54,15 +54,12 @@ impl Standard {
         while let Ok(Some((id, req))) = self.reset.receive_request() {
             let r = reset(node, req.scope);
             effect.retime |= r.result == SimResult::OK;
-            respond(&self.reset, id, r.into(), "reset_simulation");
+            self.reset
+                .respond_or_warn("/sim/reset_simulation", id, r.into());
         }
         while let Ok(Some((id, req))) = self.step.receive_request() {
-            respond(
-                &self.step,
-                id,
-                step(node, req.steps).into(),
-                "step_simulation",
-            );
+            let resp = step(node, req.steps).into();
+            self.step.respond_or_warn("/sim/step_simulation", id, resp);
         }
         while let Ok(Some((id, _))) = self.get_state.receive_request() {
             let resp = GetSimulationStateResponse {
@@ -71,29 +68,21 @@ impl Standard {
                 },
                 result: SimResult::ok(""),
             };
-            respond(&self.get_state, id, resp, "get_simulation_state");
+            self.get_state
+                .respond_or_warn("/sim/get_simulation_state", id, resp);
         }
         while let Ok(Some((id, req))) = self.set_state.receive_request() {
             let r = set_state(node, req.state.state);
             effect.retime |= r.result == SimResult::OK;
-            respond(&self.set_state, id, r.into(), "set_simulation_state");
+            self.set_state
+                .respond_or_warn("/sim/set_simulation_state", id, r.into());
         }
         while let Ok(Some((id, req))) = self.set_entity.receive_request() {
             let r = set_entity(node, &req.name, &req.state);
-            respond(&self.set_entity, id, r.into(), "set_entity_state");
+            self.set_entity
+                .respond_or_warn("/sim/set_entity_state", id, r.into());
         }
         effect
-    }
-}
-
-fn respond<Q: ros2_client::Message + 'static, R: ros2_client::Message + 'static>(
-    server: &Server<Q, R>,
-    id: ros2_client::RmwRequestId,
-    resp: R,
-    what: &str,
-) {
-    if let Err(e) = server.send_response(id, resp) {
-        log::warn!("/sim/{what}: the response could not be sent: {e:?}");
     }
 }
 

@@ -29,8 +29,8 @@ use multibot_msgs::sensor_msgs::LaserScan;
 use multibot_msgs::std_msgs::{ColorRGBA, Header};
 use multibot_msgs::visualization_msgs::{Marker, MarkerArray};
 use multibot_ros::tf::{transform_stamped, TfBroadcaster};
-use multibot_ros::PublishOrWarn;
 use multibot_ros::{qos, Clock, RosNode, StampGate, Warnings};
+use multibot_ros::{PublishOrWarn, RespondOrWarn};
 use multibot_slam::{EdgeKind, OdometryGate, Released, Slam};
 use nalgebra::{Isometry2, Matrix3};
 use ros2_client::Publisher;
@@ -615,15 +615,15 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
             _ = tick.tick() => {
                 while let Ok(Some((id, req))) = save.receive_request() {
                     let resp = node.on_save(req.path);
-                    let _ = save.send_response(id, resp);
+                    save.respond_or_warn("slam/save_map", id, resp);
                 }
                 while let Ok(Some((id, req))) = save_state.receive_request() {
                     let resp = node.on_save_state(req.path);
-                    let _ = save_state.send_response(id, resp);
+                    save_state.respond_or_warn("slam/save_state", id, resp);
                 }
                 while let Ok(Some((id, req))) = load_state.receive_request() {
                     let resp = node.on_load_state(req.path);
-                    let _ = load_state.send_response(id, resp);
+                    load_state.respond_or_warn("slam/load_state", id, resp);
                 }
             }
         }
