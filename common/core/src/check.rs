@@ -33,7 +33,7 @@ impl Invalid {
 
 impl fmt::Display for Invalid {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "invalid parameter {}: {}", self.name, self.reason)
+        write!(f, "parameter '{}': {}", self.name, self.reason)
     }
 }
 
@@ -100,7 +100,7 @@ mod tests {
             .prefixed("dwa");
         assert_eq!(
             e.to_string(),
-            "invalid parameter dwa.max_speed: must lie in [0, 2], got 9"
+            "parameter 'dwa.max_speed': must lie in [0, 2], got 9"
         );
     }
 

@@ -219,7 +219,7 @@ impl NodeConfig for Config {
                 .map(|(_, n)| n)
                 .unwrap_or("controller");
             Invalid {
-                param: param.into(),
+                name: param.into(),
                 reason: text,
             }
         };
@@ -247,11 +247,11 @@ impl NodeConfig for Config {
         let section = |prefix: &'static str| {
             move |e: multibot_control::ControlError| match e {
                 multibot_control::ControlError::InvalidParameter { name, reason } => Invalid {
-                    param: format!("{prefix}.{name}"),
+                    name: format!("{prefix}.{name}"),
                     reason,
                 },
                 e => Invalid {
-                    param: prefix.into(),
+                    name: prefix.into(),
                     reason: e.to_string(),
                 },
             }

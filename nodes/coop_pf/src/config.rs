@@ -148,7 +148,7 @@ impl NodeConfig for Config {
             "must not be empty",
         )?;
         self.team().validate().map_err(|e| Invalid {
-            param: "particles".into(),
+            name: "particles".into(),
             reason: e.to_string(),
         })
     }

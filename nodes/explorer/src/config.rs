@@ -107,7 +107,7 @@ impl Config {
     /// and nowhere else; the error names the parameter at fault.
     pub fn utility(&self) -> Result<Utility, Invalid> {
         let bad = |param: &str, reason: String| Invalid {
-            param: param.into(),
+            name: param.into(),
             reason,
         };
         let criterion: Optimality = self.criterion.parse().map_err(|e| bad("criterion", e))?;
@@ -190,12 +190,11 @@ impl NodeConfig for Config {
             "must be a positive number",
         )?;
         let named = |e: multibot_explore::ExploreError| match e {
-            multibot_explore::ExploreError::BadParameter { name, reason } => Invalid {
-                param: name,
-                reason,
-            },
+            multibot_explore::ExploreError::BadParameter { name, reason } => {
+                Invalid { name, reason }
+            }
             e => Invalid {
-                param: "explorer".into(),
+                name: "explorer".into(),
                 reason: e.to_string(),
             },
         };

@@ -155,7 +155,7 @@ impl NodeConfig for Config {
         )?;
         self.localizer().validate().map_err(|e| match e {
             multibot_localizer::Error::BadParameter(p, why) => Invalid {
-                param: if p == "default_bearing_stddev" {
+                name: if p == "default_bearing_stddev" {
                     "default_bearing_stddev_deg".into()
                 } else {
                     p.into()
@@ -163,7 +163,7 @@ impl NodeConfig for Config {
                 reason: why,
             },
             other => Invalid {
-                param: "localizer".into(),
+                name: "localizer".into(),
                 reason: other.to_string(),
             },
         })

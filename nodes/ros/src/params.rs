@@ -23,22 +23,9 @@ pub type ParamValue = ros2_client::ParameterValue;
 /// Name of the parameter that selects sim time; declared for every node.
 pub const USE_SIM_TIME: &str = "use_sim_time";
 
-/// A reason a configuration is invalid, naming the parameter.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Invalid {
-    /// The parameter (dotted name).
-    pub param: String,
-    /// Why its value is refused.
-    pub reason: String,
-}
-
-impl std::error::Error for Invalid {}
-
-impl std::fmt::Display for Invalid {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "parameter '{}': {}", self.param, self.reason)
-    }
-}
+/// A reason a configuration is invalid, naming the parameter (dotted name): the one type
+/// every crate's parameter checks give (`multibot_core::check`).
+pub use multibot_core::Invalid;
 
 /// `Err(Invalid)` unless `ok`.
 pub fn require(ok: bool, param: &str, reason: impl Into<String>) -> Result<(), Invalid> {
@@ -46,7 +33,7 @@ pub fn require(ok: bool, param: &str, reason: impl Into<String>) -> Result<(), I
         Ok(())
     } else {
         Err(Invalid {
-            param: param.to_string(),
+            name: param.to_string(),
             reason: reason.into(),
         })
     }
@@ -171,7 +158,7 @@ fn is_empty_array(v: &ParamValue) -> bool {
 pub fn coerce(name: &str, declared: &ParamValue, given: ParamValue) -> Result<ParamValue, Invalid> {
     use ParamValue as P;
     let bad = |g: &ParamValue| Invalid {
-        param: name.to_string(),
+        name: name.to_string(),
         reason: format!("must be {}, got {}", type_name(declared), type_name(g)),
     };
     Ok(match (declared, given) {
@@ -364,14 +351,14 @@ pub fn unflatten<C: NodeConfig>(params: &BTreeMap<String, ParamValue>) -> Result
         let j = param_to_json(v);
         if j.is_null() {
             return Err(Invalid {
-                param: name.clone(),
+                name: name.clone(),
                 reason: "must be a finite number".into(),
             });
         }
         node.insert(parts[parts.len() - 1].to_string(), j);
     }
     let config: C = serde_json::from_value(Json::Object(root)).map_err(|e| Invalid {
-        param: "(config)".into(),
+        name: "(config)".into(),
         reason: e.to_string(),
     })?;
     config.validate()?;
@@ -541,7 +528,7 @@ pub fn describe<C: NodeConfig>(
         let mut c = current.clone();
         c.insert(name.to_string(), v);
         unflatten::<C>(&c).map(|_| ()).map_err(|e| {
-            if e.param == name || e.param == "(config)" {
+            if e.name == name || e.name == "(config)" {
                 e.reason
             } else {
                 e.to_string()
@@ -988,7 +975,7 @@ mod tests {
         assert_eq!(unflatten::<Cfg>(&flat).unwrap(), Cfg::default());
         let mut bad = flat.clone();
         bad.insert("laser.beams".into(), ParamValue::Integer(1));
-        assert_eq!(unflatten::<Cfg>(&bad).unwrap_err().param, "laser.beams");
+        assert_eq!(unflatten::<Cfg>(&bad).unwrap_err().name, "laser.beams");
         bad.insert("laser.beams".into(), ParamValue::Integer(-5));
         assert!(unflatten::<Cfg>(&bad).is_err());
     }

@@ -189,7 +189,7 @@ impl NodeConfig for Config {
             require(v.is_finite(), name, "must be finite")?;
         }
         let named = |e: multibot_slam::SlamError| Invalid {
-            param: "slam".into(),
+            name: "slam".into(),
             reason: e.to_string(),
         };
         self.slam().validate().map_err(named)?;
