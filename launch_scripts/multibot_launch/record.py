@@ -76,9 +76,10 @@ class SimStamps:
         self.topic = None
         self.listeners = []     # called with each new clock (ns)
 
-    def follow(self, obs):
-        """Subscribes `/clock` once it is in the graph (call again until it is)."""
-        if self.topic is None and obs.topic_types().get("/clock") == "rosgraph_msgs/msg/Clock":
+    def follow(self, obs, types=None):
+        """Subscribes `/clock` once it is in the graph (call again until it is); `types`: the
+        graph's topic types when the caller has just read them."""
+        if self.topic is None and (types or obs.topic_types()).get("/clock") == "rosgraph_msgs/msg/Clock":
             qos = obs.qos_for("/clock")
             if qos is not None:
                 self.topic = obs.topic("/clock", "rosgraph_msgs/msg/Clock", qos)
@@ -125,7 +126,7 @@ class Recorder:
         """Subscribes every new topic of the graph that is not excluded."""
         types = obs.topic_types()
         if self.time_source == "sim":
-            self.stamps.follow(obs)   # followed even when not recorded: it is the bag's time line
+            self.stamps.follow(obs, types)   # followed even when not recorded: it is the bag's time line
         for topic, type_name in types.items():
             if topic in self.connections or topic in self.skipped:
                 continue

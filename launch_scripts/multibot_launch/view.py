@@ -71,8 +71,8 @@ class LiveView:
         """Advertises the graph's new topics and subscribes those a client wants."""
         if self.closed:
             return
-        self.stamps.follow(obs)
         types = obs.topic_types()
+        self.stamps.follow(obs, types)
         for topic, type_name in types.items():
             if topic in self.channels or topic in self.skipped:
                 continue

@@ -204,6 +204,27 @@ impl Node {
         }
     }
 
+    /// Advances the (paused) simulation by `steps`, refused beyond `max_steps_per_request`
+    /// (the node steps them all before anything else); `service` names the request.
+    fn step_paused(&mut self, service: &str, steps: u64) -> Result<(), String> {
+        let most = self.cfg.max_steps_per_request;
+        if steps > most.max(0) as u64 {
+            self.warn(
+                service,
+                format!("{service}: {steps} steps refused (max_steps_per_request = {most})"),
+            );
+            return Err(format!(
+                "{steps} steps refused: at most max_steps_per_request = {most} per request"
+            ));
+        }
+        self.stopped &= steps == 0; // stepped away from the start
+        self.read_commands();
+        for _ in 0..steps {
+            self.step_once();
+        }
+        Ok(())
+    }
+
     /// The whole world back to its start (time included), contacts and pacing forgotten.
     fn reset_world(&mut self) -> Result<(), multibot_sim::sim::SimError> {
         self.sim.reset_world()?;
@@ -720,40 +741,16 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
             );
         }
         while let Ok(Some((id, req))) = step_srv.receive_request() {
-            let most = node.cfg.max_steps_per_request;
-            let resp = if i64::from(req.steps) > most {
-                node.warn(
-                    "sim/step",
-                    format!(
-                        "/sim/step: {} steps refused (max_steps_per_request = {most})",
-                        req.steps
-                    ),
-                );
-                convert::step_response(
-                    false,
-                    format!(
-                        "{} steps refused: at most max_steps_per_request = {most} per request",
-                        req.steps
-                    ),
-                    node.sim.time(),
-                )
-            } else if node.paused {
-                node.stopped &= req.steps == 0; // stepped away from the start
-                node.read_commands();
-                for _ in 0..req.steps {
-                    node.step_once();
-                }
-                convert::step_response(
-                    true,
-                    format!("advanced {} steps", req.steps),
-                    node.sim.time(),
-                )
+            let too_many = i64::from(req.steps) > node.cfg.max_steps_per_request;
+            let r = if node.paused || too_many {
+                node.step_paused("/sim/step", u64::from(req.steps))
+                    .map(|()| format!("advanced {} steps", req.steps))
             } else {
-                convert::step_response(
-                    false,
-                    "not paused: call /sim/pause first".into(),
-                    node.sim.time(),
-                )
+                Err("not paused: call /sim/pause first".into())
+            };
+            let resp = match r {
+                Ok(msg) => convert::step_response(true, msg, node.sim.time()),
+                Err(why) => convert::step_response(false, why, node.sim.time()),
             };
             step_srv.respond_or_warn("/sim/step", id, resp);
         }

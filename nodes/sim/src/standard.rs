@@ -107,7 +107,6 @@ fn reset(node: &mut Node, scope: u8) -> SimResult {
 }
 
 fn step(node: &mut Node, steps: u64) -> SimResult {
-    let most = node.cfg.max_steps_per_request;
     if node.run_state() != SimulationState::STATE_PAUSED {
         return SimResult::failed(
             SimResult::OPERATION_FAILED,
@@ -117,24 +116,13 @@ fn step(node: &mut Node, steps: u64) -> SimResult {
             ),
         );
     }
-    if steps > most.max(0) as u64 {
-        node.warn(
-            "sim/step_simulation",
-            format!("/sim/step_simulation: {steps} steps refused (max_steps_per_request = {most})"),
-        );
-        return SimResult::failed(
-            SimResult::OPERATION_FAILED,
-            format!("{steps} steps refused: at most max_steps_per_request = {most} per request"),
-        );
+    match node.step_paused("/sim/step_simulation", steps) {
+        Ok(()) => SimResult::ok(format!(
+            "advanced {steps} steps to {:.3} s",
+            node.sim.time()
+        )),
+        Err(why) => SimResult::failed(SimResult::OPERATION_FAILED, why),
     }
-    node.read_commands();
-    for _ in 0..steps {
-        node.step_once();
-    }
-    SimResult::ok(format!(
-        "advanced {steps} steps to {:.3} s",
-        node.sim.time()
-    ))
 }
 
 fn set_state(node: &mut Node, target: u8) -> SimResult {
