@@ -5,8 +5,10 @@
      with the kernel's default 208 KB socket receive buffer the burst of a 160 KB-1 MB map
      overflows Fast DDS's receive socket (RcvbufErrors), the lost fragments wait for RustDDS's
      next heartbeat (~1 s), and most maps arrive late or not at all. A 4 MB buffer (the
-     machine's net.core.rmem_max) holds a whole 1 MB map; advertising only 127.0.0.1 lets
-     RustDDS size its datagrams to the loopback MTU (64 KB) instead of Ethernet's 1500 B.
+     machine's net.core.rmem_max) holds a whole 1 MB map; UDP only on 127.0.0.1 keeps the
+     traffic on loopback (RustDDS sizes datagrams to a same-host reader by the loopback MTU,
+     64 KB, whatever it advertises; on a stock kernel RustDDS's flow control keeps bursts
+     within the 212992 bytes the buffer is then capped at: docs/dds.md).
      Shared memory stays on for rclpy-to-rclpy traffic. -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>

@@ -123,7 +123,8 @@ RMEM=$(cat /proc/sys/net/core/rmem_max 2>/dev/null || echo "$WANT")
 WMEM=$(cat /proc/sys/net/core/wmem_max 2>/dev/null || echo "$WANT")
 if [ "$RMEM" -lt "$WANT" ] || [ "$WMEM" -lt "$WANT" ]; then
   log "note: net.core.rmem_max $RMEM, wmem_max $WMEM (< $WANT the DDS configuration asks for):" \
-      "messages over about 200 KB (maps) may arrive late or not at all under load; raise them with:" \
+      "the nodes pace what they send, but large messages from rclpy may need repairs and arrive" \
+      "later (1 MB: about 20 ms instead of 5; docs/dds.md); raise them with:" \
       "sudo sysctl -w net.core.rmem_max=$WANT net.core.wmem_max=$WANT"
 fi
 log "ready in $((SECONDS - T_ALL)) s: . launch_scripts/env.sh to use rclpy and the nodes from a shell"

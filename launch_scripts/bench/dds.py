@@ -17,7 +17,33 @@ sys.path.insert(0, str(ROOT / "launch_scripts"))
 from multibot_launch import domains  # noqa: E402
 RUST = str(ROOT / "target" / "release" / "multibot_dds_bench")
 PY = [sys.executable, str(ROOT / "launch_scripts" / "bench" / "dds_peer.py")]
-SIZES = {"100B": 100, "8KB": 8 * 1024, "160KB": 160 * 1024, "1MB": 1024 * 1024}
+SIZES = {"100B": 100, "8KB": 8 * 1024, "160KB": 160 * 1024, "1MB": 1024 * 1024, "4MB": 4 * 1024 * 1024}
+# The target's range: every size at 10 Hz, up to 1 MB at 100 Hz (4 MB at 100 Hz is 400 MB/s of
+# Python conversion, beyond what rclpy itself sustains).
+MAX_BYTES_PER_SECOND = 100 * 1024 * 1024
+LIMITS = ("rmem_max", "wmem_max")
+
+
+def kernel_limits():
+    out = {}
+    for name in LIMITS:
+        try:
+            out[name] = int(Path(f"/proc/sys/net/core/{name}").read_text())
+        except (OSError, ValueError):
+            out[name] = None
+    return out
+
+
+def set_kernel_limits(value):
+    """Sets net.core.rmem_max and wmem_max (root only); returns the previous values."""
+    before = kernel_limits()
+    for name in LIMITS:
+        try:
+            Path(f"/proc/sys/net/core/{name}").write_text(str(value))
+        except OSError as e:
+            sys.exit(f"--kernel-limits needs root to write net.core.{name} ({e}); run "
+                     f"'sudo sysctl -w net.core.rmem_max={value} net.core.wmem_max={value}' instead")
+    return before
 PAIRS = ["rclpy->rclpy", "rust->rclpy", "rclpy->rust", "rust->rust"]
 
 
@@ -75,14 +101,39 @@ def main():
     ap.add_argument("--seconds", type=float, default=6.0, help="publishing time per case")
     ap.add_argument("--env", action="append", default=[], help="extra VAR=VALUE for every process")
     ap.add_argument("--out", default=str(ROOT / "results" / "dds.json"))
+    ap.add_argument("--kernel-limits", type=int, metavar="BYTES",
+                    help="set net.core.rmem_max and wmem_max to BYTES for the run (root; restored "
+                         "after), e.g. 212992, the stock value of most Linux installs")
     a = ap.parse_args()
     env_extra = dict(kv.split("=", 1) for kv in a.env)
+    restore = set_kernel_limits(a.kernel_limits) if a.kernel_limits else None
+    try:
+        run_all(a, env_extra)
+    finally:
+        if restore:
+            for name, value in restore.items():
+                if value is not None:
+                    Path(f"/proc/sys/net/core/{name}").write_text(str(value))
+
+
+def run_all(a, env_extra):
     seconds = 1.0 if a.quick else a.seconds
     results = []
     domain = domains.claim()
+    limits = kernel_limits()
+    merged = dict(os.environ, **env_extra)
+    profile = merged.get("FASTRTPS_DEFAULT_PROFILES_FILE", "")
+    flow = {k: merged[k] for k in ("MULTIBOT_DDS_BULK_RATE", "MULTIBOT_DDS_BULK_BURST") if k in merged}
+    print(f"kernel: net.core.rmem_max {limits['rmem_max']}, wmem_max {limits['wmem_max']}"
+          f"{' (stock)' if limits['rmem_max'] == 212992 else ''}; rclpy's Fast DDS profile: "
+          f"{profile or 'none (Fast DDS defaults)'}; RustDDS flow control: "
+          f"{flow or 'default (256 MB/s, 128 KB bursts)'}")
     print(f"{'size':>6} {'rate':>5} {'pair':>13} {'delivered':>11} {'p50 ms':>8} {'p90 ms':>8} {'p99 ms':>8} {'max ms':>8}")
     for size_name in a.sizes.split(","):
         for rate in [int(r) for r in a.rates.split(",")]:
+            if SIZES[size_name] * rate > MAX_BYTES_PER_SECOND:
+                print(f"{size_name:>6} {rate:>5}  skipped (above {MAX_BYTES_PER_SECOND >> 20} MB/s)")
+                continue
             count = max(10, int(rate * seconds))
             for pair in a.pairs.split(","):
                 r = run_one(pair, SIZES[size_name], rate, count, a.depth, domain, env_extra)
@@ -111,7 +162,9 @@ def main():
         print(f"{r['size']:>6} {r['rate']:>5} {r['pair']:>13}  p50 x{ratio:5.2f}  p99 x{r['p99'] / b['p99']:5.2f}"
               f"  {'all delivered' if all_in else 'LOST %d' % (r['sent'] - r['received'])}")
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(a.out).write_text(json.dumps({"env": env_extra, "depth": a.depth, "results": results}, indent=1))
+    Path(a.out).write_text(json.dumps({"env": env_extra, "depth": a.depth, "kernel": limits,
+                                       "fastdds_profile": profile, "flow_control": flow,
+                                       "results": results}, indent=1))
     print(f"\n{'target met' if ok else 'target NOT met'}; results in {a.out}")
 
 

@@ -3,7 +3,7 @@
 use std::net::{IpAddr, Ipv4Addr};
 
 use ros2_client::Context;
-use rustdds::DomainParticipantBuilder;
+use rustdds::{DomainParticipantBuilder, FlowControl};
 
 use crate::error::GlueError;
 
@@ -28,6 +28,9 @@ pub struct DdsSettings {
     pub receive_buffer: usize,
     /// UDP send buffer to request (bytes).
     pub send_buffer: usize,
+    /// Flow control of bulk data (the vendored RustDDS's token bucket: rate and burst);
+    /// `MULTIBOT_DDS_BULK_RATE` (bytes/s, 0 = unlimited) and `MULTIBOT_DDS_BULK_BURST` (bytes).
+    pub bulk_flow: FlowControl,
 }
 
 /// Default socket buffers: 4 MiB, enough for several 1 MB maps in flight (the kernel caps
@@ -42,7 +45,8 @@ fn parse_size(var: &str, v: &str) -> Result<usize, GlueError> {
 
 impl DdsSettings {
     /// From the environment: `ROS_DOMAIN_ID`, `ROS_AUTOMATIC_DISCOVERY_RANGE`,
-    /// `MULTIBOT_DDS_RECV_BUFFER`, `MULTIBOT_DDS_SEND_BUFFER`.
+    /// `MULTIBOT_DDS_RECV_BUFFER`, `MULTIBOT_DDS_SEND_BUFFER`, `MULTIBOT_DDS_BULK_RATE`,
+    /// `MULTIBOT_DDS_BULK_BURST`.
     pub fn from_env() -> Result<DdsSettings, GlueError> {
         Self::from_vars(|k| std::env::var(k).ok())
     }
@@ -84,11 +88,19 @@ impl DdsSettings {
             Some(v) => parse_size("MULTIBOT_DDS_SEND_BUFFER", &v)?,
             None => DEFAULT_SOCKET_BUFFER,
         };
+        let mut bulk_flow = FlowControl::default();
+        if let Some(v) = get("MULTIBOT_DDS_BULK_RATE") {
+            bulk_flow.bytes_per_second = parse_size("MULTIBOT_DDS_BULK_RATE", &v)? as u64;
+        }
+        if let Some(v) = get("MULTIBOT_DDS_BULK_BURST") {
+            bulk_flow.burst_bytes = parse_size("MULTIBOT_DDS_BULK_BURST", &v)?;
+        }
         Ok(DdsSettings {
             domain_id,
             range,
             receive_buffer,
             send_buffer,
+            bulk_flow,
         })
     }
 
@@ -113,7 +125,8 @@ impl DdsSettings {
     pub fn create_context(&self) -> Result<Context, GlueError> {
         let mut b = DomainParticipantBuilder::new(self.domain_id)
             .socket_receive_buffer_size(self.receive_buffer)
-            .socket_send_buffer_size(self.send_buffer);
+            .socket_send_buffer_size(self.send_buffer)
+            .bulk_flow_control(self.bulk_flow);
         if self.range == DiscoveryRange::Localhost {
             b = b.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
         }
@@ -132,8 +145,9 @@ fn buffer_note(recv: (usize, usize), send: (usize, usize)) -> Option<String> {
     let want = recv.0.max(send.0);
     Some(format!(
         "socket buffers capped by the kernel (net.core.rmem_max {}, wmem_max {}; {} wanted): \
-         messages over about 200 KB (maps) may arrive late or not at all under load; raise the \
-         limits with: sudo sysctl -w net.core.rmem_max={want} net.core.wmem_max={want}",
+         the nodes pace what they send, but large messages from rclpy (Fast DDS sends them in \
+         one burst) may need repairs and arrive later (1 MB: about 20 ms instead of 5); raise \
+         the limits with: sudo sysctl -w net.core.rmem_max={want} net.core.wmem_max={want}",
         recv.1, send.1, want
     ))
 }
@@ -179,5 +193,19 @@ mod tests {
         assert!(settings(&[("ROS_DOMAIN_ID", "abc")]).is_err());
         assert!(settings(&[("ROS_AUTOMATIC_DISCOVERY_RANGE", "WAN")]).is_err());
         assert_eq!(settings(&[("ROS_DOMAIN_ID", " ")]).unwrap().domain_id, 0);
+    }
+
+    #[test]
+    fn bulk_flow_control_defaults_and_overrides() {
+        assert_eq!(settings(&[]).unwrap().bulk_flow, FlowControl::default());
+        assert!(FlowControl::default().bytes_per_second > 0);
+        let s = settings(&[
+            ("MULTIBOT_DDS_BULK_RATE", "0"),
+            ("MULTIBOT_DDS_BULK_BURST", "65536"),
+        ])
+        .unwrap();
+        assert_eq!(s.bulk_flow.bytes_per_second, 0);
+        assert_eq!(s.bulk_flow.burst_bytes, 65536);
+        assert!(settings(&[("MULTIBOT_DDS_BULK_RATE", "fast")]).is_err());
     }
 }
