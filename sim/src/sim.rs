@@ -732,7 +732,15 @@ impl Sim {
                 f32::INFINITY
             } else {
                 let n: f64 = StandardNormal.sample(&mut self.rng);
-                (d + l.noise_stddev * n).max(l.min_range) as f32
+                let r = (d + l.noise_stddev * n).max(l.min_range);
+                // A hit just inside the range that the noise pushes past it reads as no
+                // return, as one beyond it does: a LaserScan range above range_max is invalid
+                // (REP 117).
+                if r > l.max_range {
+                    f32::INFINITY
+                } else {
+                    r as f32
+                }
             }
         }));
         if let Some(slot) = self.prepared.ranges.get_mut(i) {
@@ -1122,6 +1130,35 @@ mod tests {
         assert!(sim.threads() >= 1);
         sim.set_threads(5);
         assert_eq!(sim.threads(), 5);
+    }
+
+    #[test]
+    fn noisy_ranges_never_leave_the_laser_limits() {
+        // Walls of the lab about the 2.5 m range away and a 0.3 m noise: readings the noise
+        // pushes past max_range are no return (+inf), never a finite value above it.
+        let mut cfg = RobotConfig::new("r", (2.0, 2.5, 0.0));
+        cfg.laser = Some(LaserConfig {
+            max_range: 2.5,
+            noise_stddev: 0.3,
+            ..Default::default()
+        });
+        let mut sim = Sim::new(lab(), vec![cfg], 3).unwrap();
+        let (mut out, mut finite, mut none) = (Vec::new(), 0, 0);
+        for _ in 0..20 {
+            sim.scan(0, &mut out);
+            for &r in &out {
+                if r.is_finite() {
+                    assert!((0.05..=2.5).contains(&r), "{r}");
+                    finite += 1;
+                } else {
+                    none += 1;
+                }
+            }
+        }
+        assert!(
+            finite > 1000 && none > 1000,
+            "{finite} finite, {none} no return"
+        );
     }
 
     #[test]
