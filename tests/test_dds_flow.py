@@ -1,18 +1,22 @@
 """Large messages from a Rust node to rclpy through a stock receive buffer (issue 17).
 
 Most Linux installs cap socket buffers at net.core.rmem_max = 212992 bytes, whatever Fast DDS
-or RustDDS ask for. Here rclpy's Fast DDS profile asks for exactly that much (our loopback
-profile with 212992-byte buffers), so the test holds the same on a tuned machine and a stock
-one. Before the vendored RustDDS's flow control (a token bucket on bulk data) and its loopback
-datagram budget, a 1 MB OccupancyGrid left as one burst of 1.3 KB datagrams that overflowed
+or RustDDS ask for. Here the rclpy subscriber's Fast DDS has exactly that much: its own profile
+(one UDP transport on 127.0.0.1 with 212992-byte buffers, localhost discovery, as rmw_fastrtps
+sets up for ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, with the range set to SYSTEM_DEFAULT so
+that rmw adds no transport of its own), so the test holds the same on a tuned machine and a
+stock one. The Rust publisher runs as our nodes do (loopback only).
+
+Before the vendored RustDDS's flow control, its loopback datagram budget and its repairs of
+runs of fragments, a 1 MB OccupancyGrid left as one burst of 1.3 KB datagrams that overflowed
 such a buffer: 36 of 60 arrived at 10 Hz, with a median latency of 759 ms (bench.sh dds
---kernel-limits 212992), the lost fragments each waiting for a repair round of 2 KB.
+--kernel-limits 212992), the lost fragments each waiting for a repair round of 2 KB. With
+256-byte fragments (one NACK_FRAG could then ask for 64 KB), a 4 MB map took a median 367 ms in
+CI on 2026-12-25, where the receiver shares two cores with other tests.
 
 The bench (launch_scripts/bench/dds.py) is the measurement; this checks two of its cases, with
-bounds about four times the measured medians (development VM: 8.7 ms for 1 MB, 32 ms for 4 MB)
-so that a loaded machine passes, and below what each defect gives: the release's 1.3 KB
-datagrams and 2 KB repair rounds lose 1 MB messages and take 0.7 s for the rest; without the
-pacing alone (MULTIBOT_DDS_BULK_RATE=0) a 4 MB message takes 343 ms (1 MB: 32 ms)."""
+bounds about four times the measured medians (development VM: 7.7 ms for 1 MB, 30 ms for 4 MB)
+so that a loaded machine passes, and below what the defects above give."""
 import sys
 from pathlib import Path
 
@@ -27,12 +31,35 @@ STOCK = 212992
 MB = 1024 * 1024
 
 
+STOCK_PROFILE = f"""<?xml version="1.0" encoding="UTF-8" ?>
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <transport_descriptors>
+    <transport_descriptor>
+      <transport_id>stock_udp</transport_id>
+      <type>UDPv4</type>
+      <sendBufferSize>{STOCK}</sendBufferSize>
+      <receiveBufferSize>{STOCK}</receiveBufferSize>
+      <maxInitialPeersRange>32</maxInitialPeersRange>
+      <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+    </transport_descriptor>
+  </transport_descriptors>
+  <participant profile_name="stock_buffers" is_default_profile="true">
+    <rtps>
+      <builtin>
+        <initialPeersList><locator><udpv4><address>127.0.0.1</address></udpv4></locator></initialPeersList>
+      </builtin>
+      <userTransports><transport_id>stock_udp</transport_id></userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+</profiles>
+"""
+
+
 @pytest.fixture
 def stock_profile(tmp_path):
-    xml = (ROOT / "launch_scripts" / "fastdds_loopback.xml").read_text()
-    assert xml.count("4194304") == 2, "the loopback profile's buffer sizes moved"
     path = tmp_path / "fastdds_stock_buffers.xml"
-    path.write_text(xml.replace("4194304", str(STOCK)))
+    path.write_text(STOCK_PROFILE)
     return path
 
 
@@ -43,9 +70,26 @@ def test_every_large_message_reaches_rclpy_through_a_stock_receive_buffer(stock_
                                                                           p50_bound_ms):
     if not Path(dds.RUST).exists():
         pytest.fail(f"{dds.RUST} is missing: run launch_scripts/setup.sh")
-    r = dds.run_one("rust->rclpy", size, rate, count, 10, next_domain(),
-                    {"FASTRTPS_DEFAULT_PROFILES_FILE": str(stock_profile)})
+    r = dds.run_one("rust->rclpy", size, rate, count, 10, next_domain(), {},
+                    {"FASTRTPS_DEFAULT_PROFILES_FILE": str(stock_profile),
+                     "ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT"})
     assert "error" not in r, r
     print(f"{size} B at {rate} Hz: {r['received']}/{count}, p50 {r['p50']:.1f} ms, p99 {r['p99']:.1f} ms")
     assert r["received"] == count, r
     assert r["p50"] < p50_bound_ms, r
+
+
+def test_the_loopback_profile_leaves_the_transports_to_rmw():
+    """With ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, rmw_fastrtps (Jazzy) appends its own
+    shared-memory and UDPv4 transports to the profile's. A transport in our loopback profile
+    makes two of a kind, and rclpy then sends every datagram twice, once through each (seen
+    with tcpdump: each fragment of a 1 MB map from two source ports; rclpy -> Rust took 20 ms
+    instead of 8 behind a stock receive buffer)."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(ROOT / "launch_scripts" / "fastdds_loopback.xml").getroot()
+    names = {el.tag.split("}")[-1] for el in root.iter()}
+    assert not names & {"transport_descriptors", "userTransports", "useBuiltinTransports"}, names
+    # The profile is still the one env.sh selects for LOCALHOST.
+    env_sh = (ROOT / "launch_scripts" / "env.sh").read_text()
+    assert "fastdds_loopback.xml" in env_sh

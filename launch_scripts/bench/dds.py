@@ -64,12 +64,14 @@ def percentile(xs, q):
     return xs[lo] + (xs[hi] - xs[lo]) * (k - lo)
 
 
-def run_one(pair, size, rate, count, depth, domain, env_extra):
+def run_one(pair, size, rate, count, depth, domain, env_extra, sub_env_extra=None):
+    """One case; `env_extra` goes to both processes, `sub_env_extra` to the subscriber only."""
     src, dst = pair.split("->")
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     env.update(env_extra)
+    sub_env = dict(env, **(sub_env_extra or {}))
     topic = "/bench"
-    sub = subprocess.Popen(command(dst, "sub", topic, size, rate, count, depth), env=env,
+    sub = subprocess.Popen(command(dst, "sub", topic, size, rate, count, depth), env=sub_env,
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(0.3)
     pub = subprocess.Popen(command(src, "pub", topic, size, rate, count, depth), env=env,
