@@ -117,14 +117,14 @@ if [ "$BUILD_CARGO" = 1 ]; then
   fi
   step_done "Rust build"
 fi
-# --- 5. kernel socket buffer limits (the Rust nodes ask for 4 MB) ---------------------------
+# --- 5. kernel socket buffer limits (the DDS profile and the nodes ask for 4 MB) -----------
 WANT=4194304
 RMEM=$(cat /proc/sys/net/core/rmem_max 2>/dev/null || echo "$WANT")
 WMEM=$(cat /proc/sys/net/core/wmem_max 2>/dev/null || echo "$WANT")
 if [ "$RMEM" -lt "$WANT" ] || [ "$WMEM" -lt "$WANT" ]; then
-  log "note: net.core.rmem_max $RMEM, wmem_max $WMEM (< $WANT the Rust nodes ask for):" \
+  log "note: net.core.rmem_max $RMEM, wmem_max $WMEM (< $WANT the DDS configuration asks for):" \
       "the nodes pace what they send, but large messages from rclpy may need repairs and arrive" \
-      "later (1 MB: about 9 ms instead of 4; docs/dds.md); raise them with:" \
+      "later (1 MB: about 20 ms instead of 5; docs/dds.md); raise them with:" \
       "sudo sysctl -w net.core.rmem_max=$WANT net.core.wmem_max=$WANT"
 fi
 log "ready in $((SECONDS - T_ALL)) s: . launch_scripts/env.sh to use rclpy and the nodes from a shell"

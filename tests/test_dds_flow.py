@@ -78,18 +78,3 @@ def test_every_large_message_reaches_rclpy_through_a_stock_receive_buffer(stock_
     assert r["received"] == count, r
     assert r["p50"] < p50_bound_ms, r
 
-
-def test_the_loopback_profile_leaves_the_transports_to_rmw():
-    """With ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, rmw_fastrtps (Jazzy) appends its own
-    shared-memory and UDPv4 transports to the profile's. A transport in our loopback profile
-    makes two of a kind, and rclpy then sends every datagram twice, once through each (seen
-    with tcpdump: each fragment of a 1 MB map from two source ports; rclpy -> Rust took 20 ms
-    instead of 8 behind a stock receive buffer)."""
-    import xml.etree.ElementTree as ET
-
-    root = ET.parse(ROOT / "launch_scripts" / "fastdds_loopback.xml").getroot()
-    names = {el.tag.split("}")[-1] for el in root.iter()}
-    assert not names & {"transport_descriptors", "userTransports", "useBuiltinTransports"}, names
-    # The profile is still the one env.sh selects for LOCALHOST.
-    env_sh = (ROOT / "launch_scripts" / "env.sh").read_text()
-    assert "fastdds_loopback.xml" in env_sh

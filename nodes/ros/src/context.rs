@@ -146,7 +146,7 @@ fn buffer_note(recv: (usize, usize), send: (usize, usize)) -> Option<String> {
     Some(format!(
         "socket buffers capped by the kernel (net.core.rmem_max {}, wmem_max {}; {} wanted): \
          the nodes pace what they send, but large messages from rclpy (Fast DDS sends them in \
-         one burst) may need repairs and arrive later (1 MB: about 9 ms instead of 4); raise \
+         one burst) may need repairs and arrive later (1 MB: about 20 ms instead of 5); raise \
          the limits with: sudo sysctl -w net.core.rmem_max={want} net.core.wmem_max={want}",
         recv.1, send.1, want
     ))
