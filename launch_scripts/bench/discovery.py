@@ -93,22 +93,38 @@ def participant_id(ports, domain):
     return ids[0] if ids else None
 
 
-def run_once(domain, n_rust, n_rclpy, duration, log_dir, stagger=0.0, rclpy_first=0.0, probe=RUST):
+def run_once(domain, n_rust, n_rclpy, duration, log_dir, stagger=0.0, rclpy_first=0.0, probe=RUST,
+             rust_first=0.0):
     count = n_rust + n_rclpy
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     procs = []
-    # rclpy peers first: they take longer to start (Python import), so all join within ~1 s.
-    for i in range(n_rust, count):
-        cmd = [sys.executable, __file__, "peer", "--id", str(i), "--count", str(count), "--duration", str(duration)]
-        procs.append((i, "rclpy", subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
-    if rclpy_first:
-        time.sleep(rclpy_first)  # the rclpy peers already running when the Rust probes start
-    for i in range(n_rust):
-        cmd = [probe, "--ros-args", "-r", f"__node:=probe{i}", "-p", f"id:={i}", "-p", f"count:={count}",
-               "-p", f"duration:={float(duration)}"]
-        procs.append((i, "rust", subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
-        if stagger:
-            time.sleep(stagger)
+
+    def start_rclpy():
+        for i in range(n_rust, count):
+            cmd = [sys.executable, __file__, "peer", "--id", str(i), "--count", str(count), "--duration",
+                   str(duration)]
+            procs.append((i, "rclpy", subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE,
+                                                       stderr=subprocess.PIPE, text=True)))
+
+    def start_rust():
+        for i in range(n_rust):
+            cmd = [probe, "--ros-args", "-r", f"__node:=probe{i}", "-p", f"id:={i}", "-p", f"count:={count}",
+                   "-p", f"duration:={float(duration)}"]
+            procs.append((i, "rust", subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE,
+                                                      stderr=subprocess.PIPE, text=True)))
+            if stagger:
+                time.sleep(stagger)
+
+    if rust_first:
+        start_rust()
+        time.sleep(rust_first)  # the Rust probes already running when the rclpy peers start
+        start_rclpy()
+    else:
+        # rclpy peers first: they take longer to start (Python import), so all join within ~1 s.
+        start_rclpy()
+        if rclpy_first:
+            time.sleep(rclpy_first)  # the rclpy peers already running when the Rust probes start
+        start_rust()
     time.sleep(min(5.0, duration / 2))
     ports = udp_ports_by_pid()
     reports, kinds, pids = {}, {}, {}
@@ -162,6 +178,8 @@ def main():
     ap.add_argument("--stagger", type=float, default=0.0, help="seconds between Rust probe starts")
     ap.add_argument("--rclpy-first", type=float, default=0.0,
                     help="start the rclpy peers this many seconds before the Rust probes")
+    ap.add_argument("--rust-first", type=float, default=0.0,
+                    help="start the Rust probes this many seconds before the rclpy peers")
     ap.add_argument("--probe", default=RUST, help="the probe binary (e.g. one built before a change)")
     ap.add_argument("--log-dir", help="keep each probe's stderr here")
     ap.add_argument("--json", help="write the runs' figures here")
@@ -173,7 +191,10 @@ def main():
     runs = []
     for k in range(a.runs):
         domain = domains.claim() if a.domain is None else a.domain + k
-        r = run_once(domain, a.rust, a.rclpy, a.duration, a.log_dir, a.stagger, a.rclpy_first, a.probe)
+        if a.rust_first and a.rclpy_first:
+            sys.exit("--rust-first and --rclpy-first exclude each other")
+        r = run_once(domain, a.rust, a.rclpy, a.duration, a.log_dir, a.stagger, a.rclpy_first, a.probe,
+                     a.rust_first)
         runs.append(r)
         desc = ", ".join(f"{m['reader_kind']}{m['reader']}(pid {m['reader_pid']})<-{m['writer_kind']}{m['writer']}"
                          f"(pid {m['writer_pid']})" for m in r["missing_pairs"][:12])
@@ -182,7 +203,9 @@ def main():
               f"delivery {r['latest_first_s']} s; {desc}{more}", flush=True)
     total = sum(r["missing"] for r in runs)
     bad = sum(1 for r in runs if r["missing"])
-    print(f"summary: {a.rust} Rust + {a.rclpy} rclpy participants, {a.runs} runs: {total} missing pairs of "
+    order = (f"Rust first by {a.rust_first} s" if a.rust_first else
+             f"rclpy first by {a.rclpy_first} s" if a.rclpy_first else "started together")
+    print(f"summary: {a.rust} Rust + {a.rclpy} rclpy participants ({order}), {a.runs} runs: {total} missing pairs of "
           f"{sum(r['pairs'] for r in runs)}; {bad}/{a.runs} runs with a missing pair")
     if a.json:
         Path(a.json).write_text(json.dumps(runs, indent=1))
