@@ -390,10 +390,24 @@ def test_the_same_seed_gives_the_same_run_over_dds(ros):
         odo = [(o.header.stamp.sec, o.header.stamp.nanosec, o.pose.pose.position.x, o.pose.pose.position.y,
                 o.pose.pose.orientation.z) for o in got]
         return odo, [(s.header.stamp.sec, s.header.stamp.nanosec, tuple(s.ranges)) for s in scans]
+    def from_common_start(x, y):
+        # The t = 0 sample goes out on step 0, as soon as rclpy has matched the node's writers;
+        # the node's writer may match rclpy's reader a moment later, and a volatile sample
+        # written before then is not delivered (CI, 2026-12-25: one run had the t = 0
+        # odometry, the other not). Compare from the first stamp both runs received, and allow
+        # no more than that one sample to be missed.
+        start = max(x[0][:2], y[0][:2])
+        xs, ys = [e for e in x if e[:2] >= start], [e for e in y if e[:2] >= start]
+        assert len(x) - len(xs) <= 1 and len(y) - len(ys) <= 1, (x[:2], y[:2])
+        return xs, ys
+
     a, b = run(), run()
     assert len(a[0]) >= 40 and len(a[1]) >= 8
     assert a[0][-1][2] > 0.15  # it moved (odom frame: starts at 0)
-    assert a == b
+    odo_a, odo_b = from_common_start(a[0], b[0])
+    scan_a, scan_b = from_common_start(a[1], b[1])
+    assert odo_a == odo_b
+    assert scan_a == scan_b
 
 
 @pytest.mark.serial
