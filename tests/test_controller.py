@@ -142,7 +142,13 @@ def test_lost_feedback_stops_the_robot(ros):
 
 def test_kinematic_mode_turns_round_to_a_path_behind(ros):
     """cmd_vel mode: a path that starts behind the robot (it faces +x, the path runs -x)
-    makes it turn in place, then follow; it arrives at the end."""
+    makes it turn in place, then follow; it arrives at the end.
+
+    The plan goes through the navigation layer (`local_planner` defaults to dwa), which
+    stops once its own pose (odometry through the ground_truth correction) is within
+    `arrival_tolerance` (0.2 m) of the end: the ground truth then ends a few mm either side
+    of 0.2 m (0.195 to 0.2001 m over a dozen runs), so arrival is checked with a margin,
+    as in test_a_dynamic_robot_follows_a_published_path."""
     ros.start("multibot_sim", "--ros-args", "-p", "world:=lab", "-p", "robots:=[robot1]", "-p", "robot_x:=[3.5]",
               "-p", "robot_y:=[1.0]", "-p", "robot_yaw:=[0.0]", "-p", "real_time_factor:=3.0")
     ctl = ros.start("multibot_controller", "--ros-args", "-r", "__ns:=/robot1", "-p", "use_sim_time:=true",
@@ -154,6 +160,9 @@ def test_kinematic_mode_turns_round_to_a_path_behind(ros):
     ros.wait_for(lambda: pub.get_subscription_count() > 0 and truth, what="controller and simulator")
     back = [(3.5, 1.0), (2.0, 1.0), (1.0, 1.5)]
     pub.publish(path_msg(back))
-    ros.wait_for(lambda: math.hypot(truth[-1].x - 1.0, truth[-1].y - 1.5) < 0.2, timeout=30,
+    ros.wait_for(lambda: math.hypot(truth[-1].x - 1.0, truth[-1].y - 1.5) < 0.25, timeout=30,
                  what="arrival at the end of a path behind the robot")
+    # It turned round where it stood (no arc forward, away from the path, first).
+    assert max(p.x for p in truth) < 3.6, max(p.x for p in truth)
+    assert "navigation layer" in output(ctl)
     assert ctl.poll() is None
