@@ -4,7 +4,8 @@
 //! - **g2o**: `VERTEX_SE2 id x y theta`, `EDGE_SE2 from to dx dy dtheta i11 i12 i13 i22 i23
 //!   i33` (the upper triangle of the information matrix, row by row) and `FIX id`;
 //! - **TORO**: `VERTEX2 id x y theta`, `EDGE2 from to dx dy dtheta I11 I12 I22 I33 I13 I23`
-//!   (the information matrix in TORO's order: xx, xy, yy, tt, xt, yt);
+//!   (the information matrix in TORO's order: xx, xy, yy, tt, xt, yt) and `EQUIV a b`
+//!   (kept in [`G2oGraph::equivalences`], not applied);
 //! - **iSAM**: `ODOMETRY from to dx dy dtheta r11 r12 r13 r22 r23 r33` and `EDGE2` (a loop
 //!   closure, same fields), with the upper triangle of the *square-root* information matrix
 //!   `R` (information = R^T R), row by row, and no vertices: poses start from the odometry
@@ -38,6 +39,11 @@ pub enum Format {
     Toro,
     /// iSAM: `ODOMETRY`, `EDGE2` (square-root information), no vertices.
     Isam,
+    /// iSAM records whose six (three for `LANDMARK`) noise numbers are the upper triangle
+    /// of the *covariance*, as GTSAM's `load2D` reads the iSAM-style files in its data
+    /// folder (`w20000.txt`, `victoria_park.txt`: its guess for a diagonal in this order).
+    /// Never detected: name it (`isam-cov`).
+    IsamCovariance,
 }
 
 impl Format {
@@ -60,20 +66,26 @@ impl Format {
         edge2.then_some(Format::Isam)
     }
 
-    /// `g2o`, `toro` or `isam`.
+    /// `g2o`, `toro`, `isam` or `isam-cov`.
     pub fn name(self) -> &'static str {
         match self {
             Format::G2o => "g2o",
             Format::Toro => "toro",
             Format::Isam => "isam",
+            Format::IsamCovariance => "isam-cov",
         }
     }
 
     /// The format called `name` ([`Format::name`]).
     pub fn from_name(name: &str) -> Option<Format> {
-        [Format::G2o, Format::Toro, Format::Isam]
-            .into_iter()
-            .find(|f| f.name() == name)
+        [
+            Format::G2o,
+            Format::Toro,
+            Format::Isam,
+            Format::IsamCovariance,
+        ]
+        .into_iter()
+        .find(|f| f.name() == name)
     }
 }
 
@@ -112,6 +124,11 @@ pub struct G2oGraph {
     pub file_ids: Vec<i64>,
     /// The file's id of each landmark (`point_file_ids[point]`).
     pub point_file_ids: Vec<i64>,
+    /// TORO `EQUIV a b` records, as node pairs: the file says the two poses are one place.
+    /// Read and kept, not applied: the public sets that have them (W10000) carry the same
+    /// constraint as an `EDGE2` between the two, and GTSAM and iSAM ignore them too, so the
+    /// published optima are of the graph without them.
+    pub equivalences: Vec<(usize, usize)>,
 }
 
 /// The records of a pose-graph text: (0-based line index, whitespace-separated fields, at
@@ -133,8 +150,10 @@ pub fn parse_g2o(text: &str, path: &str) -> Result<G2oGraph> {
 /// between vertices whose file ids differ by one are odometry, the others loop closures;
 /// iSAM's `ODOMETRY` records are odometry and its `EDGE2` loop closures.
 pub fn parse_graph(text: &str, path: &str, format: Format) -> Result<G2oGraph> {
-    if format == Format::Isam {
-        return parse_isam(text, path);
+    match format {
+        Format::Isam => return parse_isam(text, path, false),
+        Format::IsamCovariance => return parse_isam(text, path, true),
+        _ => {}
     }
     let (vertex, edge) = match format {
         Format::G2o => ("VERTEX_SE2", "EDGE_SE2"),
@@ -146,6 +165,7 @@ pub fn parse_graph(text: &str, path: &str, format: Format) -> Result<G2oGraph> {
     let mut point_ids: HashMap<i64, usize> = HashMap::new();
     let mut point_file_ids = Vec::new();
     let mut fixes = Vec::new();
+    let mut equivalences = Vec::new();
     for (k, fields) in records(text) {
         let err = |reason: String| SlamError::Parse {
             path: path.to_string(),
@@ -211,6 +231,18 @@ pub fn parse_graph(text: &str, path: &str, format: Format) -> Result<G2oGraph> {
                     .map_err(|e| err(e.to_string()))?;
                 graph.set_robust(e, false)?;
             }
+            "EQUIV" if format == Format::Toro => {
+                if rest.len() != 2 {
+                    return Err(err(format!("EQUIV needs 2 fields, got {}", rest.len())));
+                }
+                let node = |s: &str| -> Result<usize> {
+                    let id = id_of(s)?;
+                    ids.get(&id)
+                        .copied()
+                        .ok_or_else(|| err(format!("EQUIV of unknown vertex {id}")))
+                };
+                equivalences.push((node(rest[0])?, node(rest[1])?));
+            }
             "FIX" if format == Format::G2o => {
                 for s in &rest {
                     fixes.push((id_of(s)?, k + 1));
@@ -272,6 +304,7 @@ pub fn parse_graph(text: &str, path: &str, format: Format) -> Result<G2oGraph> {
         graph,
         file_ids,
         point_file_ids,
+        equivalences,
     })
 }
 
@@ -286,7 +319,7 @@ type Mark = (
 
 /// iSAM text: edges only; vertices appear in the order their ids are first met and start
 /// from the odometry chained from the first (fixed, at the origin).
-fn parse_isam(text: &str, path: &str) -> Result<G2oGraph> {
+fn parse_isam(text: &str, path: &str, covariance: bool) -> Result<G2oGraph> {
     struct Rec {
         line: usize,
         from: i64,
@@ -327,13 +360,21 @@ fn parse_isam(text: &str, path: &str) -> Result<G2oGraph> {
                         .filter(|x| x.is_finite())
                         .ok_or_else(|| err(format!("not a finite number: `{s}`")))?;
                 }
-                let r = nalgebra::Matrix2::new(v[2], v[3], 0.0, v[4]);
+                let info = if covariance {
+                    nalgebra::Matrix2::new(v[2], v[3], v[3], v[4])
+                        .try_inverse()
+                        .filter(|i| i.iter().all(|x| x.is_finite()))
+                        .ok_or_else(|| err("covariance not invertible".into()))?
+                } else {
+                    let r = nalgebra::Matrix2::new(v[2], v[3], 0.0, v[4]);
+                    r.transpose() * r
+                };
                 marks.push((
                     k + 1,
                     id(fields[1])?,
                     id(fields[2])?,
                     nalgebra::Vector2::new(v[0], v[1]),
-                    r.transpose() * r,
+                    info,
                 ));
                 continue;
             }
@@ -357,7 +398,15 @@ fn parse_isam(text: &str, path: &str) -> Result<G2oGraph> {
                 .filter(|x| x.is_finite())
                 .ok_or_else(|| err(format!("not a finite number: `{s}`")))?;
         }
-        let information = isam_information(&v[3..]);
+        let information = if covariance {
+            let c = &v[3..];
+            Matrix3::new(c[0], c[1], c[2], c[1], c[3], c[4], c[2], c[4], c[5])
+                .try_inverse()
+                .filter(|i| i.iter().all(|x| x.is_finite()))
+                .ok_or_else(|| err("covariance not invertible".into()))?
+        } else {
+            isam_information(&v[3..])
+        };
         recs.push(Rec {
             line: k + 1,
             from: id(fields[1])?,
@@ -438,6 +487,7 @@ fn parse_isam(text: &str, path: &str) -> Result<G2oGraph> {
         graph,
         file_ids,
         point_file_ids,
+        equivalences: Vec::new(),
     })
 }
 
@@ -542,6 +592,12 @@ pub fn write_graph(graph: &PoseGraph, path: &Path, format: Format) -> Result<()>
         }
         Format::Toro => to_toro(graph),
         Format::Isam => to_isam(graph)?,
+        Format::IsamCovariance => {
+            return Err(SlamError::BadEdge(format!(
+                "{}: isam-cov is read only (GTSAM's reading of some files); write isam or g2o",
+                path.display()
+            )))
+        }
     };
     multibot_files::write_atomic(path, text.as_bytes()).map_err(|source| SlamError::Io {
         path: path.display().to_string(),

@@ -277,7 +277,9 @@ fn every_format_round_trips_and_reaches_the_known_optimum() {
                 }
             }
             // No vertices: the odometry chained from the origin.
-            Format::Isam => assert!(to_vector(&back.poses()[0]).norm() == 0.0),
+            Format::Isam | Format::IsamCovariance => {
+                assert!(to_vector(&back.poses()[0]).norm() == 0.0)
+            }
         }
         // From a perturbed start, the optimum: cost 0 and the truth (up to the gauge, which
         // is the first pose for the formats with vertices).
@@ -326,6 +328,45 @@ fn every_format_round_trips_and_reaches_the_known_optimum() {
 }
 
 #[test]
+fn isam_records_read_as_covariances_with_isam_cov() {
+    use multibot_slam::g2o::{parse_graph, Format};
+    // GTSAM's victoria_park.txt: sigmas 1 cm, 2 mm, 2 mrad; landmark 0.4 m^2 per axis.
+    let text = "ODOMETRY 0 1 0.1 0 0 0.0001 0 0 4e-06 0 4e-06\nLANDMARK 1 7 3 1 0.4 0 0.4\n";
+    let cov = parse_graph(text, "v.txt", Format::IsamCovariance).unwrap();
+    let i = cov.graph.edges()[0].information;
+    assert!((i[(0, 0)] - 1e4).abs() < 1e-8 && (i[(1, 1)] - 2.5e5).abs() < 1e-6);
+    assert!((cov.graph.point_edges()[0].information[(0, 0)] - 2.5).abs() < 1e-12);
+    // The same numbers as iSAM's square-root information: 1e-8 on x.
+    let sqrt = parse_graph(text, "v.txt", Format::Isam).unwrap();
+    assert!((sqrt.graph.edges()[0].information[(0, 0)] - 1e-8).abs() < 1e-20);
+    assert_eq!(Format::from_name("isam-cov"), Some(Format::IsamCovariance));
+    // Never guessed from the records, and not writable.
+    assert_eq!(Format::detect(text), Some(Format::Isam));
+    let bad = parse_graph(
+        "ODOMETRY 0 1 1 0 0 0 0 0 1 0 1\n",
+        "b.txt",
+        Format::IsamCovariance,
+    );
+    assert!(
+        matches!(bad, Err(SlamError::Parse { line: 1, .. })),
+        "{bad:?}"
+    );
+}
+
+#[test]
+fn toro_equiv_records_are_kept_and_not_applied() {
+    use multibot_slam::g2o::{parse_graph, Format};
+    // W10000's shape: a revisit said twice, as an EDGE2 and as an EQUIV.
+    let text = "VERTEX2 0 0 0 0\nVERTEX2 1 1 0 0\nVERTEX2 2 0.1 0 0\n\
+                EDGE2 0 1 1 0 0 1 0 1 1 0 0\nEDGE2 1 2 -1 0 0 1 0 1 1 0 0\n\
+                EDGE2 2 0 0 0 0 1 0 1 1 0 0\nEQUIV 2 0\n";
+    let g = parse_graph(text, "w.graph", Format::Toro).unwrap();
+    assert_eq!(g.equivalences, vec![(2, 0)]);
+    assert_eq!(g.graph.len(), 3);
+    assert_eq!(g.graph.edges().len(), 3, "EQUIV adds no edge");
+}
+
+#[test]
 fn bad_or_truncated_graph_files_are_errors_naming_the_line() {
     use multibot_slam::g2o::{parse_graph, to_isam, to_toro, Format};
     let line_of = |r: multibot_slam::Result<multibot_slam::G2oGraph>| match r {
@@ -353,6 +394,18 @@ fn bad_or_truncated_graph_files_are_errors_naming_the_line() {
             "VERTEX2 0 0 0 0\nVERTEX2 0 1 0 0\n",
             2,
             "defined twice",
+        ),
+        (
+            Format::Toro,
+            "VERTEX2 0 0 0 0\nVERTEX2 1 1 0 0\nEQUIV 1 7\n",
+            3,
+            "EQUIV of unknown vertex 7",
+        ),
+        (
+            Format::Toro,
+            "VERTEX2 0 0 0 0\nVERTEX2 1 1 0 0\nEQUIV 1\n",
+            3,
+            "EQUIV needs 2 fields",
         ),
         (Format::Toro, "VERTEX2 0 0 0 x\n", 1, "not a number"),
         (Format::Toro, "VERTEX2 0 0 0 inf\n", 1, "non-finite"),
