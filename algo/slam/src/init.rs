@@ -27,6 +27,7 @@ use nalgebra::{Matrix2, Vector2};
 
 use crate::error::{Result, SlamError};
 use crate::graph::PoseGraph;
+use crate::optimize::{OptimizeReport, OptimizerConfig};
 use crate::se2::{pose, to_vector, wrap_angle};
 use crate::sparse::Pattern;
 
@@ -98,6 +99,77 @@ impl System {
         let f = p.factorize(&self.values)?;
         f.solve(&mut self.g);
         Ok(self.g)
+    }
+}
+
+/// Where a batch solve starts ([`PoseGraph::solve`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Start {
+    /// The current estimates (a file's vertices, the composed odometry).
+    Current,
+    /// [`PoseGraph::initialize_rotation_first`] (LAGO): for pose graphs whose heading
+    /// drift is large.
+    RotationFirst,
+    /// [`PoseGraph::initialize_incremental`]: the graph replayed in node order; for graphs
+    /// with landmarks, which LAGO does not place.
+    Incremental,
+    /// [`Start::Incremental`] when the graph has landmark observations, else
+    /// [`Start::RotationFirst`] when it has an edge between non-consecutive nodes (a loop
+    /// closure), else [`Start::Current`] (a chain: the composed odometry is its optimum).
+    Auto,
+}
+
+impl Start {
+    /// The start `Auto` picks for `graph` (any other start is itself).
+    pub fn resolve(self, graph: &PoseGraph) -> Start {
+        if self != Start::Auto {
+            return self;
+        }
+        if !graph.point_edges().is_empty() {
+            Start::Incremental
+        } else if graph.edges().iter().any(|e| e.from.abs_diff(e.to) != 1) {
+            Start::RotationFirst
+        } else {
+            Start::Current
+        }
+    }
+}
+
+/// What [`PoseGraph::solve`] did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolveReport {
+    /// The start used (`Auto` resolved).
+    pub start: Start,
+    /// The cost (no robust kernel) at the start, after the initialisation.
+    pub start_cost: f64,
+    /// The optimisation from it.
+    pub optimize: OptimizeReport,
+}
+
+impl PoseGraph {
+    /// A batch solve from `start` (see [`Start`]): the initialisation, then
+    /// [`PoseGraph::optimize`] with `config`. The way to solve a graph read from a file,
+    /// from its odometry: `Start::Auto` reaches the optimum of the public sets where LM
+    /// from the file's estimates stops in a local minimum (W20000, Victoria Park).
+    pub fn solve(&mut self, start: Start, config: &OptimizerConfig) -> Result<SolveReport> {
+        config.validate()?;
+        let start = start.resolve(self);
+        match start {
+            Start::RotationFirst => {
+                self.initialize_rotation_first()?;
+            }
+            Start::Incremental => {
+                self.initialize_incremental(&crate::IncrementalConfig::default())?;
+            }
+            Start::Current | Start::Auto => {}
+        }
+        let start_cost = self.total_cost(crate::RobustKernel::None);
+        let optimize = self.optimize(config)?;
+        Ok(SolveReport {
+            start,
+            start_cost,
+            optimize,
+        })
     }
 }
 

@@ -14,6 +14,7 @@
 
 pub mod error;
 pub mod graph;
+pub mod incremental;
 mod init;
 pub mod optimize;
 pub mod se2;
@@ -21,7 +22,10 @@ mod sparse;
 
 pub use error::{Result, SlamError};
 pub use graph::{Edge, EdgeKind, NodeId, OdometryNoiseModel, PointEdge, PointId, PoseGraph, Prior};
-pub use init::InitReport;
+pub use incremental::{
+    BatchReason, Incremental, IncrementalConfig, IncrementalStart, UpdateReport,
+};
+pub use init::{InitReport, SolveReport, Start};
 pub use optimize::{OptimizeReport, OptimizerConfig, RobustKernel, StopReason};
 pub use se2::Se2;
 pub mod g2o;
