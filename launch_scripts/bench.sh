@@ -17,6 +17,7 @@ declare -A BENCHES=(
   [controller]="the paper's tracking tasks on the dynamic model: SFSMNN, SMC, PID side by side, PNG plots (controller_bench)"
   [load]="16 robots in real time (simulator + a localizer each) over DDS: real-time factor, rates, message latency P50/P90/P99 (bench/load.py)"
   [discovery]="DDS discovery among N Rust and M rclpy participants started together: missing pairs, first-delivery times (bench/discovery.py)"
+  [graphs]="public 2D pose-graph sets (W10000, W20000, Victoria Park from the GTSAM wheel, or --file PATH FORMAT): our solver beside GTSAM on the same numbers, cost, time, incremental update (bench/graphs.py)"
   [junction]="team navigation in process: three robots meeting at a plus of 1.2 m corridors from 100 start positions, how many get through (junction_bench)"
   [team]="team navigation: the main scenario over DDS on office, cave, random starts and generated map_server buildings, 5 seeds each, beside one robot alone (bench/team.py)"
   [system]="the main scenario end to end through launch.py (explore, 60 s simulated): wall time per simulated second, peak memory (multibot_launch/bench.py)"
@@ -45,5 +46,6 @@ case "$name" in
   discovery) exec python launch_scripts/bench/discovery.py "$@" ;;
   system) exec python launch_scripts/multibot_launch/bench.py "$@" ;;
   team) exec python launch_scripts/bench/team.py "$@" ;;
+  graphs) exec python launch_scripts/bench/graphs.py "$@" ;;
   junction) exec target/release/junction_bench "$@" ;;
 esac
