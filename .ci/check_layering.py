@@ -14,7 +14,8 @@ FORBIDDEN = {"ros2-client", "rustdds", "tokio"}
 # Checked on the declared, non-optional normal dependencies, transitively through workspace
 # packages (the resolve unifies features across the workspace, so it cannot tell).
 SIM_FREE = {"multibot-core", "multibot-files", "multibot-game", "multibot-rtls", "multibot-coop-pf",
-            "multibot-localizer", "multibot-learning", "multibot-slam", "multibot-explore"}
+            "multibot-localizer", "multibot-learning", "multibot-slam", "multibot-explore",
+            "multibot-control"}
 NOT_IN_SIM_FREE = {"multibot-sim", "clap", "anyhow"}
 ROS_SIDE = {"multibot-msgs"}  # the message mirrors implement ros2-client's Message trait
 

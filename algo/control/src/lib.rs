@@ -23,6 +23,7 @@ pub mod pid;
 pub mod sfsmnn;
 pub mod smc;
 pub mod teleop;
+#[cfg(feature = "scenario")]
 pub mod tracking;
 pub mod types;
 

@@ -16,6 +16,7 @@
 pub mod costmap;
 pub mod dwa;
 pub mod global;
+#[cfg(feature = "scenario")]
 pub mod harness;
 pub mod navigator;
 pub mod safety;

@@ -1022,5 +1022,7 @@ struct MakeWayPlan {
     best: (f64, f64),
 }
 
-#[cfg(test)]
+// The tests run navigators on the simulator (`nav::harness`), the `scenario` feature that
+// the package's own dev-dependency turns on.
+#[cfg(all(test, feature = "scenario"))]
 mod tests;

@@ -1,7 +1,7 @@
 //! Benchmarks the reference DDA caster against `RayCaster` on synthetic 5 cm worlds: random
 //! single rays by direction vector (the figure) and by angle, and 1080-beam fans.
 //!
-//! `cargo run -p multibot-grid --release --bin raycast_bench -- [--rays N] [--range M]`
+//! `cargo run -p multibot-bench --release --bin raycast_bench -- [--rays N] [--range M]`
 
 use clap::Parser;
 use multibot_grid::raycast::{bench, maps};

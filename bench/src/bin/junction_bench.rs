@@ -4,7 +4,7 @@
 //! navigator. Prints each start that did not get all three through without contact in
 //! 120 s, and the totals (how many, and the times of those that did).
 //!
-//! `cargo run -p multibot-control --release --bin junction_bench [-- --seed N]`
+//! `cargo run -p multibot-bench --release --bin junction_bench [-- --seed N]`
 
 use multibot_control::nav::harness::junction;
 use multibot_control::nav::NavigatorConfig;
