@@ -333,12 +333,60 @@ pub fn flatten<C: NodeConfig>(config: &C) -> BTreeMap<String, ParamValue> {
 }
 
 /// Rebuilds and validates a config from flat parameters (extra names, e.g. `use_sim_time`,
-/// are ignored).
+/// are ignored). A value the config's type refuses (an enum's unknown name, a negative count)
+/// is reported under its own parameter's name, with serde's reason (`unknown variant `x`,
+/// expected one of ...`).
 pub fn unflatten<C: NodeConfig>(params: &BTreeMap<String, ParamValue>) -> Result<C, Invalid> {
     let declared = flatten(&C::default());
+    let given: Vec<(&String, &ParamValue)> = declared
+        .keys()
+        .filter_map(|name| params.get(name).map(|v| (name, v)))
+        .collect();
+    let config: C = match serde_json::from_value(tree(given.iter().copied())?) {
+        Ok(c) => c,
+        Err(e) => {
+            // Which one: the first that the type refuses on its own over the defaults.
+            for &(name, v) in &given {
+                if let Err(one) = serde_json::from_value::<C>(tree([(name, v)])?) {
+                    return Err(Invalid {
+                        name: name.clone(),
+                        reason: serde_reason(&one.to_string()),
+                    });
+                }
+            }
+            return Err(Invalid {
+                name: "(config)".into(),
+                reason: e.to_string(),
+            });
+        }
+    };
+    config.validate()?;
+    Ok(config)
+}
+
+/// serde's refusal in a parameter's words: an enum's unknown name (`unknown variant `x`,
+/// expected one of `a`, `b``) becomes `must be one of: a, b; got 'x'`; others are kept.
+fn serde_reason(text: &str) -> String {
+    let Some(rest) = text.strip_prefix("unknown variant `") else {
+        return text.to_string();
+    };
+    let Some((got, expected)) = rest.split_once("`, expected ") else {
+        return text.to_string();
+    };
+    let expected = expected.strip_prefix("one of ").unwrap_or(expected);
+    let names: Vec<&str> = expected
+        .split(['`', ',', ' '])
+        .filter(|w| !w.is_empty() && *w != "or")
+        .collect();
+    format!("must be one of: {}; got '{got}'", names.join(", "))
+}
+
+/// The nested JSON object of dotted parameters.
+fn tree<'a>(
+    params: impl IntoIterator<Item = (&'a String, &'a ParamValue)>,
+) -> Result<Json, Invalid> {
     let mut root = serde_json::Map::new();
-    for name in declared.keys() {
-        let Some(v) = params.get(name) else { continue };
+    for (name, v) in params {
         let mut node = &mut root;
         let parts: Vec<&str> = name.split('.').collect();
         for p in &parts[..parts.len() - 1] {
@@ -357,12 +405,7 @@ pub fn unflatten<C: NodeConfig>(params: &BTreeMap<String, ParamValue>) -> Result
         }
         node.insert(parts[parts.len() - 1].to_string(), j);
     }
-    let config: C = serde_json::from_value(Json::Object(root)).map_err(|e| Invalid {
-        name: "(config)".into(),
-        reason: e.to_string(),
-    })?;
-    config.validate()?;
-    Ok(config)
+    Ok(Json::Object(root))
 }
 
 /// One parameter assignment from a params file, with whether it came from a wildcard section.
@@ -595,7 +638,11 @@ pub fn describe<C: NodeConfig>(
         ParamValue::String(_) => {
             // A value no rule accepts but "any string" tells the rule (choices, names).
             if let Err(r) = check(ParamValue::String("\u{1}?".into())) {
-                note(r);
+                // An enum's names without the probe that drew them.
+                note(match r.split_once("; got '") {
+                    Some((names, _)) if names.starts_with("must be one of: ") => names.into(),
+                    _ => r,
+                });
             }
             NumericRange::NotSpecified
         }
@@ -900,6 +947,14 @@ mod tests {
         laser: Laser,
         gains: Vec<f64>,
         names: Vec<String>,
+        mode: Mode,
+    }
+    #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+    #[serde(rename_all = "snake_case")]
+    enum Mode {
+        #[default]
+        Dynamic,
+        Kinematic,
     }
     impl Default for Laser {
         fn default() -> Self {
@@ -918,6 +973,7 @@ mod tests {
                 laser: Laser::default(),
                 gains: vec![1.0, 2.0],
                 names: vec![],
+                mode: Mode::Dynamic,
             }
         }
     }
@@ -977,7 +1033,34 @@ mod tests {
         bad.insert("laser.beams".into(), ParamValue::Integer(1));
         assert_eq!(unflatten::<Cfg>(&bad).unwrap_err().name, "laser.beams");
         bad.insert("laser.beams".into(), ParamValue::Integer(-5));
-        assert!(unflatten::<Cfg>(&bad).is_err());
+        assert_eq!(unflatten::<Cfg>(&bad).unwrap_err().name, "laser.beams");
+    }
+
+    #[test]
+    fn enums_are_parameters_by_name_and_a_bad_name_is_named() {
+        let flat = flatten(&Cfg::default());
+        assert_eq!(flat["mode"], ParamValue::String("dynamic".into()));
+        let mut p = flat.clone();
+        p.insert("mode".into(), ParamValue::String("kinematic".into()));
+        assert_eq!(unflatten::<Cfg>(&p).unwrap().mode, Mode::Kinematic);
+        // Another parameter set and valid beside it: the refused one is still the one named.
+        p.insert("rate_hz".into(), ParamValue::Double(5.0));
+        p.insert("mode".into(), ParamValue::String("warp".into()));
+        let e = unflatten::<Cfg>(&p).unwrap_err();
+        assert_eq!(e.name, "mode");
+        assert_eq!(e.reason, "must be one of: dynamic, kinematic; got 'warp'");
+        assert_eq!(
+            serde_reason("unknown variant `x`, expected one of `a`, `b`, `c`"),
+            "must be one of: a, b, c; got 'x'"
+        );
+        assert_eq!(
+            serde_reason("unknown variant `x`, expected `a`"),
+            "must be one of: a; got 'x'"
+        );
+        assert_eq!(serde_reason("invalid value: -5"), "invalid value: -5");
+        // describe: the names, not the probe.
+        let d = describe::<Cfg>("mode", &ParamValue::String("dynamic".into()), &flat);
+        assert_eq!(d.additional_constraints, "must be one of: dynamic, kinematic; read at start-up only: set it with --ros-args -p or a params file");
     }
 
     #[test]
