@@ -49,7 +49,7 @@ def test_the_explored_share_grows_in_the_office(ros):
               "-p", f"initial_x:={START[0]}", "-p", f"initial_y:={START[1]}")
     ros.start("multibot_controller", "--ros-args", "-r", "__ns:=/robot1", "-p", "use_sim_time:=true",
               "-p", "mode:=kinematic", "-p", "pose_topic:=slam/pose", "-p", "pose_type:=pose_with_covariance",
-              "-p", "max_speed:=0.4")
+              "-p", "follower.max_speed:=0.4")
     explorer = ros.start("multibot_explorer", "--ros-args", "-r", "__ns:=/robot1", "-p", "use_sim_time:=true",
                          "-p", "utility:=shannon_renyi", "-p", "criterion:=a")
     ros.wait_node("explorer", "/robot1")

@@ -110,6 +110,23 @@ def test_bad_start_up_is_a_clear_error(ros, args, expect):
     assert expect in output(p)
 
 
+@pytest.mark.parametrize("exe,param,value,names", [
+    ("multibot_controller", "mode", "warp", "dynamic, kinematic"),
+    ("multibot_controller", "controller", "fuzzy", "sfsmnn, smc, pid"),
+    ("multibot_coop_pf", "algorithm", "pdpsopf", "pf, pso, pdpso"),
+    ("multibot_localizer", "tf_authority", "both", "rtls, kf, none"),
+    ("multibot_sim", "bearing_noise", "laplace", "uniform, gaussian"),
+    ("multibot_explorer", "goal_priority", "first", "all, above"),
+])
+def test_an_unknown_enum_name_is_refused_with_the_names_it_may_take(ros, exe, param, value, names):
+    """Enum parameters parse once, by serde, and the refusal names the parameter and lists the
+    accepted names (issue 23), even beside other valid settings."""
+    p = ros.start(exe, "--ros-args", "-r", "__ns:=/enum", "-p", "use_sim_time:=true",
+                  "-p", f"{param}:={value}")
+    assert p.wait(20) == 2
+    assert f"parameter '{param}': must be one of: {names}; got '{value}'" in output(p)
+
+
 def test_bad_domain_id_is_a_clear_error(ros):
     p = ros.start("multibot_msg_probe", env={"ROS_DOMAIN_ID": "999"})
     assert p.wait(20) == 2

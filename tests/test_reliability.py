@@ -542,8 +542,8 @@ def team_commands():
         "slam": ("multibot_slam", "--ros-args", "-r", "__ns:=/robot1", "-p", "use_sim_time:=true",
                  "-p", "initial_x:=2.5", "-p", "initial_y:=2.5", "-p", "tf_authority:=false", "-p", "map_interval:=1.0"),
         "controller": ("multibot_controller", "--ros-args", "-r", "__ns:=/robot2", "-p", "use_sim_time:=true",
-                       "-p", "mode:=kinematic", "-p", "pose_topic:=ground_truth", "-p", "max_speed:=0.25",
-                       "-p", "lookahead:=0.3", "-p", "goal_tolerance:=0.15"),
+                       "-p", "mode:=kinematic", "-p", "pose_topic:=ground_truth", "-p", "follower.max_speed:=0.25",
+                       "-p", "follower.lookahead:=0.3", "-p", "follower.goal_tolerance:=0.15"),
         "coop_pf": ("multibot_coop_pf", "--ros-args", "-p", "use_sim_time:=true", "-p", "low_level:=[robot2]",
                     "-p", "high_level:=[robot1]"),
     }

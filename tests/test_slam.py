@@ -100,8 +100,8 @@ def test_mapping_a_loop_in_the_office(ros, tmp_path):
               "-p", "odom_translation_stddev_per_m:=0.1", "-p", "odom_rotation_stddev_per_45deg:=2.0",
               "-p", "real_time_factor:=1.5")
     ros.start("multibot_controller", "--ros-args", "-r", "__ns:=/robot1", "-p", "mode:=kinematic",
-              "-p", "pose_topic:=ground_truth", "-p", "lookahead:=0.35", "-p", "max_speed:=0.35",
-              "-p", "goal_tolerance:=0.15")
+              "-p", "pose_topic:=ground_truth", "-p", "follower.lookahead:=0.35", "-p", "follower.max_speed:=0.35",
+              "-p", "follower.goal_tolerance:=0.15")
     slam = ros.start("multibot_slam", "--ros-args", "-r", "__ns:=/robot1", "-p", "use_sim_time:=true",
                      "-p", f"initial_x:={START[0]}", "-p", f"initial_y:={START[1]}",
                      "-p", f"map_file:={tmp_path / 'at_shutdown'}",

@@ -14,14 +14,18 @@ use crate::pose::{weighted_estimate, Gaussian3, Pose2, PoseEstimate};
 use crate::pso::{self, Member, PsoConfig, PsoWeighting};
 use crate::resample::{effective_sample_size, normalise_log_weights, systematic};
 
-/// Which filter runs the observation update.
+/// Which filter runs the observation update. Serialized by its short name (`pf`, `pso`,
+/// `pdpso`: the coop_pf node's `algorithm` parameter).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Algorithm {
     /// Sampling-importance-resampling particle filter.
+    #[serde(rename = "pf")]
     Pf,
     /// PSO moves before weighting.
+    #[serde(rename = "pso")]
     PsoPf,
     /// Population-density multi-swarm PSO before weighting (the paper's method).
+    #[serde(rename = "pdpso")]
     PdpsoPf,
 }
 

@@ -50,6 +50,24 @@
     # Stop (zero effort) when odometry or the pose is older than this (s of message time against
     # the node clock).
     feedback_timeout: 0.5
+    follower:
+      # Arrival radius around the last point (m). (`pure_pursuit`: the path follower)
+      goal_tolerance: 0.1
+      # Lookahead distance L_d (m). (`pure_pursuit`: the path follower)
+      lookahead: 0.6
+      # Cruise speed (m/s). (`pure_pursuit`: the path follower)
+      max_speed: 0.4
+      # Yaw-rate limit of the reference (rad/s). (`pure_pursuit`: the path follower)
+      max_yaw_rate: 1.5
+      # Slowest speed while following (m/s), so the robot does not stall short of the goal.
+      # (`pure_pursuit`: the path follower)
+      min_speed: 0.05
+      # Above this bearing error the speed reference is zero (turn in place) (rad).
+      # (`pure_pursuit`: the path follower)
+      rotate_in_place_angle: 1.2
+      # Distance before the end over which the speed ramps down (m). (`pure_pursuit`: the path
+      # follower)
+      slow_down_distance: 1.0
     global_planner:
       # Extra cost, per metre of step, right at the robot's radius from a wall. (The global
       # planner that turns a `goal_pose` into a plan on the map of `map_topic`)
@@ -63,31 +81,16 @@
       # Spacing of the path's points (m). (The global planner that turns a `goal_pose` into a
       # plan on the map of `map_topic`)
       spacing: 0.2
-    # Pure pursuit: lookahead (m), arrival radius (m), cruise and creep speeds (m/s), slow-down
-    # distance (m), yaw-rate limit (rad/s), turn-in-place angle (rad).
-    goal_tolerance: 0.1
     # The laser's mount ahead of `base_link` (m); 0.1 (the simulator's `N/laser`).
     laser_offset_x: 0.1
     # What follows the plan: `dwa` (the team navigation layer: local costmap, dynamic window
     # planner, safety layer, recoveries, right of way; `multibot_control::nav`) or
     # `pure_pursuit` (the follower above, which stops for nothing).
     local_planner: "dwa"
-    # Pure pursuit: lookahead (m), arrival radius (m), cruise and creep speeds (m/s), slow-down
-    # distance (m), yaw-rate limit (rad/s), turn-in-place angle (rad).
-    lookahead: 0.6
     # The global (team) map for the local costmap's static layer; empty: none.
     map_topic: ""
     # Reference acceleration limit (m/s^2).
     max_reference_accel: 1.0
-    # Pure pursuit: lookahead (m), arrival radius (m), cruise and creep speeds (m/s), slow-down
-    # distance (m), yaw-rate limit (rad/s), turn-in-place angle (rad).
-    max_speed: 0.4
-    # Pure pursuit: lookahead (m), arrival radius (m), cruise and creep speeds (m/s), slow-down
-    # distance (m), yaw-rate limit (rad/s), turn-in-place angle (rad).
-    max_yaw_rate: 1.5
-    # Pure pursuit: lookahead (m), arrival radius (m), cruise and creep speeds (m/s), slow-down
-    # distance (m), yaw-rate limit (rad/s), turn-in-place angle (rad).
-    min_speed: 0.05
     # `dynamic`: publish `wheel_effort` through the torque loops (the simulator's dynamic
     # drive); `kinematic`: publish the follower's references as `cmd_vel`.
     mode: "dynamic"
@@ -182,9 +185,6 @@
     reference_timeout: 0.5
     # Footprint radius (m); 0.18 (the simulator's robots).
     robot_radius: 0.18
-    # Pure pursuit: lookahead (m), arrival radius (m), cruise and creep speeds (m/s), slow-down
-    # distance (m), yaw-rate limit (rad/s), turn-in-place angle (rad).
-    rotate_in_place_angle: 1.2
     safety:
       # Points needed to trigger a zone (debounce); 2. (`dwa`: the safety layer on the raw laser
       # points)
@@ -202,9 +202,6 @@
       # Time to impact to keep (s); 1.2 (Nav2's lower default). (`dwa`: the safety layer on the
       # raw laser points)
       time_before_collision: 1.2
-    # Pure pursuit: lookahead (m), arrival radius (m), cruise and creep speeds (m/s), slow-down
-    # distance (m), yaw-rate limit (rad/s), turn-in-place angle (rad).
-    slow_down_distance: 1.0
     # Teammates' namespaces (e.g. `[robot2, robot3]`): their `nav/status` is read for the local
     # costmap and the right of way (`dwa` only).
     team: []

@@ -8,22 +8,63 @@ use multibot_control::{ControllerKind, FollowerConfig, WheelLoopConfig};
 use multibot_ros::{require, require_namespace_names, ArrayKind, Invalid, NodeConfig};
 use serde::{Deserialize, Serialize};
 
+/// What the node publishes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// `wheel_effort` through the torque loops (the simulator's dynamic drive).
+    Dynamic,
+    /// The references as `cmd_vel` (the simulator's kinematic drive, a real base's driver).
+    Kinematic,
+}
+
+/// The message type of `pose_topic`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PoseType {
+    /// nav_msgs/Odometry.
+    Odometry,
+    /// geometry_msgs/PoseWithCovarianceStamped.
+    PoseWithCovariance,
+}
+
+/// What follows the plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LocalPlannerKind {
+    /// The team navigation layer (`multibot_control::nav`).
+    Dwa,
+    /// The pure-pursuit follower alone.
+    PurePursuit,
+}
+
+impl std::fmt::Display for Mode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Mode::Dynamic => "dynamic",
+            Mode::Kinematic => "kinematic",
+        })
+    }
+}
+
 /// Controller node configuration; follower and loop defaults are those of
-/// `multibot-control` (documented there).
+/// `multibot-control` (documented there). The enums are parameters by their snake_case
+/// names (`controller:=smc`, `local_planner:=pure_pursuit`); an unknown name is refused
+/// with the names it may take.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Config {
     /// Torque controller family for both loops: `sfsmnn` (the paper's), `smc` or `pid`.
-    pub controller: String,
+    pub controller: ControllerKind,
     /// `dynamic`: publish `wheel_effort` through the torque loops (the simulator's dynamic
     /// drive); `kinematic`: publish the follower's references as `cmd_vel`.
-    pub mode: String,
+    pub mode: Mode,
     /// Where the pose comes from: `odom` (the odometry's own pose, odom frame), or a
     /// topic of type `pose_type` (e.g. `rtls/pose`, `coop/pose`, `slam/pose`).
     pub pose_topic: String,
     /// `odometry` (nav_msgs/Odometry) or `pose_with_covariance`
     /// (geometry_msgs/PoseWithCovarianceStamped); ignored when `pose_topic` is `odom`.
-    pub pose_type: String,
+    pub pose_type: PoseType,
     /// Stop (zero effort) when odometry or the pose is older than this (s of message time
     /// against the node clock).
     pub feedback_timeout: f64,
@@ -36,19 +77,14 @@ pub struct Config {
     pub effort_limit: f64,
     /// Reference acceleration limit (m/s^2).
     pub max_reference_accel: f64,
-    /// Pure pursuit: lookahead (m), arrival radius (m), cruise and creep speeds (m/s),
-    /// slow-down distance (m), yaw-rate limit (rad/s), turn-in-place angle (rad).
-    pub lookahead: f64,
-    pub goal_tolerance: f64,
-    pub max_speed: f64,
-    pub min_speed: f64,
-    pub slow_down_distance: f64,
-    pub max_yaw_rate: f64,
-    pub rotate_in_place_angle: f64,
+    // Its slow-down distance and turn-in-place angle also shape `dwa`'s carrot, and its
+    // yaw-rate limit bounds the teleop references.
+    /// `pure_pursuit`: the path follower.
+    pub follower: FollowerConfig,
     /// What follows the plan: `dwa` (the team navigation layer: local costmap, dynamic
     /// window planner, safety layer, recoveries, right of way; `multibot_control::nav`) or
     /// `pure_pursuit` (the follower above, which stops for nothing).
-    pub local_planner: String,
+    pub local_planner: LocalPlannerKind,
     /// Teammates' namespaces (e.g. `[robot2, robot3]`): their `nav/status` is read for the
     /// local costmap and the right of way (`dwa` only).
     pub team: Vec<String>,
@@ -78,27 +114,20 @@ pub struct Config {
 
 impl Default for Config {
     fn default() -> Self {
-        let f = FollowerConfig::default();
         let l = WheelLoopConfig::default();
         let n = NavigatorConfig::default();
         Config {
-            controller: "sfsmnn".into(),
-            mode: "dynamic".into(),
+            controller: ControllerKind::Sfsmnn,
+            mode: Mode::Dynamic,
             pose_topic: "odom".into(),
-            pose_type: "odometry".into(),
+            pose_type: PoseType::Odometry,
             feedback_timeout: 0.5,
             reference_timeout: 0.5,
             pose_jump: 1.0,
             effort_limit: l.effort_limit,
             max_reference_accel: l.max_reference_accel,
-            lookahead: f.lookahead,
-            goal_tolerance: f.goal_tolerance,
-            max_speed: f.max_speed,
-            min_speed: f.min_speed,
-            slow_down_distance: f.slow_down_distance,
-            max_yaw_rate: f.max_yaw_rate,
-            rotate_in_place_angle: f.rotate_in_place_angle,
-            local_planner: "dwa".into(),
+            follower: FollowerConfig::default(),
+            local_planner: LocalPlannerKind::Dwa,
             team: vec![],
             map_topic: String::new(),
             laser_offset_x: 0.1,
@@ -116,27 +145,18 @@ impl Default for Config {
 }
 
 impl Config {
-    /// The controller family.
-    pub fn kind(&self) -> ControllerKind {
-        match self.controller.as_str() {
-            "smc" => ControllerKind::Smc,
-            "pid" => ControllerKind::Pid,
-            _ => ControllerKind::Sfsmnn,
-        }
-    }
-
     /// The loops' configuration.
     pub fn loops(&self) -> WheelLoopConfig {
         WheelLoopConfig {
             effort_limit: self.effort_limit,
             max_reference_accel: self.max_reference_accel,
-            ..WheelLoopConfig::for_kind(self.kind())
+            ..WheelLoopConfig::for_kind(self.controller)
         }
     }
 
     /// Whether the navigation layer follows the plan.
     pub fn dwa(&self) -> bool {
-        self.local_planner == "dwa"
+        self.local_planner == LocalPlannerKind::Dwa
     }
 
     /// The navigation layer's configuration.
@@ -153,23 +173,10 @@ impl Config {
                 goal_tolerance: self.arrival_tolerance,
                 max_speed: self.planner.max_speed,
                 min_speed: self.planner.min_speed,
-                slow_down_distance: self.slow_down_distance,
+                slow_down_distance: self.follower.slow_down_distance,
                 max_yaw_rate: self.planner.max_yaw_rate,
-                rotate_in_place_angle: self.rotate_in_place_angle,
+                rotate_in_place_angle: self.follower.rotate_in_place_angle,
             },
-        }
-    }
-
-    /// The follower's configuration.
-    pub fn follower(&self) -> FollowerConfig {
-        FollowerConfig {
-            lookahead: self.lookahead,
-            goal_tolerance: self.goal_tolerance,
-            max_speed: self.max_speed,
-            min_speed: self.min_speed,
-            slow_down_distance: self.slow_down_distance,
-            max_yaw_rate: self.max_yaw_rate,
-            rotate_in_place_angle: self.rotate_in_place_angle,
         }
     }
 }
@@ -182,24 +189,9 @@ impl NodeConfig for Config {
     }
     fn validate(&self) -> Result<(), Invalid> {
         require(
-            ["sfsmnn", "smc", "pid"].contains(&self.controller.as_str()),
-            "controller",
-            "must be sfsmnn, smc or pid",
-        )?;
-        require(
-            ["dynamic", "kinematic"].contains(&self.mode.as_str()),
-            "mode",
-            "must be dynamic or kinematic",
-        )?;
-        require(
             !self.pose_topic.is_empty(),
             "pose_topic",
             "must not be empty",
-        )?;
-        require(
-            ["odometry", "pose_with_covariance"].contains(&self.pose_type.as_str()),
-            "pose_type",
-            "must be odometry or pose_with_covariance",
         )?;
         for (name, v) in [
             ("feedback_timeout", self.feedback_timeout),
@@ -207,41 +199,6 @@ impl NodeConfig for Config {
             ("pose_jump", self.pose_jump),
         ] {
             require(v > 0.0 && v.is_finite(), name, "must be a positive number")?;
-        }
-        // The library's checks name the field; map them to our flat names.
-        let named = |e: multibot_control::ControlError| {
-            let text = e.to_string();
-            // The name mentioned first is the refused one ("min_speed: must be <= max_speed").
-            let param = Config::default_names()
-                .into_iter()
-                .filter_map(|n| text.find(n).map(|i| (i, n)))
-                .min()
-                .map(|(_, n)| n)
-                .unwrap_or("controller");
-            Invalid {
-                name: param.into(),
-                reason: text,
-            }
-        };
-        self.loops().validate().map_err(named)?;
-        self.follower().validate().map_err(named)?;
-        require(
-            ["dwa", "pure_pursuit"].contains(&self.local_planner.as_str()),
-            "local_planner",
-            "must be dwa or pure_pursuit",
-        )?;
-        require_namespace_names(&self.team, "team")?;
-        for (name, v) in [
-            ("laser_offset_x", self.laser_offset_x),
-            ("robot_radius", self.robot_radius),
-            ("carrot_distance", self.carrot_distance),
-            ("arrival_tolerance", self.arrival_tolerance),
-        ] {
-            require(
-                v.is_finite() && (v > 0.0 || name == "laser_offset_x"),
-                name,
-                "must be a positive number",
-            )?;
         }
         // Each section's own check names its field: prefix the section.
         let section = |prefix: &'static str| {
@@ -256,6 +213,30 @@ impl NodeConfig for Config {
                 },
             }
         };
+        // The loops' two node-level fields are flat: their checks name them as they are.
+        self.loops().validate().map_err(|e| match e {
+            multibot_control::ControlError::InvalidParameter { name, reason } => {
+                Invalid { name, reason }
+            }
+            e => Invalid {
+                name: "controller".into(),
+                reason: e.to_string(),
+            },
+        })?;
+        self.follower.validate().map_err(section("follower"))?;
+        require_namespace_names(&self.team, "team")?;
+        for (name, v) in [
+            ("laser_offset_x", self.laser_offset_x),
+            ("robot_radius", self.robot_radius),
+            ("carrot_distance", self.carrot_distance),
+            ("arrival_tolerance", self.arrival_tolerance),
+        ] {
+            require(
+                v.is_finite() && (v > 0.0 || name == "laser_offset_x"),
+                name,
+                "must be a positive number",
+            )?;
+        }
         let nav = self.navigator();
         nav.costmap.validate().map_err(section("costmap"))?;
         let mut planner = nav.planner.clone();
@@ -269,28 +250,28 @@ impl NodeConfig for Config {
         self.global_planner
             .validate()
             .map_err(section("global_planner"))?;
-        nav.validate().map_err(named)?;
+        // The navigator's own follower is built from flat and sectioned names.
+        nav.follower.validate().map_err(|e| match e {
+            multibot_control::ControlError::InvalidParameter { name, reason } => Invalid {
+                name: match name.as_str() {
+                    "lookahead" => "carrot_distance".into(),
+                    "goal_tolerance" => "arrival_tolerance".into(),
+                    "max_speed" | "min_speed" | "max_yaw_rate" => format!("planner.{name}"),
+                    other => format!("follower.{other}"),
+                },
+                reason,
+            },
+            e => Invalid {
+                name: "carrot_distance".into(),
+                reason: e.to_string(),
+            },
+        })?;
+        nav.validate().map_err(section("navigator"))?;
         Ok(())
     }
 
     fn array_kinds() -> Vec<(&'static str, ArrayKind)> {
         vec![("team", ArrayKind::String)]
-    }
-}
-
-impl Config {
-    fn default_names() -> Vec<&'static str> {
-        vec![
-            "effort_limit",
-            "max_reference_accel",
-            "lookahead",
-            "goal_tolerance",
-            "max_speed",
-            "min_speed",
-            "slow_down_distance",
-            "max_yaw_rate",
-            "rotate_in_place_angle",
-        ]
     }
 }
 

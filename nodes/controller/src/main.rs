@@ -44,7 +44,7 @@ use multibot_ros::{qos, Clock, RosNode, StampGate, Warnings};
 use nalgebra::Isometry2;
 use ros2_client::Publisher;
 
-use config::Config;
+use config::{Config, Mode, PoseType};
 use nav::{NavGlue, NavPublishers};
 
 /// Labels of the `tracking_error` entries.
@@ -486,7 +486,7 @@ impl Node {
                 // there, so the azimuth error sets the rate (the dynamic mode's azimuth loop
                 // does this on its own).
                 let err = multibot_control::wrap_angle(reference.azimuth - pose.theta);
-                let w_max = self.cfg.max_yaw_rate;
+                let w_max = self.cfg.follower.max_yaw_rate;
                 (0.0, (TURN_GAIN * err).clamp(-w_max, w_max))
             } else {
                 (reference.v, reference.yaw_rate)
@@ -591,7 +591,7 @@ fn twist(stamp: Time, v: f64, w: f64) -> TwistStamped {
 
 async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     let cfg = ros.config();
-    let dynamic = cfg.mode == "dynamic";
+    let dynamic = cfg.mode == Mode::Dynamic;
     let mut odom = ros.subscription::<Odometry>("odom", qos::reliable(10))?;
     let mut plan = ros.subscription::<Path>("plan", qos::latched())?;
     let mut goal = ros.subscription::<PoseStamped>("goal", qos::reliable(10))?;
@@ -602,12 +602,12 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         None
     };
     let separate_pose = cfg.pose_topic != "odom";
-    let mut pose_odom = if separate_pose && cfg.pose_type == "odometry" {
+    let mut pose_odom = if separate_pose && cfg.pose_type == PoseType::Odometry {
         Some(ros.subscription::<Odometry>(&cfg.pose_topic, qos::reliable(10))?)
     } else {
         None
     };
-    let mut pose_cov = if separate_pose && cfg.pose_type == "pose_with_covariance" {
+    let mut pose_cov = if separate_pose && cfg.pose_type == PoseType::PoseWithCovariance {
         Some(ros.subscription::<PoseWithCovarianceStamped>(&cfg.pose_topic, qos::reliable(10))?)
     } else {
         None
@@ -645,14 +645,14 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     };
     let mut node = Node {
         nav,
-        nav_reference: TeleopReference::new(cfg.max_yaw_rate.max(0.5))?,
+        nav_reference: TeleopReference::new(cfg.follower.max_yaw_rate.max(0.5))?,
         nav_cmd: None,
         now: 0.0,
         clock: ros.clock(),
         odom_stamps: StampGate::default(),
         loops: WheelTorqueLoop::new(cfg.loops())?,
-        follower: PathFollower::new(cfg.follower())?,
-        teleop: TeleopReference::new(cfg.max_yaw_rate.max(0.5))?,
+        follower: PathFollower::new(cfg.follower.clone())?,
+        teleop: TeleopReference::new(cfg.follower.max_yaw_rate.max(0.5))?,
         teleop_cmd: None,
         pose: None,
         last_update: None,
@@ -675,7 +675,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     };
     log::info!(
         "{} control, {} mode, pose from '{}', {}",
-        node.cfg.kind().name(),
+        node.cfg.controller.name(),
         node.cfg.mode,
         node.cfg.pose_topic,
         if nav_on {

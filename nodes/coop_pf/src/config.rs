@@ -17,7 +17,7 @@ pub struct Config {
     /// geometry_msgs/PoseWithCovarianceStamped, map frame).
     pub high_level_pose_topic: String,
     /// `pdpso` (the paper's PDPSO-PF), `pso` (PSO-PF) or `pf` (plain particle filter).
-    pub algorithm: String,
+    pub algorithm: Algorithm,
     /// Particles per low-level robot.
     pub particles: i64,
     /// Optional priors of the low-level robots (parallel to `low_level`; empty: none, the
@@ -52,7 +52,7 @@ impl Default for Config {
             low_level: vec!["robot2".into()],
             high_level: vec!["robot1".into()],
             high_level_pose_topic: "rtls/pose".into(),
-            algorithm: "pdpso".into(),
+            algorithm: Algorithm::PdpsoPf,
             particles: t.filter.particles as i64,
             initial_x: Vec::new(),
             initial_y: Vec::new(),
@@ -70,19 +70,10 @@ impl Default for Config {
 }
 
 impl Config {
-    /// The filter algorithm.
-    pub fn algorithm(&self) -> Algorithm {
-        match self.algorithm.as_str() {
-            "pf" => Algorithm::Pf,
-            "pso" => Algorithm::PsoPf,
-            _ => Algorithm::PdpsoPf,
-        }
-    }
-
     /// The team's configuration.
     pub fn team(&self) -> TeamConfig {
         TeamConfig {
-            filter: FilterConfig::with(self.algorithm(), self.particles.max(1) as usize),
+            filter: FilterConfig::with(self.algorithm, self.particles.max(1) as usize),
             max_pose_age: self.max_pose_age,
             ..TeamConfig::default()
         }
@@ -100,11 +91,6 @@ impl NodeConfig for Config {
         RunTime::All
     }
     fn validate(&self) -> Result<(), Invalid> {
-        require(
-            ["pdpso", "pso", "pf"].contains(&self.algorithm.as_str()),
-            "algorithm",
-            "must be pdpso, pso or pf",
-        )?;
         require(
             (1..=100_000).contains(&self.particles),
             "particles",

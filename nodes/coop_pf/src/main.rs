@@ -435,7 +435,7 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
     node.sync_robots(&mut ros)?;
     log::info!(
         "{} with {} particles: low-level {:?}, high-level {:?}",
-        node.cfg.algorithm().name(),
+        node.cfg.algorithm.name(),
         node.cfg.particles,
         node.cfg.low_level,
         node.cfg.high_level

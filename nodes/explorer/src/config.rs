@@ -6,6 +6,16 @@ use multibot_explore::{
 use multibot_ros::{require, require_namespace_names, ArrayKind, Invalid, NodeConfig};
 use serde::{Deserialize, Serialize};
 
+/// Whose goals a robot plans around (`goal_priority`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GoalPriority {
+    /// Every teammate's.
+    All,
+    /// Those of the teammates before it in the team's order (robot names).
+    Above,
+}
+
 /// Explorer node configuration; planner and executive defaults are those of
 /// `multibot-explore` (documented there).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -32,7 +42,7 @@ pub struct Config {
     /// one's goal makes the other switch, whose new goal makes the first switch back, every
     /// planning cycle. `above` breaks the loop (the first robot plans on the map alone, the
     /// next around its goal, ...). The region division by positions uses every teammate.
-    pub goal_priority: String,
+    pub goal_priority: GoalPriority,
     /// The teammates' pose topic under their namespace (PoseWithCovarianceStamped in the map
     /// frame); `slam/pose`.
     pub team_pose_topic: String,
@@ -83,7 +93,7 @@ impl Default for Config {
             covariance: "full".into(),
             map_frame: "map".into(),
             team: vec![],
-            goal_priority: "all".into(),
+            goal_priority: GoalPriority::All,
             team_pose_topic: "slam/pose".into(),
             team_pose_timeout: 5.0,
             team_radius: e.team_radius,
@@ -169,11 +179,6 @@ impl NodeConfig for Config {
         self.utility()?;
         require(!self.map_frame.is_empty(), "map_frame", "must not be empty")?;
         require_namespace_names(&self.team, "team")?;
-        require(
-            matches!(self.goal_priority.as_str(), "all" | "above"),
-            "goal_priority",
-            "must be 'all' or 'above'",
-        )?;
         require(
             !self.team_pose_topic.is_empty() && !self.team_pose_topic.starts_with('/'),
             "team_pose_topic",

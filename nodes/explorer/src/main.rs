@@ -32,7 +32,7 @@ use multibot_ros::PublishOrWarn;
 use multibot_ros::{qos, Clock, RosNode, StampGate, Warnings};
 use ros2_client::Publisher;
 
-use config::Config;
+use config::{Config, GoalPriority};
 
 /// A status is republished at least this often (wall time), so late subscribers and
 /// dashboards see the state even when nothing happens.
@@ -260,7 +260,7 @@ impl Node {
 
     fn cycle(&mut self, t: f64, robot: &RobotEstimate) {
         let grid = self.grid.take().expect("cycle needs a map");
-        let teammates = planned_around(&self.teammates, &self.name, &self.cfg.goal_priority);
+        let teammates = planned_around(&self.teammates, &self.name, self.cfg.goal_priority);
         let positions = self.team_positions(t);
         let started = Instant::now();
         let result = tokio::task::block_in_place(|| {
@@ -473,11 +473,11 @@ impl Node {
 fn planned_around(
     goals: &BTreeMap<String, (f64, f64)>,
     me: &str,
-    priority: &str,
+    priority: GoalPriority,
 ) -> Vec<(f64, f64)> {
     goals
         .iter()
-        .filter(|(name, _)| priority != "above" || name.as_str() < me)
+        .filter(|(name, _)| priority == GoalPriority::All || name.as_str() < me)
         .map(|(_, &g)| g)
         .collect()
 }
@@ -560,11 +560,17 @@ mod goal_priority_tests {
             .map(|(n, g)| (n.to_string(), g))
             .collect();
         assert_eq!(
-            planned_around(&goals, "robot2", "all"),
+            planned_around(&goals, "robot2", GoalPriority::All),
             vec![(1.0, 0.0), (3.0, 0.0)]
         );
-        assert_eq!(planned_around(&goals, "robot2", "above"), vec![(1.0, 0.0)]);
-        assert_eq!(planned_around(&goals, "robot4", "above").len(), 2);
-        assert!(planned_around(&goals, "robot0", "above").is_empty());
+        assert_eq!(
+            planned_around(&goals, "robot2", GoalPriority::Above),
+            vec![(1.0, 0.0)]
+        );
+        assert_eq!(
+            planned_around(&goals, "robot4", GoalPriority::Above).len(),
+            2
+        );
+        assert!(planned_around(&goals, "robot0", GoalPriority::Above).is_empty());
     }
 }

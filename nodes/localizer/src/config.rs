@@ -4,13 +4,35 @@ use multibot_localizer::LocalizerConfig;
 use multibot_ros::{require, ArrayKind, Invalid, NodeConfig, RunTime};
 use serde::{Deserialize, Serialize};
 
+/// Which estimate is the robot's `map -> odom` on /tf (`tf_authority`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TfAuthority {
+    /// The recursive total least squares estimate.
+    Rtls,
+    /// The Kalman filter's.
+    Kf,
+    /// Neither: another node publishes it.
+    None,
+}
+
+impl std::fmt::Display for TfAuthority {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            TfAuthority::Rtls => "rtls",
+            TfAuthority::Kf => "kf",
+            TfAuthority::None => "none",
+        })
+    }
+}
+
 /// Localizer node configuration. Estimator defaults are those of [`LocalizerConfig`].
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Config {
     /// Which estimate is published as `map -> odom` on /tf: `rtls`, `kf` or `none` (another
     /// node is the authority). Only one node per robot may publish it.
-    pub tf_authority: String,
+    pub tf_authority: TfAuthority,
     /// The map frame.
     pub map_frame: String,
     /// Pose and tf publishing rate (Hz); between bearings the pose follows the odometry.
@@ -54,7 +76,7 @@ impl Default for Config {
     fn default() -> Self {
         let l = LocalizerConfig::default();
         Config {
-            tf_authority: "rtls".into(),
+            tf_authority: TfAuthority::Rtls,
             map_frame: "map".into(),
             publish_rate: 10.0,
             landmark_ids: Vec::new(),
@@ -113,11 +135,6 @@ impl NodeConfig for Config {
         RunTime::All
     }
     fn validate(&self) -> Result<(), Invalid> {
-        require(
-            ["rtls", "kf", "none"].contains(&self.tf_authority.as_str()),
-            "tf_authority",
-            "must be rtls, kf or none",
-        )?;
         require(!self.map_frame.is_empty(), "map_frame", "must not be empty")?;
         require(
             self.publish_rate > 0.0 && self.publish_rate <= 1000.0,

@@ -25,7 +25,7 @@ use multibot_ros::{qos, Clock, RosNode, StampGate, Warnings};
 use nalgebra::{Isometry2, Vector2};
 use ros2_client::Publisher;
 
-use config::Config;
+use config::{Config, TfAuthority};
 
 struct Node {
     cfg: Config,
@@ -261,10 +261,10 @@ impl Node {
         if let Some(e) = &kf {
             self.kf.publish_or_warn("kf/pose", msg(e));
         }
-        let authority = match self.cfg.tf_authority.as_str() {
-            "rtls" => rtls.as_ref(),
-            "kf" => kf.as_ref(),
-            _ => None,
+        let authority = match self.cfg.tf_authority {
+            TfAuthority::Rtls => rtls.as_ref(),
+            TfAuthority::Kf => kf.as_ref(),
+            TfAuthority::None => None,
         };
         if let Some(e) = authority.filter(|e| !e.degenerate || e.rows > 0) {
             self.tf.send(vec![transform_stamped(

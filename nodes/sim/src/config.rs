@@ -5,6 +5,16 @@
 use multibot_ros::{require, require_namespace_names, ArrayKind, Invalid, NodeConfig};
 use serde::{Deserialize, Serialize};
 
+/// The landmark camera's angle error (`bearing_noise`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BearingNoise {
+    /// Uniform in +- `bearing_error_deg` (the RTLS paper's).
+    Uniform,
+    /// Gaussian of standard deviation `bearing_error_deg`.
+    Gaussian,
+}
+
 /// Simulator node configuration (every field is a ROS parameter).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -92,7 +102,7 @@ pub struct Config {
     /// Laser: Gaussian range noise (m); 0.01.
     pub laser_noise_stddev: f64,
     /// Landmark camera: `uniform` (+- bearing_error_deg) or `gaussian` (stddev bearing_error_deg).
-    pub bearing_noise: String,
+    pub bearing_noise: BearingNoise,
     /// Landmark camera: angle error (deg); 2.
     pub bearing_error_deg: f64,
     /// Landmark camera: field of view (deg); 360 = omnidirectional.
@@ -145,7 +155,7 @@ impl Default for Config {
             laser_fov_deg: 270.0,
             laser_range: 10.0,
             laser_noise_stddev: 0.01,
-            bearing_noise: "uniform".into(),
+            bearing_noise: BearingNoise::Uniform,
             bearing_error_deg: 2.0,
             bearing_fov_deg: 360.0,
             bearing_axis_deg: 0.0,

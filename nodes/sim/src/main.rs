@@ -118,7 +118,7 @@ fn robot_configs(cfg: &Config, world: &World) -> anyhow::Result<Vec<RobotConfig>
                 axis: cfg.bearing_axis_deg.to_radians(),
                 fov: cfg.bearing_fov_deg.to_radians(),
                 max_range: cfg.bearing_range,
-                noise: if cfg.bearing_noise == "gaussian" {
+                noise: if cfg.bearing_noise == config::BearingNoise::Gaussian {
                     AngleNoise::Gaussian { stddev: err }
                 } else {
                     AngleNoise::Uniform { half_width: err }
