@@ -13,7 +13,11 @@ def test_name_namespace_topics_and_types(ros):
     ros.start("multibot_msg_probe", "--ros-args", "-r", "__ns:=/robot1", "-p", "sample_period:=0.0")
     ros.wait_node("msg_probe", "/robot1")
     n = ros.node
-    pubs = ros.wait_for(lambda: (lambda d: d if len(d) > 40 else None)(
+    # Discovery brings the writers in one by one: wait for every one asserted below (a
+    # count alone passed with GameState's still missing under load).
+    expected = ["/robot1/probe/echo/geometry_msgs_PoseStamped", "/robot1/probe/echo/multibot_msgs_GameState",
+                "/robot1/probe/echo/tf2_msgs_TFMessage", "/rosout", "/parameter_events"]
+    pubs = ros.wait_for(lambda: (lambda d: d if len(d) > 40 and all(k in d for k in expected) else None)(
         by_node(ros, n.get_publisher_names_and_types_by_node, "msg_probe", "/robot1")), what="publishers")
     assert pubs["/robot1/probe/echo/geometry_msgs_PoseStamped"] == ["geometry_msgs/msg/PoseStamped"]
     assert pubs["/robot1/probe/echo/multibot_msgs_GameState"] == ["multibot_msgs/msg/GameState"]

@@ -566,8 +566,7 @@ class Team:
                               ("slam", PoseWithCovarianceStamped, "/robot1/slam/pose"),
                               ("coop", PoseWithCovarianceStamped, "/robot2/coop/pose"),
                               ("cmd", TwistStamped, "/robot2/cmd_vel")]:
-            ros.node.create_subscription(t, topic, lambda m, key=key: self.heard[key].append((stamp(m.header), m)),
-                                         RELIABLE)
+            ros.node.create_subscription(t, topic, lambda m, key=key: self._record(key, m), RELIABLE)
         ros.node.create_subscription(OccupancyGrid, "/robot1/map", lambda m: self.heard["map"].append((stamp(m.header), m)),
                                      LATCHED)
         self.plan = ros.node.create_publisher(Path, "/robot2/plan", LATCHED)
@@ -580,6 +579,17 @@ class Team:
             p.pose.position.x, p.pose.position.y, p.pose.orientation.w = x, y, 1.0
             m.poses.append(p)
         self.plan.publish(m)
+
+    def _record(self, key, m):
+        t = stamp(m.header)
+        h = self.heard[key]
+        # A test injects bad stamps (0, an hour ahead) on /robot2/ground_truth too: those are
+        # its own messages, not the simulator's clock, and would make now() jump an hour and
+        # the nearest-stamp search of error() meet an unsorted list. (A restarted simulator
+        # starts again near 0, after the test cleared what it had heard.)
+        if key.startswith("truth") and h and (t > h[-1][0] + 60.0 or (t == 0.0 and h[-1][0] > 1.0)):
+            return
+        h.append((t, m))
 
     def now(self):
         """The latest sim time heard."""

@@ -143,9 +143,12 @@ def test_mapping_a_loop_in_the_office(ros, tmp_path):
     # lacks the last loop closure's correction: the end of the loop drawn twice.
     newest = stamp(graphs[-1].header)
     ros.wait_for(lambda: stamp(maps[-1].header) >= newest, timeout=30, what="a map rendered with the last graph")
-    t = stamp(est[-1].header)
+    # The last estimate whose stamp the truth and the odometry have (three topics: the
+    # estimate can arrive before the ground truth of its instant).
+    last = next(m for m in reversed(est) if stamp(m.header) in truth and stamp(m.header) in odom)
+    t = stamp(last.header)
     g = truth[t]
-    e = est[-1].pose.pose.position
+    e = last.pose.pose.position
     o = odom[t]
     slam_err = math.hypot(e.x - g.x, e.y - g.y)
     odom_err = math.hypot(START[0] + o.x - g.x, START[1] + o.y - g.y)  # start yaw 0
