@@ -42,6 +42,9 @@ pub struct PdpsoConfig {
     /// Largest swarm (particles); 60: bounds the cost (at most 4 x 60 = 240 fitness
     /// evaluations per iteration at the defaults).
     pub max_swarm_size: usize,
+    /// The population-density step (c); true. False keeps the starting split for every
+    /// iteration (a multi-swarm PSO: the ablation of the paper's mechanism, all else equal).
+    pub population_dynamics: bool,
 }
 
 impl Default for PdpsoConfig {
@@ -53,6 +56,7 @@ impl Default for PdpsoConfig {
             capacity: None,
             min_swarm_size: 5,
             max_swarm_size: 60,
+            population_dynamics: true,
         }
     }
 }
@@ -195,23 +199,25 @@ pub fn run<R: Rng + ?Sized>(
             Some((_, f)) if f < pso_cfg.stop_fitness => {}
             _ => break,
         }
-        // (c) population step.
-        let sizes: Vec<usize> = swarms.iter().map(Vec::len).collect();
-        let fit: Vec<f64> = swarms
-            .iter()
-            .map(|s| s.iter().map(|m| m.fitness).sum::<f64>() / s.len().max(1) as f64)
-            .collect();
-        let targets = next_sizes(&sizes, &fit, k, cfg);
-        for (s, target) in swarms.iter_mut().zip(targets) {
-            if target > s.len() {
-                report.evaluations += target - s.len();
-                for _ in s.len()..target {
-                    let p = prior.sample(rng);
-                    s.push(Member::new(p, mean_weight, obs, pso_cfg.c3));
+        // (c) population step (skipped by the ablation: the starting split stays).
+        if cfg.population_dynamics {
+            let sizes: Vec<usize> = swarms.iter().map(Vec::len).collect();
+            let fit: Vec<f64> = swarms
+                .iter()
+                .map(|s| s.iter().map(|m| m.fitness).sum::<f64>() / s.len().max(1) as f64)
+                .collect();
+            let targets = next_sizes(&sizes, &fit, k, cfg);
+            for (s, target) in swarms.iter_mut().zip(targets) {
+                if target > s.len() {
+                    report.evaluations += target - s.len();
+                    for _ in s.len()..target {
+                        let p = prior.sample(rng);
+                        s.push(Member::new(p, mean_weight, obs, pso_cfg.c3));
+                    }
+                } else if target < s.len() {
+                    s.sort_by(|x, y| y.best_fitness.total_cmp(&x.best_fitness));
+                    s.truncate(target);
                 }
-            } else if target < s.len() {
-                s.sort_by(|x, y| y.best_fitness.total_cmp(&x.best_fitness));
-                s.truncate(target);
             }
         }
         report.sizes.push(swarms.iter().map(Vec::len).collect());
@@ -313,6 +319,46 @@ mod tests {
         assert!(sizes.windows(2).all(|w| w[1] >= w[0]), "{sizes:?}");
         assert_eq!(*sizes.last().unwrap(), 40, "{sizes:?}");
         assert_eq!(sizes[1], 14); // 10 + ceil(0.5 * 10 * 30 / 40) = 10 + ceil(3.75)
+    }
+
+    #[test]
+    fn without_the_population_step_the_split_stays_and_the_swarms_still_move() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let o = obs();
+        let cfg = PdpsoConfig {
+            population_dynamics: false,
+            ..Default::default()
+        };
+        let pso_cfg = PsoConfig {
+            max_iterations: 8,
+            stop_fitness: 2.0,
+            ..Default::default()
+        };
+        let (mut m, prior) = cloud(40, &o, &mut rng);
+        let before: f64 = m.iter().map(|x| x.fitness).sum();
+        let r = run(&mut m, &prior, 40, &cfg, &pso_cfg, &o, &mut rng);
+        assert_eq!(r.iterations, 8);
+        assert!(r.sizes.iter().all(|s| s == &vec![10; 4]), "{:?}", r.sizes);
+        // One evaluation per particle at the start and per particle and iteration.
+        assert_eq!(r.evaluations, 40 * 9);
+        assert_eq!(m.len(), 40);
+        let after: f64 = m.iter().map(|x| x.fitness).sum();
+        assert!(
+            after > before,
+            "swarms settle at personal bests: {before} -> {after}"
+        );
+        // With the step on, the same start changes the split.
+        let (mut m2, prior2) = cloud(40, &o, &mut ChaCha8Rng::seed_from_u64(3));
+        let on = run(
+            &mut m2,
+            &prior2,
+            40,
+            &PdpsoConfig::default(),
+            &pso_cfg,
+            &o,
+            &mut rng,
+        );
+        assert!(on.sizes.iter().any(|s| s != &vec![10; 4]), "{:?}", on.sizes);
     }
 
     #[test]
