@@ -2,8 +2,18 @@
 //! plus small noise, with that covariance), R2 and R3 low-level with odometry only; R1
 //! measures range and bearing of R2 and R3. Motions: (i) uniform linear, heading 0; (ii)
 //! broken line (heading switching between +30 and -30 degrees). PF, PSO-PF and PDPSO-PF
-//! run side by side on the same recorded data; position MSE per robot, error per time
-//! step, cost per step, and a comparison at equal compute time.
+//! run side by side on the same recorded data; position MSE per robot with a 95 % interval
+//! over the seeds, error per time step, cost per step (swarm iterations and fitness
+//! evaluations per update), and a comparison at equal compute time.
+//!
+//! Two configurations of the swarm filters: "paper" (eq. 18's weights `w p(z | x)` at the
+//! moved positions, and the swarm runs its full `max_iterations` every update: no early
+//! stop, the paper gives none) and "ours" (prior-corrected weights and the 0.6 fitness stop,
+//! the library default). The ablation switches PDPSO's population-density step off (a
+//! multi-swarm PSO with the starting split), everything else equal; "eq. 18, stop 0.6" rows
+//! take the paper's weights with our early stop, to tell which choice moves the result.
+//! `--out DIR` writes the
+//! tables as coop_pf.md and coop_pf.json.
 
 use std::time::Instant;
 
@@ -49,6 +59,9 @@ struct Args {
     /// Skip the equal-compute-time comparison.
     #[arg(long)]
     no_equal_time: bool,
+    /// Write the tables as DIR/coop_pf.md and DIR/coop_pf.json.
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
 }
 
 /// Sim integration step (s).
@@ -181,6 +194,7 @@ fn record(motion: Motion, seed: u64, args: &Args) -> Result<Run> {
 struct Result1 {
     sq: Vec<Vec<f64>>,
     seconds: f64,
+    iterations: usize,
     evaluations: usize,
     updates: usize,
     reinits: usize,
@@ -191,6 +205,7 @@ fn run_filter(run: &Run, cfg: &FilterConfig, seed: u64) -> Result<Result1> {
     let mut out = Result1 {
         sq: Vec::new(),
         seconds: 0.0,
+        iterations: 0,
         evaluations: 0,
         updates: 0,
         reinits: 0,
@@ -205,6 +220,7 @@ fn run_filter(run: &Run, cfg: &FilterConfig, seed: u64) -> Result<Result1> {
             if let Some(o) = &fr.observation {
                 let r = f.update(o, &mut rng)?;
                 out.evaluations += r.evaluations;
+                out.iterations += r.iterations;
                 out.updates += 1;
                 out.reinits += (r.outcome == multibot_coop_pf::Outcome::Reinitialised) as usize;
             }
@@ -229,6 +245,7 @@ struct Totals {
     sq: Vec<Vec<f64>>,
     seconds: f64,
     steps: usize,
+    iterations: usize,
     evaluations: usize,
     updates: usize,
     reinits: usize,
@@ -245,6 +262,27 @@ impl Totals {
     fn step_time(&self) -> f64 {
         self.seconds / self.steps as f64
     }
+    /// Mean and half-width of the 95 % interval of the per-run MSE (normal approximation).
+    fn mse_interval(&self) -> (f64, f64) {
+        let n = self.per_run.len() as f64;
+        let m = self.per_run.iter().sum::<f64>() / n;
+        let v = self.per_run.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+        (m, 1.96 * (v / n).sqrt())
+    }
+    fn per_update(&self, count: usize) -> f64 {
+        count as f64 / self.updates.max(1) as f64
+    }
+    fn json(&self) -> serde_json::Value {
+        let (m, ci) = self.mse_interval();
+        serde_json::json!({
+            "filter": self.name, "particles": self.particles,
+            "mse_r2": self.mse(0), "mse_r3": self.mse(1), "mse_mean": m, "mse_ci95": ci,
+            "step_us": self.step_time() * 1e6,
+            "iterations_per_update": self.per_update(self.iterations),
+            "evaluations_per_update": self.per_update(self.evaluations),
+            "reinits": self.reinits, "runs": self.runs,
+        })
+    }
 }
 
 fn evaluate(runs: &[Run], variants: &[Variant], base_seed: u64) -> Result<Vec<Totals>> {
@@ -256,6 +294,7 @@ fn evaluate(runs: &[Run], variants: &[Variant], base_seed: u64) -> Result<Vec<To
             sq: vec![vec![0.0; runs[0].frames[0].len()]; runs[0].frames.len()],
             seconds: 0.0,
             steps: 0,
+            iterations: 0,
             evaluations: 0,
             updates: 0,
             reinits: 0,
@@ -275,6 +314,7 @@ fn evaluate(runs: &[Run], variants: &[Variant], base_seed: u64) -> Result<Vec<To
             t.seconds += r.seconds;
             t.steps += run.frames[0].len();
             t.evaluations += r.evaluations;
+            t.iterations += r.iterations;
             t.updates += r.updates;
             t.reinits += r.reinits;
         }
@@ -283,25 +323,66 @@ fn evaluate(runs: &[Run], variants: &[Variant], base_seed: u64) -> Result<Vec<To
     Ok(all)
 }
 
-fn print_tables(title: &str, totals: &[Totals], runs: &[Run], marks: &[usize]) {
+/// The table of one comparison, printed and as markdown lines.
+fn print_tables(
+    title: &str,
+    totals: &[Totals],
+    runs: &[Run],
+    marks: &[usize],
+    md: &mut Vec<String>,
+) {
     println!("\n## {title}");
     println!(
-        "{:<22} {:>5} {:>11} {:>11} {:>11} {:>12} {:>9} {:>8}",
-        "filter", "N", "MSE R2 m^2", "MSE R3 m^2", "MSE mean", "step us", "x PF time", "reinit"
+        "{:<30} {:>5} {:>10} {:>10} {:>19} {:>9} {:>8} {:>6} {:>9} {:>6}",
+        "filter",
+        "N",
+        "MSE R2",
+        "MSE R3",
+        "MSE mean +- 95 %",
+        "step us",
+        "x PF",
+        "it/upd",
+        "eval/upd",
+        "reinit"
     );
+    md.push(format!("\n### {title}\n"));
+    md.push(
+        "| filter | N | MSE R2 (m^2) | MSE R3 (m^2) | MSE per run, mean +- 95 % | step (us) | x PF time | iterations / update | evaluations / update | reinits |"
+            .into(),
+    );
+    md.push("|---|---|---|---|---|---|---|---|---|---|".into());
     let base = totals[0].step_time();
     for t in totals {
+        let (m, ci) = t.mse_interval();
+        let (it, ev) = (t.per_update(t.iterations), t.per_update(t.evaluations));
         println!(
-            "{:<22} {:>5} {:>11.5} {:>11.5} {:>11.5} {:>12.1} {:>9.2} {:>8}",
+            "{:<30} {:>5} {:>10.5} {:>10.5} {:>10.5} +- {:<6.5} {:>9.1} {:>8.2} {:>6.2} {:>9.1} {:>6}",
             t.name,
             t.particles,
             t.mse(0),
             t.mse(1),
-            0.5 * (t.mse(0) + t.mse(1)),
+            m,
+            ci,
             t.step_time() * 1e6,
             t.step_time() / base,
+            it,
+            ev,
             t.reinits
         );
+        md.push(format!(
+            "| {} | {} | {:.5} | {:.5} | {:.5} +- {:.5} | {:.1} | {:.2} | {:.2} | {:.1} | {} |",
+            t.name,
+            t.particles,
+            t.mse(0),
+            t.mse(1),
+            m,
+            ci,
+            t.step_time() * 1e6,
+            t.step_time() / base,
+            it,
+            ev,
+            t.reinits
+        ));
     }
     // Odometry only, for scale.
     let mut odo = [0.0; 2];
@@ -381,18 +462,52 @@ fn paired(a: &Totals, b: &Totals) -> (f64, f64) {
     (m, (v / n).sqrt())
 }
 
-fn print_paired(t: &[Totals]) {
-    for (a, b) in [(2, 1), (1, 0), (2, 0)] {
+/// Paired differences of per-run MSE, `a - b` for each (a, b) of `pairs` (indices).
+fn print_paired(
+    t: &[Totals],
+    pairs: &[(usize, usize)],
+    md: &mut Vec<String>,
+    json: &mut Vec<serde_json::Value>,
+) {
+    md.push(String::new());
+    for &(a, b) in pairs {
         let (m, se) = paired(&t[a], &t[b]);
-        println!(
-            "  MSE({}) - MSE({}) per seed: {:+.5} +- {:.5} m^2 (mean +- s.e., {:.1} s.e.)",
+        let line = format!(
+            "MSE({}) - MSE({}) per seed: {:+.5} +- {:.5} m^2 (mean +- 95 %, {:.1} s.e.)",
             t[a].name,
             t[b].name,
             m,
-            se,
+            1.96 * se,
             m / se.max(1e-300)
         );
+        println!("  {line}");
+        md.push(format!("- {line}"));
+        json.push(
+            serde_json::json!({"a": t[a].name, "b": t[b].name, "mean": m, "ci95": 1.96 * se}),
+        );
     }
+}
+
+/// A swarm filter in the paper's configuration: eq. 18's weights, the full iteration count
+/// every update (no early stop: the paper gives none) unless the CLI sets one.
+fn paper(args: &Args, algorithm: Algorithm, n: usize) -> FilterConfig {
+    let mut c = config(args, algorithm, n);
+    c.pso.weighting = PsoWeighting::Likelihood;
+    c.pso.stop_fitness = args.stop_fitness.unwrap_or(f64::INFINITY);
+    c
+}
+
+/// The library's default early stop (unless the CLI sets one).
+fn stop_early(args: &Args, mut c: FilterConfig) -> FilterConfig {
+    c.pso.stop_fitness = args
+        .stop_fitness
+        .unwrap_or(FilterConfig::default().pso.stop_fitness);
+    c
+}
+
+fn without_density(mut c: FilterConfig) -> FilterConfig {
+    c.pdpso.population_dynamics = false;
+    c
 }
 
 fn main() -> Result<()> {
@@ -402,43 +517,70 @@ fn main() -> Result<()> {
         "need seeds, steps >= 1 and particles >= 2"
     );
     let n = args.particles;
-    let pso_paper = {
-        let mut c = config(&args, Algorithm::PsoPf, n);
-        c.pso.weighting = PsoWeighting::Likelihood;
-        c
+    let v = |name: &str, cfg: FilterConfig| Variant {
+        name: name.into(),
+        cfg,
     };
-    let pd_paper = {
-        let mut c = config(&args, Algorithm::PdpsoPf, n);
-        c.pso.weighting = PsoWeighting::Likelihood;
-        c
-    };
+    // Indices: 0 PF; 1, 2, 3 the paper's PSO-PF, PDPSO-PF, PDPSO-PF without the density
+    // step; 4, 5, 6 the same in our configuration.
     let variants = vec![
-        Variant {
-            name: "PF".into(),
-            cfg: config(&args, Algorithm::Pf, n),
-        },
-        Variant {
-            name: "PSO-PF".into(),
-            cfg: config(&args, Algorithm::PsoPf, n),
-        },
-        Variant {
-            name: "PDPSO-PF".into(),
-            cfg: config(&args, Algorithm::PdpsoPf, n),
-        },
-        Variant {
-            name: "PSO-PF (paper w)".into(),
-            cfg: pso_paper,
-        },
-        Variant {
-            name: "PDPSO-PF (paper w)".into(),
-            cfg: pd_paper,
-        },
+        v("PF", config(&args, Algorithm::Pf, n)),
+        v("PSO-PF (paper)", paper(&args, Algorithm::PsoPf, n)),
+        v("PDPSO-PF (paper)", paper(&args, Algorithm::PdpsoPf, n)),
+        v(
+            "PDPSO-PF (paper, no density)",
+            without_density(paper(&args, Algorithm::PdpsoPf, n)),
+        ),
+        v("PSO-PF (ours)", config(&args, Algorithm::PsoPf, n)),
+        v("PDPSO-PF (ours)", config(&args, Algorithm::PdpsoPf, n)),
+        v(
+            "PDPSO-PF (ours, no density)",
+            without_density(config(&args, Algorithm::PdpsoPf, n)),
+        ),
+        // 7, 8: eq. 18's weights with our early stop (the swarm then runs about 0.1
+        // iteration per update): which of the two choices moves the result.
+        v(
+            "PSO-PF (eq. 18, stop 0.6)",
+            stop_early(&args, paper(&args, Algorithm::PsoPf, n)),
+        ),
+        v(
+            "PDPSO-PF (eq. 18, stop 0.6)",
+            stop_early(&args, paper(&args, Algorithm::PdpsoPf, n)),
+        ),
     ];
-    println!(
+    let pairs = [
+        (2, 1),
+        (1, 0),
+        (2, 0),
+        (2, 3),
+        (5, 4),
+        (4, 0),
+        (5, 0),
+        (5, 6),
+        (8, 7),
+        (7, 0),
+    ];
+    let header = format!(
         "coop_pf_bench: lab 5 m x 5 m, R1 high-level (truth + N(0, 1 cm, 0.5 deg)), R2/R3 low-level; \
          {} seeds from {}, {} steps of {} s, N = {n}; prior sd 0.3 m / 10 deg; odometry: sim default",
         args.seeds, args.seed, args.steps, args.step_time
     );
+    println!("{header}");
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|c| {
+            c.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, v)| v.trim().to_string())
+        })
+        .unwrap_or_else(|| "?".into());
+    let mut md = vec![
+        "# coop_pf_bench".to_string(),
+        String::new(),
+        format!("{header}. CPU: {cpu}."),
+    ];
+    let mut sections = Vec::new();
     let mut marks: Vec<usize> = [1, 2, 3, 5, 10, 20, 40, 60, 80, 120, 160]
         .into_iter()
         .filter(|&m| m <= args.steps)
@@ -447,6 +589,10 @@ fn main() -> Result<()> {
         marks.push(args.steps);
     }
     let wall = Instant::now();
+    let order = |t: &[Totals], pso: usize, pd: usize| {
+        let m = |i: usize| t[i].mse(0) + t[i].mse(1);
+        m(pd) < m(pso) && m(pso) < m(0)
+    };
     for (motion, title) in [
         (Motion::Linear, "(i) uniform linear motion"),
         (Motion::BrokenLine, "(ii) broken-line motion"),
@@ -455,96 +601,94 @@ fn main() -> Result<()> {
             .map(|s| record(motion, args.seed + s, &args))
             .collect::<Result<_>>()?;
         let totals = evaluate(&runs, &variants, args.seed)?;
-        print_tables(
-            &format!("{title}: equal particle count"),
-            &totals,
-            &runs,
-            &marks,
+        let section = format!("{title}: equal particle count");
+        print_tables(&section, &totals, &runs, &marks, &mut md);
+        let verdict = format!(
+            "paper's order PDPSO-PF < PSO-PF < PF reproduced: paper configuration {}, ours {}",
+            if order(&totals, 1, 2) { "yes" } else { "no" },
+            if order(&totals, 4, 5) { "yes" } else { "no" }
         );
-        let order = |t: &[Totals]| {
-            let m: Vec<f64> = t.iter().take(3).map(|x| x.mse(0) + x.mse(1)).collect();
-            m[2] < m[1] && m[1] < m[0]
-        };
-        println!(
-            "paper's order PDPSO-PF < PSO-PF < PF reproduced: {}",
-            if order(&totals) { "yes" } else { "no" }
-        );
-        print_paired(&totals);
+        println!("{verdict}");
+        md.push(String::new());
+        md.push(verdict);
+        let mut diffs = Vec::new();
+        print_paired(&totals, &pairs, &mut md, &mut diffs);
+        sections.push(serde_json::json!({
+            "section": section,
+            "filters": totals.iter().map(Totals::json).collect::<Vec<_>>(),
+            "paired": diffs,
+        }));
         let pf = &totals[0];
-        let evals_per_s = |t: &Totals| t.evaluations as f64 / t.seconds;
         println!(
-            "throughput: PF {:.2e} particle updates/s; PSO-PF {:.2e} fitness evals/s, {:.0} evals/update; \
-             PDPSO-PF {:.2e} evals/s, {:.0} evals/update",
+            "throughput: PF {:.2e} particle updates/s; swarm filters (fitness evaluations/s): {}",
             (pf.particles * pf.updates) as f64 / pf.seconds,
-            evals_per_s(&totals[1]),
-            totals[1].evaluations as f64 / totals[1].updates as f64,
-            evals_per_s(&totals[2]),
-            totals[2].evaluations as f64 / totals[2].updates as f64,
+            totals[1..]
+                .iter()
+                .map(|t| format!("{} {:.2e}", t.name, t.evaluations as f64 / t.seconds))
+                .collect::<Vec<_>>()
+                .join(", ")
         );
         if args.no_equal_time {
             continue;
         }
         // Equal compute time: scale PF's and PSO-PF's particle counts by the calibrated time
-        // ratio to PDPSO-PF (cost is about linear in N), then check with a second calibration.
-        let cal: Vec<f64> = totals
-            .iter()
-            .take(3)
-            .map(|t| {
-                calibrate(
-                    &runs,
-                    &variants
-                        .iter()
-                        .find(|v| v.name == t.name)
-                        .expect("variant")
-                        .cfg,
-                    5,
-                )
-            })
-            .collect::<Result<_>>()?;
-        println!(
-            "calibrated step time (min of 5 passes): PF {:.1} us, PSO-PF {:.1} us ({:.2} x PF), PDPSO-PF {:.1} us ({:.2} x PF)",
-            cal[0] * 1e6, cal[1] * 1e6, cal[1] / cal[0], cal[2] * 1e6, cal[2] / cal[0]
-        );
-        let scaled = |i: usize| ((n as f64 * cal[2] / cal[i]).round() as usize).max(2);
-        let scaled_pf = scaled(0);
-        let scaled_pso = scaled(1);
-        let eq = vec![
-            Variant {
-                name: "PF (equal time)".into(),
-                cfg: config(&args, Algorithm::Pf, scaled_pf),
-            },
-            Variant {
-                name: "PSO-PF (equal time)".into(),
-                cfg: config(&args, Algorithm::PsoPf, scaled_pso),
-            },
-            Variant {
-                name: "PDPSO-PF".into(),
-                cfg: config(&args, Algorithm::PdpsoPf, n),
-            },
-        ];
-        let eq_totals = evaluate(&runs, &eq, args.seed + 7)?;
-        let check: Vec<f64> = eq
-            .iter()
-            .map(|v| calibrate(&runs, &v.cfg, 5))
-            .collect::<Result<_>>()?;
-        println!(
-            "equal-time check (calibrated): PF {:.1} us, PSO-PF {:.1} us, PDPSO-PF {:.1} us per team step",
-            check[0] * 1e6, check[1] * 1e6, check[2] * 1e6
-        );
-        print_tables(
-            &format!(
-                "{title}: equal compute time (x PF time column: relative to PF at its scaled N)"
-            ),
-            &eq_totals,
-            &runs,
-            &marks,
-        );
-        println!(
-            "equal-time order PDPSO-PF < PSO-PF < PF: {}",
-            if order(&eq_totals) { "yes" } else { "no" }
-        );
-        print_paired(&eq_totals);
+        // ratio to PDPSO-PF of the same configuration (cost is about linear in N), then
+        // check with a second calibration.
+        for (label, pso, pd) in [("paper", 1usize, 2usize), ("ours", 4, 5)] {
+            let cal: Vec<f64> = [0, pso, pd]
+                .iter()
+                .map(|&i| calibrate(&runs, &variants[i].cfg, 5))
+                .collect::<Result<_>>()?;
+            println!(
+                "calibrated step time ({label}, min of 5 passes): PF {:.1} us, PSO-PF {:.1} us ({:.2} x PF), PDPSO-PF {:.1} us ({:.2} x PF)",
+                cal[0] * 1e6, cal[1] * 1e6, cal[1] / cal[0], cal[2] * 1e6, cal[2] / cal[0]
+            );
+            let scaled = |i: usize| ((n as f64 * cal[2] / cal[i]).round() as usize).max(2);
+            let mut pso_cfg = variants[pso].cfg;
+            pso_cfg.particles = scaled(1);
+            let eq = vec![
+                v("PF (equal time)", config(&args, Algorithm::Pf, scaled(0))),
+                v(&format!("PSO-PF ({label}, equal time)"), pso_cfg),
+                v(&variants[pd].name, variants[pd].cfg),
+            ];
+            let eq_totals = evaluate(&runs, &eq, args.seed + 7)?;
+            let check: Vec<f64> = eq
+                .iter()
+                .map(|v| calibrate(&runs, &v.cfg, 5))
+                .collect::<Result<_>>()?;
+            println!(
+                "equal-time check (calibrated): PF {:.1} us, PSO-PF {:.1} us, PDPSO-PF {:.1} us per team step",
+                check[0] * 1e6, check[1] * 1e6, check[2] * 1e6
+            );
+            let section = format!("{title}: equal compute time, {label} configuration");
+            print_tables(&section, &eq_totals, &runs, &marks, &mut md);
+            let verdict = format!(
+                "equal-time order PDPSO-PF < PSO-PF < PF ({label}): {}",
+                if order(&eq_totals, 1, 2) { "yes" } else { "no" }
+            );
+            println!("{verdict}");
+            md.push(String::new());
+            md.push(verdict);
+            let mut diffs = Vec::new();
+            print_paired(&eq_totals, &[(2, 1), (1, 0), (2, 0)], &mut md, &mut diffs);
+            sections.push(serde_json::json!({
+                "section": section,
+                "filters": eq_totals.iter().map(Totals::json).collect::<Vec<_>>(),
+                "paired": diffs,
+            }));
+        }
     }
     println!("\nbench wall time {:.1} s", wall.elapsed().as_secs_f64());
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let md_path = dir.join("coop_pf.md");
+        std::fs::write(&md_path, md.join("\n") + "\n")
+            .with_context(|| format!("writing {}", md_path.display()))?;
+        let json_path = dir.join("coop_pf.json");
+        let doc = serde_json::json!({"header": header, "cpu": cpu, "sections": sections});
+        std::fs::write(&json_path, serde_json::to_string_pretty(&doc)? + "\n")
+            .with_context(|| format!("writing {}", json_path.display()))?;
+        println!("written: {}, {}", md_path.display(), json_path.display());
+    }
     Ok(())
 }
