@@ -35,4 +35,4 @@ pub use planner::{
 };
 pub use predict::{predict, Prediction, PredictionConfig, SlamNode};
 pub use sensor::SensorModel;
-pub use utility::{CovarianceMode, Evaluation, Utility};
+pub use utility::{CovarianceMode, Evaluation, SigmaMode, Utility};

@@ -11,7 +11,7 @@ use crate::frontier::{frontier_regions, region_goal, FrontierConfig};
 use crate::grid::{CellState, CellThresholds, ProbabilityGrid};
 use crate::predict::{interpolate, predict, Prediction, PredictionConfig, SlamNode};
 use crate::sensor::SensorModel;
-use crate::utility::{evaluate, Scratch, Utility};
+use crate::utility::{evaluate, Scratch, SigmaMode, Utility};
 
 /// All planner settings.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -33,6 +33,9 @@ pub struct PlannerConfig {
     /// p used for never-seen cells (p = 0.5) in the Renyi term; 0.45 (a weakly
     /// informative, free-leaning prior; exactly 0.5 makes eq. 11 zero for every alpha).
     pub unknown_prior: f64,
+    /// How the predicted sigma gives alpha; `predicted` (the paper's). The others are for
+    /// the explore bench's ablations.
+    pub sigma_mode: SigmaMode,
     /// Radius blacklisted around a failed goal (m); 0.75.
     pub blacklist_radius: f64,
     /// Most candidates evaluated, nearest by path cost first; 12 (bounds the cycle time).
@@ -52,6 +55,7 @@ impl Default for PlannerConfig {
             sensor: SensorModel::default(),
             prediction: PredictionConfig::default(),
             unknown_prior: 0.45,
+            sigma_mode: SigmaMode::Predicted,
             blacklist_radius: 0.75,
             max_candidates: 12,
         }
@@ -71,6 +75,7 @@ impl PlannerConfig {
             "unknown_prior",
             || format!("must be in (0, 1), got {}", self.unknown_prior),
         )?;
+        self.sigma_mode.validate()?;
         crate::error::positive("blacklist_radius", self.blacklist_radius)?;
         check(self.max_candidates >= 1, "max_candidates", || {
             "must be at least 1".into()
@@ -427,6 +432,7 @@ impl Planner {
                 &prediction,
                 length,
                 self.config.unknown_prior,
+                self.config.sigma_mode,
                 &mut self.scratch,
             );
             candidates.push(Candidate {

@@ -105,6 +105,10 @@ pub struct RunRecord {
     pub failures: usize,
     /// The last planner status.
     pub final_status: Option<Status>,
+    /// The predicted sigma of every candidate of every planning cycle (Renyi utilities).
+    pub candidate_sigmas: Vec<f64>,
+    /// The alpha of each planning cycle's best candidate (Renyi utilities).
+    pub chosen_alphas: Vec<f64>,
 }
 
 /// Accuracy of `map` against the world's ground truth.
@@ -311,7 +315,13 @@ pub fn run(
             pose: estimate,
             covariance: est.covariance,
         };
-        let status = exec.cycle(t, &grid, &robot, &nodes, &[], &[])?.status;
+        let plan = exec.cycle(t, &grid, &robot, &nodes, &[], &[])?;
+        let status = plan.status;
+        rec.candidate_sigmas
+            .extend(plan.candidates.iter().filter_map(|c| c.sigma));
+        if let Some(a) = plan.best().and_then(|c| c.alpha) {
+            rec.chosen_alphas.push(a);
+        }
         rec.planning_seconds += clock() - t0;
         rec.final_status = Some(status);
         rec.explored

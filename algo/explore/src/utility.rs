@@ -16,6 +16,56 @@ pub enum CovarianceMode {
     PerNode,
 }
 
+/// How the criterion's sigma enters `alpha = 1 + 1/sigma` (eq. 13).
+///
+/// The paper uses sigma as the criterion gives it. In our units (m^2 and rad^2) that sigma is
+/// about 1e-3 to 1e-2, so alpha is 100 to 1000, where the Renyi gain of a cell barely moves
+/// (0.129 to 0.122 bits for a never-seen cell): the two other modes measure what that
+/// dependence on sigma is worth (the explore bench's `--ablations`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SigmaMode {
+    /// The paper's: the predicted sigma, unscaled.
+    #[default]
+    Predicted,
+    /// Ablation: every plan gets this sigma, whatever its predicted covariance (the
+    /// uncertainty mechanism off; alpha is one constant, everything else equal).
+    Fixed(f64),
+    /// Ours, not the paper's: sigma divided by this reference, so a plan as uncertain as the
+    /// reference gets alpha = 2, twice as uncertain 1.5, half 3 (where the gain is
+    /// sensitive to alpha).
+    Normalised(f64),
+}
+
+impl SigmaMode {
+    /// The sigma that gives alpha for a predicted `sigma`.
+    pub fn apply(self, sigma: f64) -> f64 {
+        match self {
+            SigmaMode::Predicted => sigma,
+            SigmaMode::Fixed(s) => s,
+            SigmaMode::Normalised(r) => sigma / r,
+        }
+    }
+
+    /// A fixed sigma or a reference must be finite and positive.
+    pub fn validate(self) -> crate::error::Result<()> {
+        match self {
+            SigmaMode::Predicted => Ok(()),
+            SigmaMode::Fixed(v) => Ok(crate::error::positive("sigma_mode.fixed", v)?),
+            SigmaMode::Normalised(v) => Ok(crate::error::positive("sigma_mode.normalised", v)?),
+        }
+    }
+
+    /// A short label: `predicted`, `fixed 1.2e-3`, `normalised by 1.2e-3`.
+    pub fn label(self) -> String {
+        match self {
+            SigmaMode::Predicted => "predicted".into(),
+            SigmaMode::Fixed(v) => format!("fixed {v:.2e}"),
+            SigmaMode::Normalised(v) => format!("normalised by {v:.2e}"),
+        }
+    }
+}
+
 /// The utility used to rank candidate actions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Utility {
@@ -146,9 +196,10 @@ pub struct Evaluation {
     pub shannon: f64,
     /// Cells seen along the plan.
     pub cells_seen: usize,
-    /// sigma (full mode: of the joint; per-node mode: of the last node).
+    /// The predicted sigma (full mode: of the joint; per-node mode: of the last node),
+    /// before [`SigmaMode`].
     pub sigma: Option<f64>,
-    /// alpha from sigma.
+    /// alpha from sigma through [`SigmaMode`].
     pub alpha: Option<f64>,
 }
 
@@ -199,7 +250,8 @@ impl Scratch {
 
 /// Evaluates one action: cells seen by `sensor` from each pose of `prediction` (the plan
 /// nodes), scored by `utility`. `unknown_prior` replaces p = 0.5 in the Renyi term only
-/// (see the crate README: with exactly 0.5, eq. 11 is zero for every alpha).
+/// (see the crate README: with exactly 0.5, eq. 11 is zero for every alpha); `sigma_mode`
+/// turns the predicted sigma into the one that gives alpha.
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     utility: &Utility,
@@ -209,6 +261,7 @@ pub fn evaluate(
     prediction: &Prediction,
     path_length: f64,
     unknown_prior: f64,
+    sigma_mode: SigmaMode,
     scratch: &mut Scratch,
 ) -> Evaluation {
     let n = grid.width() * grid.height();
@@ -262,7 +315,7 @@ pub fn evaluate(
         Utility::Renyi { criterion, mode } => match mode {
             CovarianceMode::Full => {
                 let sigma = criterion.sigma(&prediction.joint).unwrap_or(f64::INFINITY);
-                let alpha = alpha_from_sigma(sigma);
+                let alpha = alpha_from_sigma(sigma_mode.apply(sigma));
                 let mut last = (f64::NAN, 0.0);
                 let mut u = 0.0;
                 for &i in &scratch.touched {
@@ -275,13 +328,17 @@ pub fn evaluate(
                 (u, Some(sigma), Some(alpha))
             }
             CovarianceMode::PerNode => {
-                let alphas: Vec<f64> = prediction
+                let sigmas: Vec<f64> = prediction
                     .marginals
                     .iter()
                     .map(|m| {
                         let d = nalgebra::DMatrix::from_column_slice(3, 3, m.as_slice());
-                        alpha_from_sigma(criterion.sigma(&d).unwrap_or(f64::INFINITY))
+                        criterion.sigma(&d).unwrap_or(f64::INFINITY)
                     })
+                    .collect();
+                let alphas: Vec<f64> = sigmas
+                    .iter()
+                    .map(|&s| alpha_from_sigma(sigma_mode.apply(s)))
                     .collect();
                 let mut last = (f64::NAN, usize::MAX, 0.0);
                 let mut u = 0.0;
@@ -292,15 +349,7 @@ pub fn evaluate(
                     }
                     u += last.2;
                 }
-                let a = alphas.last().copied();
-                let s = a.map(|a| {
-                    if a.is_infinite() {
-                        0.0
-                    } else {
-                        1.0 / (a - 1.0)
-                    }
-                });
-                (u, s, a)
+                (u, sigmas.last().copied(), alphas.last().copied())
             }
         },
     };
@@ -350,5 +399,95 @@ mod tests {
         let e = Utility::from_name("bogus", Optimality::A, CovarianceMode::Full).unwrap_err();
         assert!(e.contains("shannon_renyi, shannon, nearest"), "{e}");
         assert!("x".parse::<Optimality>().is_err() && "diag".parse::<CovarianceMode>().is_err());
+    }
+
+    /// One plan node at (2, 2) with covariance `s I` on a 4 m x 4 m grid of unknown cells
+    /// with a band of seen free-ish cells (p = 0.3).
+    fn evaluate_at(s: f64, mode: CovarianceMode, sigma_mode: SigmaMode) -> Evaluation {
+        let (w, h, res) = (40, 40, 0.1);
+        let p: Vec<f64> = (0..w * h)
+            .map(|k| if (k / w) % 4 == 0 { 0.3 } else { 0.5 })
+            .collect();
+        let grid = ProbabilityGrid::new(w, h, res, (0.0, 0.0), p).unwrap();
+        let prediction = Prediction {
+            poses: vec![multibot_slam::se2::pose(2.0, 2.0, 0.0)],
+            marginals: vec![nalgebra::Matrix3::identity() * s],
+            joint: nalgebra::DMatrix::identity(3, 3) * s,
+            closures: 0,
+        };
+        evaluate(
+            &Utility::Renyi {
+                criterion: Optimality::A,
+                mode,
+            },
+            &grid,
+            &CellThresholds::default(),
+            &SensorModel::default(),
+            &prediction,
+            1.0,
+            0.45,
+            sigma_mode,
+            &mut Scratch::default(),
+        )
+    }
+
+    #[test]
+    fn sigma_modes_predicted_fixed_and_normalised() {
+        for mode in [CovarianceMode::Full, CovarianceMode::PerNode] {
+            // Predicted (the paper's): alpha = 1 + 1/sigma, the gain falls as sigma grows.
+            let (lo, hi) = (
+                evaluate_at(1e-3, mode, SigmaMode::Predicted),
+                evaluate_at(1e-2, mode, SigmaMode::Predicted),
+            );
+            assert!((lo.alpha.unwrap() - 1001.0).abs() < 1e-6, "{lo:?}");
+            assert!((hi.alpha.unwrap() - 101.0).abs() < 1e-6, "{hi:?}");
+            assert!(lo.utility > hi.utility && lo.cells_seen == hi.cells_seen);
+            // ... but by little at these alphas (the issue the other modes measure).
+            assert!(
+                lo.utility < 1.1 * hi.utility,
+                "{} {}",
+                lo.utility,
+                hi.utility
+            );
+            // Fixed: one alpha whatever the covariance; sigma still reports the prediction.
+            let (a, b) = (
+                evaluate_at(1e-3, mode, SigmaMode::Fixed(0.5)),
+                evaluate_at(1e-2, mode, SigmaMode::Fixed(0.5)),
+            );
+            assert_eq!(a.alpha, Some(3.0));
+            assert_eq!(a.utility, b.utility);
+            assert!((a.sigma.unwrap() - 1e-3).abs() < 1e-15);
+            assert!((b.sigma.unwrap() - 1e-2).abs() < 1e-15);
+            // Normalised: alpha 2 at the reference, 3 at half, 1.5 at twice; the gain now
+            // moves by far more than under Predicted.
+            let n = |s| evaluate_at(s, mode, SigmaMode::Normalised(4e-3));
+            assert!((n(4e-3).alpha.unwrap() - 2.0).abs() < 1e-12);
+            assert!((n(2e-3).alpha.unwrap() - 3.0).abs() < 1e-12);
+            assert!((n(8e-3).alpha.unwrap() - 1.5).abs() < 1e-12);
+            assert!(n(2e-3).utility > 1.3 * n(8e-3).utility);
+        }
+    }
+
+    #[test]
+    fn a_bad_fixed_sigma_or_reference_is_named() {
+        assert!(SigmaMode::Predicted.validate().is_ok());
+        assert!(SigmaMode::Normalised(1e-3).validate().is_ok());
+        for (m, name) in [
+            (SigmaMode::Fixed(0.0), "sigma_mode.fixed"),
+            (SigmaMode::Fixed(f64::NAN), "sigma_mode.fixed"),
+            (SigmaMode::Normalised(-1.0), "sigma_mode.normalised"),
+            (
+                SigmaMode::Normalised(f64::INFINITY),
+                "sigma_mode.normalised",
+            ),
+        ] {
+            let e = m.validate().unwrap_err().to_string();
+            assert!(e.contains(name), "{e}");
+            let pc = crate::PlannerConfig {
+                sigma_mode: m,
+                ..Default::default()
+            };
+            assert!(pc.validate().is_err());
+        }
     }
 }
