@@ -12,7 +12,10 @@ runs of fragments, a 1 MB OccupancyGrid left as one burst of 1.3 KB datagrams th
 such a buffer: 36 of 60 arrived at 10 Hz, with a median latency of 759 ms (bench.sh dds
 --kernel-limits 212992), the lost fragments each waiting for a repair round of 2 KB. With
 256-byte fragments (one NACK_FRAG could then ask for 64 KB), a 4 MB map took a median 367 ms in
-CI on 2026-12-25, where the receiver shares two cores with other tests.
+CI on 2026-12-25, where the receiver shares two cores with other tests. With 64000-byte
+fragments it still took 286 ms beside a team test on the other pytest worker (32 ms alone, the
+same build and machine): the receiver's share of the CPU, not the transport; so the test is
+`exclusive` and runs after the parallel pass, alone.
 
 The bench (launch_scripts/bench/dds.py) is the measurement; this checks two of its cases, with
 bounds about four times the measured medians (development VM: 7.7 ms for 1 MB, 30 ms for 4 MB)
@@ -64,6 +67,7 @@ def stock_profile(tmp_path):
 
 
 @pytest.mark.serial
+@pytest.mark.exclusive
 @pytest.mark.parametrize("size,rate,count,p50_bound_ms", [(MB, 10, 30, 40.0), (4 * MB, 10, 12, 130.0)],
                          ids=["1MB-10Hz", "4MB-10Hz"])
 def test_every_large_message_reaches_rclpy_through_a_stock_receive_buffer(stock_profile, size, rate, count,

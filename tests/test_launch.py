@@ -316,6 +316,7 @@ def grid_classes(msg):
 
 
 @pytest.mark.serial
+@pytest.mark.exclusive
 def test_a_main_scenario_bag_replayed_into_a_fresh_slam_rebuilds_its_map(ros, tmp_path):
     """Bags that replay (issue 20): the main scenario records in simulated time (the bag's
     time line is the /clock the nodes ran on) with the scans; `ros2 bag play --clock`

@@ -771,6 +771,7 @@ def test_simulator_restarted_under_the_running_team(ros):
 
 
 @pytest.mark.serial
+@pytest.mark.exclusive
 def test_sixteen_robots_in_real_time_nobody_falls_behind(ros):
     import sys
     from conftest import ROOT
