@@ -5,6 +5,8 @@
 //! and writes, into `--out`, per map `MAP_pose_cdf.png`, `MAP_history_cdf.png` and
 //! `MAP_explored.png`, and for the whole run `explore_results.md` and `explore_results.json`.
 
+#[path = "explore_bench/ablation.rs"]
+mod ablation;
 #[path = "explore_bench/plots.rs"]
 mod plots;
 #[path = "explore_bench/report.rs"]
@@ -38,9 +40,21 @@ struct Args {
     /// A map_server YAML world to use instead of the embedded office and cave.
     #[arg(long)]
     map: Option<PathBuf>,
-    /// Seeds per start location.
-    #[arg(long, default_value_t = 1)]
-    seeds: u64,
+    /// An embedded world (office, cave, lab, ...) instead of office and cave.
+    #[arg(long, conflicts_with = "map")]
+    world: Option<String>,
+    /// Seeds per start location; 1, or 4 with --ablations (20 runs per variant).
+    #[arg(long)]
+    seeds: Option<u64>,
+    /// Sim-time budget per run (s); 180 (the paper's 3 minutes), 60 with --quick.
+    #[arg(long)]
+    budget: Option<f64>,
+    /// The ablations of the paper's mechanism instead of the strategy comparison: SH, A-opt,
+    /// A-opt without unknown_prior, with sigma fixed at its median, with sigma normalised by
+    /// it (ours), on the same starts and seeds (office and cave, or --world/--map); writes
+    /// ablation.md and ablation.json.
+    #[arg(long)]
+    ablations: bool,
     /// Directory for the PNG plots and the markdown / JSON result tables.
     #[arg(long, default_value = "target/bench/explore")]
     out: PathBuf,
@@ -138,7 +152,15 @@ fn main() -> Result<()> {
     let args = Args::parse();
     let wall = Instant::now();
     let clock = move || wall.elapsed().as_secs_f64();
-    let (mut n_starts, duration) = if args.quick { (2, 60.0) } else { (5, 180.0) };
+    let (mut n_starts, mut duration) = if args.quick { (2, 60.0) } else { (5, 180.0) };
+    if let Some(b) = args.budget {
+        anyhow::ensure!(b.is_finite() && b > 0.0, "--budget {b}: must be positive");
+        duration = b;
+    }
+    let seeds = args
+        .seeds
+        .unwrap_or(if args.ablations && !args.quick { 4 } else { 1 });
+    anyhow::ensure!(seeds >= 1, "--seeds 0: at least one seed");
     let given: Vec<(f64, f64, f64)> = args
         .start
         .iter()
@@ -151,12 +173,16 @@ fn main() -> Result<()> {
         Some(p) => {
             vec![World::load_map_server(p).with_context(|| format!("loading {}", p.display()))?]
         }
-        None => vec![World::embedded("office")?, World::embedded("cave")?],
+        None => match &args.world {
+            Some(w) => vec![World::embedded(w)?],
+            None => vec![World::embedded("office")?, World::embedded("cave")?],
+        },
     };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let config = PlannerConfig::default();
     let mut maps = vec![];
+    let mut ablation_reports = vec![];
     for world in &worlds {
         let mut jobs = vec![];
         let world_starts = if given.is_empty() {
@@ -187,9 +213,17 @@ fn main() -> Result<()> {
                     .join(", ")
             );
         }
+        if args.ablations {
+            let report = ablation::ablations(world, &world_starts, seeds, duration, &clock)?;
+            for line in ablation::table(&report) {
+                println!("{line}");
+            }
+            ablation_reports.push(report);
+            continue;
+        }
         let n_starts = world_starts.len();
         for (si, &start) in world_starts.iter().enumerate() {
-            for seed in 0..args.seeds {
+            for seed in 0..seeds {
                 for (ui, u) in strategies().into_iter().enumerate() {
                     jobs.push((
                         ui,
@@ -228,7 +262,7 @@ fn main() -> Result<()> {
         });
         println!(
             "== {} ({} starts x {} seeds, {:.0} s budget) ==",
-            world.name, n_starts, args.seeds, duration
+            world.name, n_starts, seeds, duration
         );
         println!("{}", table_header());
         let file_marks = time_marks(30.0, duration);
@@ -283,7 +317,7 @@ fn main() -> Result<()> {
         maps.push(MapReport {
             map: world.name.clone(),
             starts: n_starts,
-            seeds: args.seeds,
+            seeds,
             budget_s: duration,
             strategies: summaries,
             a_opt_vs_sh,
@@ -292,6 +326,12 @@ fn main() -> Result<()> {
                 .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
                 .collect(),
         });
+    }
+    if args.ablations {
+        for p in ablation::write(&args.out, &ablation_reports, clock())? {
+            println!("wrote {}", p.display());
+        }
+        return Ok(());
     }
     let planning_cycle = cycle_timing(&config)?;
     let report = BenchReport {
