@@ -1,9 +1,8 @@
-//! What the bench binaries share: their PNG figures ([`plot`]) and the intervals of
-//! run-to-run figures ([`stats`]).
+//! What the bench binaries share: their PNG figures ([`plot`]). (The intervals of run-to-run
+//! figures are `multibot_core::stats`.)
 
 #![warn(missing_docs)]
 
 pub mod plot;
 #[cfg(test)]
 mod plot_tests;
-pub mod stats;

@@ -6,6 +6,8 @@
 //!   its cell/world conversions;
 //! - [`check`]: parameter checks (`name` first, then the value) returning [`Invalid`],
 //!   which each crate's error type converts from;
+//! - [`stats`]: [`MeanCi`], a mean over independent runs with its 95 % Student-t interval
+//!   (and of paired differences), for the benches' run-to-run figures;
 //! - [`time`]: [`History`] (a stamped history with a horizon) and [`Sequencer`] (stamp-ordered
 //!   release with a delay); both take time as an argument and never read a clock.
 
@@ -13,10 +15,12 @@ pub mod angle;
 pub mod check;
 pub mod grid;
 pub mod pose;
+pub mod stats;
 pub mod time;
 
 pub use angle::{angle_diff, wrap_angle};
 pub use check::Invalid;
 pub use grid::GridGeometry;
 pub use pose::Pose2;
+pub use stats::MeanCi;
 pub use time::{History, Sequencer};

@@ -19,7 +19,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use anyhow::{Context, Result};
-use multibot_bench::stats::MeanCi;
+use multibot_core::stats::MeanCi;
 use multibot_explore::scenario::{run, ExploreScenario, RunRecord};
 use multibot_explore::{CovarianceMode, Optimality, PlannerConfig, SigmaMode, Utility};
 use multibot_sim::World;

@@ -2,10 +2,10 @@
 //! half-width of its two-sided 95 % Student-t interval, and the same for paired differences
 //! (two configurations on the same seeds and starts).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Mean over runs and the half-width of its 95 % interval (`mean ± ci95`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MeanCi {
     /// Mean.
     pub mean: f64,
