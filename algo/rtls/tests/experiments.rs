@@ -94,6 +94,36 @@ fn experiment1_reproduces_the_papers_comparison() {
     assert!(c.rtls_faster >= 4, "{c:?}\n{}", format_experiment(&result));
 }
 
+/// The paired interval of the final deviations: its mean is the difference of the two
+/// means, the significant counts are within the plain ones, and in experiment 1 (300 trials)
+/// RTLS ends significantly closer in most groups.
+#[test]
+fn final_differences_are_paired_and_counted_consistently() {
+    let result = experiment1(&options(300, 1)).unwrap();
+    for g in &result.groups {
+        let d = g.final_kf_minus_rtls;
+        let want = g.kf_mean.last().unwrap() - g.rtls_mean.last().unwrap();
+        assert!(
+            (d.mean - want).abs() <= 1e-9 * want.abs().max(1.0),
+            "{d:?} {want}"
+        );
+        assert_eq!(d.n, 300);
+        assert!(d.ci95 > 0.0 && d.ci95.is_finite(), "{d:?}");
+    }
+    let c = result.comparison();
+    assert!(c.rtls_significantly_closer <= c.rtls_closer, "{c:?}");
+    assert!(
+        c.kf_significantly_closer <= c.groups - c.rtls_closer,
+        "{c:?}"
+    );
+    assert!(
+        c.rtls_significantly_closer >= 4,
+        "{c:?}\n{}",
+        format_experiment(&result)
+    );
+    assert!(format_experiment(&result).contains("95 % interval excluding zero"));
+}
+
 #[test]
 fn settle_index_is_the_start_of_the_final_run_below_the_threshold() {
     assert_eq!(settle_index(&[5.0, 1.0, 3.0, 1.0, 0.5], 2.0), Some(4));

@@ -6,18 +6,21 @@
 //! ```
 
 use std::hint::black_box;
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 use clap::Parser;
 use multibot_rtls::experiments::{
-    experiment1, experiment2, experiment3, format_experiment, ExperimentOptions,
+    experiment1, experiment2, experiment3, format_experiment, Comparison, ExperimentOptions,
+    ExperimentResult,
 };
 use multibot_rtls::{Ulv, UlvConfig};
 use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
+use serde::Serialize;
 
 /// Command-line options.
 #[derive(Debug, Parser)]
@@ -54,11 +57,40 @@ struct Args {
     /// coordinate; the paper gives none): does "RTLS converges faster" hinge on it?
     #[arg(long)]
     kf_prior_sweep: bool,
+    /// Directory for `rtls.md` and `rtls.json` (the printed tables and their numbers).
+    #[arg(long, default_value = "target/bench/rtls")]
+    out: PathBuf,
+}
+
+/// One of the paper's experiments.
+type Experiment = fn(&ExperimentOptions) -> Result<ExperimentResult, multibot_rtls::RtlsError>;
+
+/// One Kalman prior of the sweep: each experiment's comparison.
+#[derive(Debug, Serialize)]
+struct SweepRow {
+    kf_initial_std: f64,
+    experiments: Vec<Comparison>,
+}
+
+/// One p of the timing.
+#[derive(Debug, Serialize)]
+struct TimingRow {
+    p: usize,
+    ulv_ns_per_update: f64,
+    svd_ns_per_update: f64,
+    svd_over_ulv: f64,
 }
 
 fn main() -> Result<()> {
     let args = Args::parse();
     let start = Instant::now();
+    let mut md = String::from(
+        "# RTLS bench\n\nThe paper's three experiments (Kalman filter beside RTLS) and the cost per \
+         update of ULV updating against recomputing the SVD (`rtls_bench`).\n",
+    );
+    let mut experiments = vec![];
+    let mut sweep = vec![];
+    let mut costs = vec![];
     if !args.no_experiments {
         let base = ExperimentOptions {
             trials: args.trials,
@@ -76,69 +108,126 @@ fn main() -> Result<()> {
             },
             ..base
         };
-        let e1 = experiment1(&with_trials(10)).context("experiment 1")?;
-        println!("{}", format_experiment(&e1));
-        let e2 = experiment2(&with_trials(4)).context("experiment 2")?;
-        println!("{}", format_experiment(&e2));
-        let e3 = experiment3(&with_trials(19)).context("experiment 3")?;
-        println!("{}", format_experiment(&e3));
+        let runs: [(Experiment, usize, &str); 3] = [
+            (experiment1, 10, "experiment 1"),
+            (experiment2, 4, "experiment 2"),
+            (experiment3, 19, "experiment 3"),
+        ];
+        for (run, paper, what) in runs {
+            let e: ExperimentResult = run(&with_trials(paper)).context(what)?;
+            let text = format_experiment(&e);
+            println!("{text}");
+            md += &format!("\n```\n{text}```\n");
+            experiments.push(e);
+        }
         if args.kf_prior_sweep {
-            prior_sweep(&base)?;
+            let (rows, text) = prior_sweep(&base)?;
+            md += &format!("\n```\n{text}```\n");
+            sweep = rows;
         }
     }
     if !args.no_timing {
-        timing(&args)?;
+        let (rows, text) = timing(&args)?;
+        md += &format!("\n```\n{text}```\n");
+        costs = rows;
     }
-    println!("total time {:.1} s", start.elapsed().as_secs_f64());
+    let total = start.elapsed().as_secs_f64();
+    println!("total time {total:.1} s");
+    md += &format!("\ntotal time {total:.1} s\n");
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let md_path = args.out.join("rtls.md");
+    std::fs::write(&md_path, md).with_context(|| format!("writing {}", md_path.display()))?;
+    let doc = serde_json::json!({
+        "trials": args.trials, "paper_trials": args.paper_trials, "seed": args.seed,
+        "kf_initial_std": args.kf_initial_std, "settle_fraction": args.settle_fraction,
+        "experiments": experiments,
+        "comparisons": experiments.iter().map(ExperimentResult::comparison).collect::<Vec<_>>(),
+        "kf_prior_sweep": sweep, "timing": costs, "total_s": total,
+    });
+    let json_path = args.out.join("rtls.json");
+    let body = serde_json::to_string_pretty(&doc).context("encoding rtls.json")?;
+    std::fs::write(&json_path, body + "\n")
+        .with_context(|| format!("writing {}", json_path.display()))?;
+    println!("wrote {}", md_path.display());
+    println!("wrote {}", json_path.display());
     Ok(())
+}
+
+/// Prints a line and keeps it for the markdown.
+fn emit(text: &mut String, line: String) {
+    println!("{line}");
+    text.push_str(&line);
+    text.push('\n');
 }
 
 /// The experiments' comparison (groups where RTLS converged at an earlier measurement, and
 /// where it ended closer) for each Kalman prior standard deviation.
-fn prior_sweep(base: &ExperimentOptions) -> Result<()> {
+fn prior_sweep(base: &ExperimentOptions) -> Result<(Vec<SweepRow>, String)> {
     let priors = [1.0, 10.0, 100.0, 1e3, 1e4, 1e5];
-    println!(
-        "== Kalman prior sweep ({} trials per group, seed {}): groups where RTLS converged faster / ended closer",
-        base.trials, base.seed
+    let mut text = String::new();
+    emit(
+        &mut text,
+        format!(
+            "== Kalman prior sweep ({} trials per group, seed {}): groups where RTLS converged faster / ended closer\n   (ended closer with the paired 95 % interval excluding zero: RTLS / KF)",
+            base.trials, base.seed
+        ),
     );
-    print!("{:>14}", "KF initial sd");
+    let mut head = format!("{:>14}", "KF initial sd");
     for name in ["experiment 1", "experiment 2", "experiment 3"] {
-        print!(" {name:>20}");
+        head += &format!(" {name:>30}");
     }
-    println!();
+    emit(&mut text, head);
+    let mut rows = vec![];
     for &sd in &priors {
         let o = ExperimentOptions {
             kf_initial_std: sd,
             ..*base
         };
-        print!("{sd:>14.0e}");
+        let mut line = format!("{sd:>14.0e}");
+        let mut row = SweepRow {
+            kf_initial_std: sd,
+            experiments: vec![],
+        };
         for run in [experiment1, experiment2, experiment3] {
             let c = run(&o)?.comparison();
-            print!(
-                " {:>20}",
+            line += &format!(
+                " {:>30}",
                 format!(
-                    "{}/{} faster, {}/{} closer",
-                    c.rtls_faster, c.groups, c.rtls_closer, c.groups
+                    "{}/{} faster, {}/{} closer ({}/{})",
+                    c.rtls_faster,
+                    c.groups,
+                    c.rtls_closer,
+                    c.groups,
+                    c.rtls_significantly_closer,
+                    c.kf_significantly_closer
                 )
             );
+            row.experiments.push(c);
         }
-        println!();
+        emit(&mut text, line);
+        rows.push(row);
     }
-    Ok(())
+    Ok((rows, text))
 }
 
 /// ns per update of ULV updating and of recomputing the SVD, for each p.
-fn timing(args: &Args) -> Result<()> {
+fn timing(args: &Args) -> Result<(Vec<TimingRow>, String)> {
+    let mut text = String::new();
     let ps = [3usize, 4, 6, 8, 12, 16, 24, 32, 48, 64];
     let budget = Duration::from_millis(args.timing_ms);
-    println!(
+    emit(&mut text, format!(
         "== Cost per update, forgetting beta = {}: ULV updating (Stewart, refine_sweeps = 1) vs recomputing\n   the SVD of the accumulated weighted matrix (nalgebra SVD of [beta Sigma V^T; x^T], (p+1) x p,\n   which equals the SVD of all rows so far). Rows: Gaussian, last column = a^T x + noise.",
         args.beta
+    ));
+    emit(
+        &mut text,
+        format!(
+            "{:>5} {:>14} {:>14} {:>10}",
+            "p", "ULV ns/upd", "SVD ns/upd", "SVD/ULV"
+        ),
     );
-    println!(
-        "{:>5} {:>14} {:>14} {:>10}",
-        "p", "ULV ns/upd", "SVD ns/upd", "SVD/ULV"
-    );
+    let mut table = vec![];
     let mut ulv_ns = Vec::new();
     let mut svd_ns = Vec::new();
     for &p in &ps {
@@ -151,7 +240,16 @@ fn timing(args: &Args) -> Result<()> {
             u = u.min(time_ulv(&rows, p, args.beta, slice)?);
             s = s.min(time_svd(&rows, p, args.beta, slice));
         }
-        println!("{p:>5} {u:>14.0} {s:>14.0} {:>10.1}", s / u);
+        emit(
+            &mut text,
+            format!("{p:>5} {u:>14.0} {s:>14.0} {:>10.1}", s / u),
+        );
+        table.push(TimingRow {
+            p,
+            ulv_ns_per_update: u,
+            svd_ns_per_update: s,
+            svd_over_ulv: s / u,
+        });
         ulv_ns.push(u);
         svd_ns.push(s);
     }
@@ -161,14 +259,14 @@ fn timing(args: &Args) -> Result<()> {
         slope(&xs, &ys)
     };
     let from12 = ps.iter().position(|&p| p >= 12).unwrap_or(0);
-    println!(
+    emit(&mut text, format!(
         "   growth exponent (log-log least-squares slope of ns/update vs p): all p: ULV {:.2}, SVD {:.2}; p >= 12: ULV {:.2}, SVD {:.2}",
         fit(&ulv_ns, 0),
         fit(&svd_ns, 0),
         fit(&ulv_ns, from12),
         fit(&svd_ns, from12)
-    );
-    Ok(())
+    ));
+    Ok((table, text))
 }
 
 /// `n` rows of length p: Gaussian `a`, last entry `a^T x + 0.01 noise`.

@@ -27,6 +27,8 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{invalid, RtlsError};
+use multibot_core::stats::MeanCi;
+
 use crate::kalman::KalmanFilter;
 use crate::rtls::{Rtls, RtlsConfig};
 
@@ -159,6 +161,9 @@ pub struct GroupResult {
     pub rtls_failures: usize,
     /// The tuned Kalman measurement standard deviation `sqrt(R)`.
     pub kf_measurement_std: f64,
+    /// KF's minus RTLS's deviation after the last measurement, paired per trial: mean and
+    /// 95 % interval over the trials (positive: RTLS ends closer).
+    pub final_kf_minus_rtls: MeanCi,
 }
 
 /// Results of one experiment.
@@ -189,6 +194,10 @@ pub struct Comparison {
     pub rtls_faster: usize,
     /// Groups where RTLS's mean deviation after the last measurement is smaller.
     pub rtls_closer: usize,
+    /// Groups where it is smaller and the paired 95 % interval excludes zero.
+    pub rtls_significantly_closer: usize,
+    /// Groups where KF's is smaller and the interval excludes zero.
+    pub kf_significantly_closer: usize,
 }
 
 /// First measurement (1-based) from which every later mean deviation is at most
@@ -212,6 +221,8 @@ impl ExperimentResult {
             groups: self.groups.len(),
             rtls_faster: 0,
             rtls_closer: 0,
+            rtls_significantly_closer: 0,
+            kf_significantly_closer: 0,
         };
         for g in &self.groups {
             let kf = settle_index(&g.kf_mean, self.settle_threshold).unwrap_or(usize::MAX);
@@ -221,6 +232,13 @@ impl ExperimentResult {
             }
             if g.rtls_mean.last() < g.kf_mean.last() {
                 c.rtls_closer += 1;
+            }
+            if g.final_kf_minus_rtls.excludes_zero() {
+                if g.final_kf_minus_rtls.mean > 0.0 {
+                    c.rtls_significantly_closer += 1;
+                } else {
+                    c.kf_significantly_closer += 1;
+                }
             }
         }
         c
@@ -319,7 +337,14 @@ pub fn run_group(
             rtls_dev[k].push(dist(&x_rtls));
         }
     }
+    let last = kf_dev.len().saturating_sub(1);
+    let final_kf_minus_rtls = MeanCi::paired(
+        kf_dev.get(last).map_or(&[][..], |v| &v[..]),
+        rtls_dev.get(last).map_or(&[][..], |v| &v[..]),
+    )
+    .ok_or_else(|| invalid("trials", "a deviation was NaN"))?;
     Ok(GroupResult {
+        final_kf_minus_rtls,
         label,
         group: *group,
         kf_mean: kf_dev.iter().map(|d| mean(d)).collect(),

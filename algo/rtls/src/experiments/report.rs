@@ -17,6 +17,15 @@ fn num(value: f64) -> String {
     }
 }
 
+/// `12.3 ± 1.4` in at most 19 characters (the mean alone for one trial).
+fn interval(m: &multibot_core::stats::MeanCi) -> String {
+    if m.ci95.is_finite() {
+        format!("{} ± {}", num(m.mean).trim(), num(m.ci95).trim())
+    } else {
+        num(m.mean).trim().to_string()
+    }
+}
+
 /// The experiment as text: mean deviation per measurement (KF | RTLS per group), the table
 /// after the last measurement (means, medians, convergence index, RTLS failures) and the
 /// summary line against the paper.
@@ -53,7 +62,7 @@ pub fn format_experiment(result: &ExperimentResult) -> String {
     );
     let _ = writeln!(
         out,
-        "   {:<14} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>7} {:>8}",
+        "   {:<14} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>7} {:>8} {:>19}",
         "group",
         "KF mean",
         "RTLS",
@@ -62,14 +71,15 @@ pub fn format_experiment(result: &ExperimentResult) -> String {
         "KF conv",
         "RTLS conv",
         "no-sol",
-        "KF sd(R)"
+        "KF sd(R)",
+        "KF-RTLS (95 %)"
     );
     let conv = |s: Option<usize>| s.map_or("never".to_string(), |k| k.to_string());
     for g in &result.groups {
         let last = measurements.saturating_sub(1);
         let _ = writeln!(
             out,
-            "   {:<14} {} {} {} {} {:>9} {:>9} {:>7} {}",
+            "   {:<14} {} {} {} {} {:>9} {:>9} {:>7} {} {:>19}",
             g.label,
             num(g.kf_mean[last]),
             num(g.rtls_mean[last]),
@@ -79,6 +89,7 @@ pub fn format_experiment(result: &ExperimentResult) -> String {
             conv(settle_index(&g.rtls_mean, result.settle_threshold)),
             g.rtls_failures,
             num(g.kf_measurement_std),
+            interval(&g.final_kf_minus_rtls),
         );
     }
     let c = result.comparison();
@@ -86,6 +97,11 @@ pub fn format_experiment(result: &ExperimentResult) -> String {
         out,
         "   RTLS converged faster in {}/{} groups and ended closer in {}/{} (paper: {}).",
         c.rtls_faster, c.groups, c.rtls_closer, c.groups, result.paper_claim
+    );
+    let _ = writeln!(
+        out,
+        "   Paired per trial, 95 % interval excluding zero: RTLS closer in {}/{}, KF closer in {}/{}.",
+        c.rtls_significantly_closer, c.groups, c.kf_significantly_closer, c.groups
     );
     out
 }
