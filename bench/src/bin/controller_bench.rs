@@ -2,7 +2,11 @@
 //! with SFSMNN, plain SMC and PID side by side, then the same over randomised physical
 //! parameters. Prints tables and writes PNG plots.
 //!
-//! `cargo run -p multibot-bench --release --bin controller_bench -- --out DIR`
+//! `cargo run -p multibot-bench --release --bin controller_bench -- --out DIR`; with
+//! `--ablations`, the NN tuning switched off with everything else equal (`ablation.rs`).
+
+#[path = "controller_bench/ablation.rs"]
+mod ablation;
 
 use std::path::PathBuf;
 
@@ -48,6 +52,14 @@ struct Args {
     /// Skip writing plots.
     #[arg(long)]
     no_plots: bool,
+    /// Instead of the tables: SFSMNN tuning on vs off (nominal and x4 initial singletons,
+    /// integral and the paper's rate surface) beside PID on `--ablation-seeds` randomised
+    /// plants x the three paths; writes controller_ablation.md and .json into --out.
+    #[arg(long)]
+    ablations: bool,
+    /// Randomised plants of --ablations.
+    #[arg(long, default_value_t = 20)]
+    ablation_seeds: u64,
 }
 
 /// Factor on the initial singletons of the "too large" scenario.
@@ -225,6 +237,15 @@ fn main() -> Result<()> {
     cfg.plant.delay_steps = args.delay;
     cfg.follower.max_speed = args.speed;
     cfg.validate().context("scenario")?;
+    if args.ablations {
+        return ablation::run(
+            &cfg,
+            args.ablation_seeds,
+            args.spread,
+            AGGRESSIVE,
+            &args.out,
+        );
+    }
     println!(
         "dynamic two-wheel model, nominal parameters {:?}",
         WheelParams::default()
