@@ -22,7 +22,7 @@
 
 use std::collections::VecDeque;
 
-use multibot_game::{point_controller_step, GameConfig, Role};
+use multibot_game::{avoid, point_controller_step, GameConfig, Role};
 use nalgebra::Vector2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -77,7 +77,8 @@ impl AgentConfig {
 }
 
 /// The agent's model of its own motion control: the game's point controller (speed and
-/// acceleration limits, braking to stop at the target) and its actuation latency.
+/// acceleration limits, braking to stop at the target), its obstacle avoidance round the
+/// opponent (if the arena has it) and its actuation latency.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MotionModel {
     /// Goal circle centre (m, map frame).
@@ -90,6 +91,9 @@ pub struct MotionModel {
     pub max_acceleration: f64,
     /// Controller step used for the prediction (s): the frame period.
     pub dt: f64,
+    /// The arena's avoidance radius (distance between centres kept, m), `None` without
+    /// avoidance.
+    pub avoidance: Option<f64>,
 }
 
 impl MotionModel {
@@ -101,6 +105,7 @@ impl MotionModel {
             max_speed: cfg.max_speed,
             max_acceleration: cfg.max_acceleration,
             dt,
+            avoidance: cfg.avoidance.then(|| cfg.avoidance_radius()),
         }
     }
 
@@ -120,11 +125,25 @@ impl MotionModel {
         check_positive("motion.max_speed", self.max_speed)?;
         check_positive("motion.max_acceleration", self.max_acceleration)?;
         check_positive("motion.dt", self.dt)?;
+        if let Some(r) = self.avoidance {
+            check_positive("motion.avoidance", r)?;
+        }
         Ok(())
     }
 
-    /// One controller step: the arena's own law (`multibot_game::point_controller_step`).
-    fn drive(&self, p: &mut Vector2<f64>, v: &mut Vector2<f64>, target: Vector2<f64>) {
+    /// One controller step: the arena's own law (`multibot_game::avoid` round the opponent
+    /// at `opponent`, then `multibot_game::point_controller_step`).
+    fn drive(
+        &self,
+        p: &mut Vector2<f64>,
+        v: &mut Vector2<f64>,
+        target: Vector2<f64>,
+        opponent: Vector2<f64>,
+    ) {
+        let target = match self.avoidance {
+            Some(r) => avoid(*p, target, opponent, r),
+            None => target,
+        };
         point_controller_step(p, v, target, self.max_speed, self.max_acceleration, self.dt);
     }
 }
@@ -352,8 +371,10 @@ impl Agent {
         }
     }
 
-    /// The own state one latency ahead, through the own commands not yet executed.
-    pub fn predict_own(&self, now: f64, own: &RobotState) -> RobotState {
+    /// The own state one latency ahead, through the own commands not yet executed; in an
+    /// arena with avoidance, round the `opponent` as observed (its own motion through the
+    /// latency is unknown, so it is held where it was seen).
+    pub fn predict_own(&self, now: f64, own: &RobotState, opponent: &RobotState) -> RobotState {
         let m = &self.motion;
         let mut p = own.position;
         let mut v = own.velocity;
@@ -365,7 +386,7 @@ impl Agent {
             while let Some((_, tg)) = pending.next_if(|(due, _)| *due <= t) {
                 target = *tg;
             }
-            m.drive(&mut p, &mut v, target);
+            m.drive(&mut p, &mut v, target, opponent.position);
         }
         RobotState {
             position: p,
@@ -386,7 +407,8 @@ impl Agent {
         }
         attacker.check("attacker state")?;
         defender.check("defender state")?;
-        let own_observed = *self.own_and_opponent(attacker, defender).0;
+        let (own_observed, opponent) = self.own_and_opponent(attacker, defender);
+        let (own_observed, opponent) = (*own_observed, *opponent);
         if self.executing.is_none() {
             self.executing = Some(own_observed.position);
         }
@@ -404,7 +426,7 @@ impl Agent {
             self.next_tick += self.cfg.decision_period;
         }
         let own = if self.cfg.predict_own_state {
-            self.predict_own(trial_time, &own_observed)
+            self.predict_own(trial_time, &own_observed, &opponent)
         } else {
             own_observed
         };

@@ -10,7 +10,8 @@
 //! | 4     | CRC-32 (IEEE) of the payload                   |
 //! | n     | payload                                        |
 //!
-//! Payload: the session configuration (every float as its IEEE bits), the trial counter,
+//! Payload: the session configuration (every float as its IEEE bits; version 2 appends the
+//! arena's obstacle avoidance, which version 1 files lack and load without), the trial counter,
 //! then per agent (attacker, defender): brain kind, generator (seed, stream, word
 //! position), and for a learner its configuration, counters, and the vectors `theta`,
 //! `theta_bar`, visit counts and `w`. Eligibility traces are not stored: checkpoints are
@@ -34,8 +35,9 @@ use crate::tiles::TileConfig;
 
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"MBGRAWLF";
-/// The checkpoint format version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+/// The checkpoint format version this build writes (it also reads version 1, from before
+/// the arena had obstacle avoidance: such a session plays without it).
+pub const FORMAT_VERSION: u32 = 2;
 const HEADER: usize = 24;
 
 #[derive(Default)]
@@ -174,9 +176,11 @@ fn write_config(w: &mut Writer, c: &SessionConfig) {
     w.u32(c.tiles.table_bits);
     write_learner_config(w, &c.learner);
     w.u64(c.seed);
+    w.u8(g.avoidance as u8);
+    w.f64(g.avoidance_margin);
 }
 
-fn read_config(r: &mut Reader) -> std::result::Result<SessionConfig, String> {
+fn read_config(r: &mut Reader, version: u32) -> std::result::Result<SessionConfig, String> {
     let mut x = [0.0; 14];
     for v in &mut x {
         *v = r.f64()?;
@@ -191,6 +195,12 @@ fn read_config(r: &mut Reader) -> std::result::Result<SessionConfig, String> {
     };
     let learner = read_learner_config(r)?;
     let seed = r.u64()?;
+    // Version 1 predates avoidance: its sessions played in the open arena.
+    let (avoidance, avoidance_margin) = if version >= 2 {
+        (r.bool()?, r.f64()?)
+    } else {
+        (false, GameConfig::open().avoidance_margin)
+    };
     Ok(SessionConfig {
         game: GameConfig {
             goal_center: Vector2::new(x[0], x[1]),
@@ -201,6 +211,8 @@ fn read_config(r: &mut Reader) -> std::result::Result<SessionConfig, String> {
             max_acceleration: x[6],
             latency: x[7],
             robot_radius: x[8],
+            avoidance,
+            avoidance_margin,
         },
         frame_dt: x[9],
         agent: AgentConfig {
@@ -309,7 +321,7 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Session> {
         ));
     }
     let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-    if version != FORMAT_VERSION {
+    if !(1..=FORMAT_VERSION).contains(&version) {
         return Err(LearningError::UnsupportedVersion {
             path: path.to_path_buf(),
             found: version,
@@ -333,7 +345,7 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Session> {
         pos: 0,
     };
     let parsed = (|| {
-        let cfg = read_config(&mut r)?;
+        let cfg = read_config(&mut r, version)?;
         let trial = r.u64()?;
         let a = read_agent(&mut r)?;
         let d = read_agent(&mut r)?;
@@ -389,4 +401,44 @@ pub fn load_policy(path: &Path, role: Role) -> Result<(SessionConfig, Brain)> {
         return Err(LearningError::NoLearner { brain: "random" });
     }
     Ok((*s.config(), brain))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn version_1_files_load_as_the_open_arena_they_were_trained_in() {
+        let cfg = SessionConfig {
+            game: GameConfig::open(),
+            seed: 4,
+            ..SessionConfig::default()
+        };
+        let mut s = Session::self_play(cfg).unwrap();
+        s.run_quiet(5).unwrap();
+        let bytes = encode(&s);
+        // A version-1 file: the same payload without the arena's avoidance fields (the
+        // last 9 bytes of the configuration).
+        let mut w = Writer::default();
+        write_config(&mut w, s.config());
+        let cfg_len = w.0.len();
+        let mut payload = bytes[HEADER..].to_vec();
+        payload.drain(cfg_len - 9..cfg_len);
+        let mut v1 = MAGIC.to_vec();
+        v1.extend_from_slice(&1u32.to_le_bytes());
+        v1.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        v1.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
+        v1.extend_from_slice(&payload);
+        let back = decode(&v1, Path::new("v1.mbgw")).unwrap();
+        assert_eq!(back.config(), s.config());
+        assert!(!back.config().game.avoidance);
+        assert_eq!(encode(&back), bytes, "re-saved as version 2, bit for bit");
+        // Version 0 is refused like a future one.
+        let mut v0 = v1.clone();
+        v0[8..12].copy_from_slice(&0u32.to_le_bytes());
+        assert!(matches!(
+            decode(&v0, Path::new("v0")),
+            Err(LearningError::UnsupportedVersion { .. })
+        ));
+    }
 }

@@ -66,10 +66,9 @@ impl SessionConfig {
                 ),
             ));
         }
-        let g = &self.game;
-        check_positive("game.goal_radius", g.goal_radius)?;
-        check_positive("game.trial_duration", g.trial_duration)?;
-        check_positive("game.attacker_distance", g.attacker_distance)?;
+        self.game
+            .validate()
+            .map_err(|m| invalid("session.game", m))?;
         self.motion().validate()?;
         self.agent.validate()?;
         self.tiles.validate()?;

@@ -34,28 +34,47 @@ fn agent(role: Role, cfg: AgentConfig, dt: f64) -> Agent {
     .unwrap()
 }
 
-#[test]
-fn own_state_prediction_through_the_latency_matches_the_game() {
+/// The attacker's prediction through the latency against the game 3 frames later, in
+/// `game`; returns the worst error, the frames checked and the closest approach to the
+/// defender.
+fn prediction_error(game: GameConfig, defender_still: bool) -> (f64, usize, f64) {
     let dt = 1.0 / 30.0;
-    let mut g = Game::new(GameConfig::default(), ChaCha8Rng::seed_from_u64(8));
-    let away = g.config().goal_center + Vector2::new(3.0, -3.0);
-    g.command(Role::Defender, away).unwrap();
-    let mut a = agent(Role::Attacker, AgentConfig::default(), dt);
+    let mut g = Game::new(game, ChaCha8Rng::seed_from_u64(8));
+    if !defender_still {
+        let away = g.config().goal_center + Vector2::new(3.0, -3.0);
+        g.command(Role::Defender, away).unwrap();
+    }
+    let mut a = Agent::new(
+        Role::Attacker,
+        AgentConfig::default(),
+        MotionModel::from_game(&game, dt),
+        TileCoder::new(TileConfig::default()).unwrap(),
+        Brain::Random,
+        Agent::rng_for(3, 1),
+    )
+    .unwrap();
     let mut worst: f64 = 0.0;
     let mut checked = 0;
-    for _ in 0..60 {
+    let mut closest = f64::INFINITY;
+    for _ in 0..90 {
         let t = g.trial_time;
         let (at, de) = states(&g);
+        closest = closest.min((at.position - de.position).norm());
         if let Some(target) = a.act(t, &at, &de).unwrap() {
             g.command(Role::Attacker, target).unwrap();
         }
-        let predicted = a.predict_own(t, &at);
+        let predicted = a.predict_own(t, &at, &de);
         let mut ahead = g.clone();
         let mut ended = false;
         for _ in 0..3 {
             ended |= ahead.step(dt).outcome != Outcome::Running;
         }
-        if !ended && (ahead.attacker.position - ahead.defender.position).norm() > 0.25 {
+        let contact = (ahead.attacker.position - ahead.defender.position).norm()
+            <= 2.0 * game.robot_radius + 1e-9;
+        if !ended
+            && !contact
+            && (defender_still || (ahead.attacker.position - ahead.defender.position).norm() > 0.25)
+        {
             worst = worst.max((predicted.position - ahead.attacker.position).norm());
             worst = worst.max((predicted.velocity - ahead.attacker.velocity).norm());
             checked += 1;
@@ -64,8 +83,25 @@ fn own_state_prediction_through_the_latency_matches_the_game() {
             break;
         }
     }
+    (worst, checked, closest)
+}
+
+#[test]
+fn own_state_prediction_through_the_latency_matches_the_game() {
+    let (worst, checked, _) = prediction_error(GameConfig::open(), false);
     assert!(checked >= 8, "only {checked} frames checked");
     assert!(worst < 1e-9, "prediction error {worst}");
+    // With avoidance, round a defender standing in the way: the prediction runs the same
+    // avoidance round the observed defender, so it still matches, and the attacker keeps
+    // the avoidance's distance.
+    let paper = GameConfig::default();
+    let (worst, checked, closest) = prediction_error(paper, true);
+    assert!(checked >= 8, "only {checked} frames checked");
+    assert!(worst < 1e-9, "prediction error with avoidance {worst}");
+    assert!(
+        closest > 2.0 * paper.robot_radius,
+        "attacker touched the defender ({closest} m)"
+    );
 }
 
 #[test]
@@ -119,9 +155,35 @@ fn bad_configs_name_the_parameter() {
 }
 
 #[test]
+fn trials_last_what_the_paper_reports_in_its_arena_and_not_in_the_open_one() {
+    // Random against random, 1000 trials. The paper's Figures 2-3 put its simulated trials
+    // between 2.7 and 7.2 s (the attacker's expected reward 0.8^T read as seconds).
+    // Measured (seed 3): default arena mean 3.5 s, 0.8^T read 3.2 s; open 1.4 s / 1.4 s.
+    let mut lengths = Vec::new();
+    for game in [GameConfig::default(), GameConfig::open()] {
+        let cfg = SessionConfig {
+            game,
+            seed: 3,
+            ..SessionConfig::default()
+        };
+        let e = evaluate(&cfg, &Brain::Random, &Brain::Random, 1000).unwrap();
+        let mean = e.stats.duration_sum / e.stats.trials as f64;
+        let read = e.stats.expected_attacker_reward().ln() / cfg.learner.gamma.ln();
+        lengths.push((mean, read));
+    }
+    let (paper, open) = (lengths[0], lengths[1]);
+    assert!(
+        (2.7..7.2).contains(&paper.0) && (2.7..7.2).contains(&paper.1),
+        "{paper:?}"
+    );
+    assert!(open.0 < 2.0 && open.1 < 2.0, "{open:?}");
+}
+
+#[test]
 fn self_play_learning_improves_on_the_random_policy_for_both_sides() {
-    // 2000 trials of self-play (about 0.5 s in release), then 1500 evaluation trials per
-    // match on common seeds. Measured (seed 5): R v R 0.741, L v R 0.763, R v L 0.717.
+    // 2000 trials of self-play (about 1 s in release), then 1500 evaluation trials per
+    // match on common seeds. Measured (seed 5, the default arena): R v R 0.492, L v R 0.630,
+    // R v L 0.207 (in the open arena, where trials last 1.4 s: 0.741, 0.763, 0.717).
     let cfg = SessionConfig {
         seed: 5,
         ..SessionConfig::default()
@@ -140,13 +202,13 @@ fn self_play_learning_improves_on_the_random_policy_for_both_sides() {
     let lr = v(s.attacker().brain(), &Brain::Random);
     let rl = v(&Brain::Random, s.defender().brain());
     eprintln!("R v R {rr:.4}  L v R {lr:.4}  R v L {rl:.4}");
-    // The standard error of each mean is about 0.003; demand 0.01.
+    // The standard error of each mean is about 0.007; demand 0.05.
     assert!(
-        lr > rr + 0.01,
+        lr > rr + 0.05,
         "attacker did not improve: L v R {lr} vs R v R {rr}"
     );
     assert!(
-        rl < rr - 0.01,
+        rl < rr - 0.05,
         "defender did not improve: R v L {rl} vs R v R {rr}"
     );
 }
