@@ -11,7 +11,7 @@ declare -A BENCHES=(
   [sim]="whole simulation: 8 robots with lasers in-process (sim_bench) and the node over DDS (bench/sim_dds.py)"
   [rtls]="the RTLS paper's three experiments (KF vs RTLS, six error groups) and ULV updating vs SVD cost for p = 3..64 (rtls_bench)"
   [coop_pf]="the PDPSO-PF paper's lab experiment: PF, PSO-PF, PDPSO-PF at equal particles and equal time (coop_pf_bench)"
-  [learning]="GraWoLF: 4000 self-play trials x 9 repeats, L/R evaluations, challengers for WoLF/Slow/Fast, winning shares, stochasticity, throughput (learning_bench)"
+  [learning]="GraWoLF: 4000 self-play trials x 20 repeats, L/R evaluations, challengers for WoLF/Slow/Fast, learning curves, winning shares, stochasticity, throughput, with intervals (learning_bench)"
   [slam]="graph SLAM: trajectory error with/without loop closure vs odometry on office and cave, scans/s, Manhattan g2o graphs 1k-10k, --g2o FILE (slam_bench)"
   [explore]="the exploration paper's experiment in-process: SH, A/D/E-opt Renyi, nearest frontier on office and cave, uncertainty percentiles, map accuracy, planning-cycle time (explore_bench)"
   [controller]="the paper's tracking tasks on the dynamic model: SFSMNN, SMC, PID side by side, PNG plots (controller_bench)"

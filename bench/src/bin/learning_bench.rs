@@ -1,19 +1,24 @@
 //! Reproduces the paper's evaluation of GraWoLF on the attacker/defender task in-process:
-//! self-play training, learned vs random policies, challengers for WoLF / Slow / Fast,
-//! winning-rate shares, stochasticity and training throughput. Every table in one run.
+//! self-play training, learned vs random policies, challengers for WoLF / Slow / Fast (the
+//! ablation of the WoLF rate), learning curves of the three, winning-rate shares,
+//! stochasticity and training throughput. Every table in one run, each figure with its 95 %
+//! Student-t interval over the repeats, written as markdown and JSON.
 
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Parser;
+use multibot_core::stats::MeanCi;
 use multibot_game::Role;
 use multibot_learning::{challenge, evaluate, Brain, RateMode, Session, SessionConfig};
+use serde::Serialize;
 
 #[derive(Parser, Debug)]
 #[command(about = "GraWoLF benchmark: the paper's simulation experiments")]
 struct Args {
     /// Independent repeats (the paper: 9).
-    #[arg(long, default_value_t = 9)]
+    #[arg(long, default_value_t = 20)]
     repeats: u64,
     /// Self-play training trials per repeat (the paper: 4000); challengers train as long.
     #[arg(long, default_value_t = 4000)]
@@ -24,12 +29,27 @@ struct Args {
     /// Base seed (repeat r uses seed + 1000 r).
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Quick mode: 1 repeat, 400 trials, 200 evaluation trials (under a minute).
+    /// Quick mode: 2 repeats, 400 trials, 200 evaluation trials, curve points every 100
+    /// (seconds).
     #[arg(long)]
     quick: bool,
-    /// Repeats run in parallel on this many threads (timings then share the cores).
-    #[arg(long, default_value_t = 1)]
+    /// Repeats run in parallel on this many threads (0: one per core; timings then share
+    /// the cores).
+    #[arg(long, default_value_t = 0)]
     threads: usize,
+    /// Challengers per policy: 3 trains one against the policy after 3/4, 7/8 and all of the
+    /// training (the paper's protocol), 2 after 7/8 and all, 1 only against the final policy.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(1..=3))]
+    snapshots: u8,
+    /// Learning curves: evaluate the self-play policies every N training trials (0: none).
+    #[arg(long, default_value_t = 500)]
+    curve_every: u64,
+    /// Evaluation trials per learning-curve point and side.
+    #[arg(long, default_value_t = 200)]
+    curve_eval_trials: u64,
+    /// Directory for `learning.md` and `learning.json` (the printed tables and numbers).
+    #[arg(long, default_value = "target/bench/learning")]
+    out: PathBuf,
     /// Progress line every N training trials (0: one line per phase).
     #[arg(long, default_value_t = 0)]
     progress: u64,
@@ -45,6 +65,28 @@ struct Args {
     /// Override the Sarsa trace parameter `lambda`.
     #[arg(long)]
     lambda: Option<f64>,
+    /// The arena: `paper` (obstacle avoidance, trials as long as the paper's) or `open`
+    /// (robots shove each other; the attacker scores in about 1.3 s).
+    #[arg(long, value_enum, default_value_t = ArenaArg::Paper)]
+    arena: ArenaArg,
+    /// Override the robots' speed limit (m/s).
+    #[arg(long)]
+    max_speed: Option<f64>,
+    /// Override the robots' acceleration limit (m/s^2).
+    #[arg(long)]
+    max_acceleration: Option<f64>,
+    /// Override the goal circle's radius (m).
+    #[arg(long)]
+    goal_radius: Option<f64>,
+    /// Override the avoidance's clearance between the robots' edges (m).
+    #[arg(long)]
+    avoidance_margin: Option<f64>,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum ArenaArg {
+    Paper,
+    Open,
 }
 
 impl Args {
@@ -52,8 +94,17 @@ impl Args {
     fn config(&self, seed: u64) -> SessionConfig {
         let mut c = SessionConfig {
             seed,
+            game: match self.arena {
+                ArenaArg::Paper => multibot_game::GameConfig::default(),
+                ArenaArg::Open => multibot_game::GameConfig::open(),
+            },
             ..SessionConfig::default()
         };
+        let g = &mut c.game;
+        g.max_speed = self.max_speed.unwrap_or(g.max_speed);
+        g.max_acceleration = self.max_acceleration.unwrap_or(g.max_acceleration);
+        g.goal_radius = self.goal_radius.unwrap_or(g.goal_radius);
+        g.avoidance_margin = self.avoidance_margin.unwrap_or(g.avoidance_margin);
         let l = &mut c.learner;
         l.win_rate = self.win_rate.unwrap_or(l.win_rate);
         l.lose_rate = self.lose_rate.unwrap_or(l.lose_rate);
@@ -80,17 +131,17 @@ struct Repeat {
     train_trials_per_s: f64,
     train_seconds: f64,
     decisions_per_trial: f64,
+    /// Mean trial length (s) of random against random.
+    r_v_r_seconds: f64,
+    /// Per mode: (trial, L v R, R v L) at each learning-curve point.
+    curves: [Vec<(u64, f64, f64)>; 3],
 }
 
-fn mean_std(xs: &[f64]) -> (f64, f64) {
-    let n = xs.len() as f64;
-    let m = xs.iter().sum::<f64>() / n;
-    let v = if xs.len() > 1 {
-        xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)
-    } else {
-        0.0
-    };
-    (m, v.sqrt())
+const MODES: [RateMode; 3] = [RateMode::Wolf, RateMode::Slow, RateMode::Fast];
+
+/// Mean and 95 % interval over the repeats (the values are finite by construction).
+fn ci(xs: &[f64]) -> MeanCi {
+    MeanCi::of(xs).expect("bench figures are never NaN")
 }
 
 /// Seconds equivalent of an expected discounted reward `gamma^T`.
@@ -100,6 +151,12 @@ fn seconds(v: f64, gamma: f64) -> String {
     } else {
         "inf".into()
     }
+}
+
+/// The training trials after which challengers are trained against the policy.
+fn snapshots(args: &Args) -> Vec<u64> {
+    let all = [args.trials * 3 / 4, args.trials * 7 / 8, args.trials];
+    all[3 - args.snapshots as usize..].to_vec()
 }
 
 fn run_repeat(args: &Args, r: u64) -> Result<Repeat> {
@@ -112,32 +169,57 @@ fn run_repeat(args: &Args, r: u64) -> Result<Repeat> {
     let rr = evaluate(&base, &Brain::Random, &Brain::Random, args.eval_trials)?;
     out.random_trials_per_s = args.eval_trials as f64 / t0.elapsed().as_secs_f64();
     out.r_v_r = rr.stats.expected_attacker_reward();
-    let snaps = [args.trials * 3 / 4, args.trials * 7 / 8, args.trials];
-    for (m, mode) in [RateMode::Wolf, RateMode::Slow, RateMode::Fast]
-        .into_iter()
-        .enumerate()
-    {
+    out.r_v_r_seconds = rr.stats.duration_sum / rr.stats.trials as f64;
+    let snaps = snapshots(args);
+    let mut stops = snaps.clone();
+    if args.curve_every > 0 {
+        stops.extend((0..=args.trials).step_by(args.curve_every as usize));
+    }
+    stops.sort_unstable();
+    stops.dedup();
+    for (m, mode) in MODES.into_iter().enumerate() {
         let mut cfg = base;
         cfg.learner.rate_mode = mode;
         let mut s = Session::self_play(cfg)?;
         let mut snapshots = Vec::new();
         let t0 = Instant::now();
         let mut decisions = 0;
-        for &until in &snaps {
+        let mut eval_secs = 0.0;
+        for &until in &stops {
             let n = until - s.trial();
             let every = args.progress;
-            s.run(n, every, &mut |p| {
-                eprintln!(
-                    "repeat {r} {}: trial {} attacker E[gamma^T] {:.3} scored {:.0}%",
-                    mode.name(),
-                    p.trial,
-                    p.recent.expected_attacker_reward(),
-                    100.0 * p.recent.score_rate()
-                )
-            })?;
-            snapshots.push((s.attacker().brain().frozen(), s.defender().brain().frozen()));
+            if n > 0 {
+                s.run(n, every, &mut |p| {
+                    eprintln!(
+                        "repeat {r} {}: trial {} attacker E[gamma^T] {:.3} scored {:.0}%",
+                        mode.name(),
+                        p.trial,
+                        p.recent.expected_attacker_reward(),
+                        100.0 * p.recent.score_rate()
+                    )
+                })?;
+            }
+            let (a, d) = (s.attacker().brain().frozen(), s.defender().brain().frozen());
+            if args.curve_every > 0 && until % args.curve_every == 0 {
+                let te = Instant::now();
+                let c = SessionConfig {
+                    seed: seed + 500 + until,
+                    ..base
+                };
+                let lr = evaluate(&c, &a, &Brain::Random, args.curve_eval_trials)?;
+                let rl = evaluate(&c, &Brain::Random, &d, args.curve_eval_trials)?;
+                out.curves[m].push((
+                    until,
+                    lr.stats.expected_attacker_reward(),
+                    rl.stats.expected_attacker_reward(),
+                ));
+                eval_secs += te.elapsed().as_secs_f64();
+            }
+            if snaps.contains(&until) {
+                snapshots.push((a, d));
+            }
         }
-        let secs = t0.elapsed().as_secs_f64();
+        let secs = t0.elapsed().as_secs_f64() - eval_secs;
         decisions += s.attacker().stats().decisions + s.defender().stats().decisions;
         eprintln!(
             "repeat {r} {}: {} self-play trials in {secs:.1} s",
@@ -188,136 +270,340 @@ fn run_repeat(args: &Args, r: u64) -> Result<Repeat> {
     Ok(out)
 }
 
+/// One line of a table, printed and kept for the markdown file.
+struct Report(String);
+
+impl Report {
+    fn line(&mut self, l: impl AsRef<str>) {
+        println!("{}", l.as_ref());
+        self.0 += l.as_ref();
+        self.0.push('\n');
+    }
+}
+
+/// A figure and its interval, for the JSON file.
+#[derive(Serialize)]
+struct Figure {
+    name: String,
+    #[serde(flatten)]
+    value: MeanCi,
+    paper: Option<String>,
+}
+
 fn main() -> Result<()> {
     let mut args = Args::parse();
     if args.quick {
-        args.repeats = 1;
+        args.repeats = 2;
         args.trials = 400;
         args.eval_trials = 200;
+        args.curve_every = 100;
+        args.curve_eval_trials = 100;
     }
     anyhow::ensure!(args.repeats > 0, "--repeats must be > 0");
     anyhow::ensure!(args.trials >= 8, "--trials must be >= 8");
     anyhow::ensure!(args.eval_trials > 0, "--eval-trials must be > 0");
-    let threads = args.threads.max(1);
-    let t_all = Instant::now();
-    let mut results: Vec<(u64, Result<Repeat>)> = Vec::new();
-    let reps: Vec<u64> = (0..args.repeats).collect();
-    for chunk in reps.chunks(threads) {
-        std::thread::scope(|sc| {
-            let handles: Vec<_> = chunk
-                .iter()
-                .map(|&r| {
-                    let a = &args;
-                    (r, sc.spawn(move || run_repeat(a, r)))
-                })
-                .collect();
-            for (r, h) in handles {
-                results.push((r, h.join().expect("repeat thread panicked")));
-            }
-        });
+    anyhow::ensure!(
+        args.curve_every == 0 || args.curve_eval_trials > 0,
+        "--curve-eval-trials must be > 0"
+    );
+    let threads = if args.threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        args.threads
     }
+    .min(args.repeats as usize);
+    args.config(args.seed).validate()?;
+    let t_all = Instant::now();
+    // Repeats are handed to the threads one at a time (a shared counter), so a slow repeat
+    // does not hold the others back.
+    let next = std::sync::atomic::AtomicU64::new(0);
+    let results = std::sync::Mutex::new(Vec::<(u64, Result<Repeat>)>::new());
+    std::thread::scope(|sc| {
+        for _ in 0..threads {
+            sc.spawn(|| loop {
+                let r = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                if r >= args.repeats {
+                    break;
+                }
+                let res = run_repeat(&args, r);
+                eprintln!(
+                    "repeat {r} done ({:.0} s into the bench)",
+                    t_all.elapsed().as_secs_f64()
+                );
+                results
+                    .lock()
+                    .expect("no thread panics holding it")
+                    .push((r, res));
+            });
+        }
+    });
+    let mut results = results.into_inner().expect("threads joined");
+    results.sort_by_key(|(r, _)| *r);
     let mut reps = Vec::new();
     for (r, res) in results {
         reps.push(res.with_context(|| format!("repeat {r}"))?);
     }
-    let gamma = SessionConfig::default().learner.gamma;
-    let col = |f: &dyn Fn(&Repeat) -> f64| mean_std(&reps.iter().map(f).collect::<Vec<_>>());
-    println!(
+    let gamma = args.config(args.seed).learner.gamma;
+    let game = args.config(args.seed).game;
+    let col = |f: &dyn Fn(&Repeat) -> f64| reps.iter().map(f).collect::<Vec<_>>();
+    let mut figures: Vec<Figure> = Vec::new();
+    let mut fig = |name: &str, v: MeanCi, paper: Option<&str>| {
+        figures.push(Figure {
+            name: name.into(),
+            value: v,
+            paper: paper.map(String::from),
+        });
+        v
+    };
+    let mut rep = Report(String::new());
+    rep.line(format!(
         "GraWoLF bench: {} repeats x {} self-play trials, {} evaluation trials, seed {}, {} thread(s)",
         args.repeats, args.trials, args.eval_trials, args.seed, threads
-    );
-    println!();
-    println!("Table 1: attacker's expected discounted reward against the random policy (mean +- std over repeats)");
-    println!("{:<10} {:>8} {:>8} {:>10}", "match", "mean", "std", "~time");
-    for (name, f) in [
-        ("L v R", &(|x: &Repeat| x.l_v_r) as &dyn Fn(&Repeat) -> f64),
-        ("R v R", &|x: &Repeat| x.r_v_r),
-        ("R v L", &|x: &Repeat| x.r_v_l),
-        ("L v L", &|x: &Repeat| x.l_v_l),
-    ] {
-        let (m, s) = col(f);
-        println!("{name:<10} {m:>8.3} {s:>8.3} {:>10}", seconds(m, gamma));
+    ));
+    rep.line(format!(
+        "arena {:?}: goal radius {} m, attacker {} m out, {} m/s, {} m/s^2, avoidance {} (margin {} m); \
+         figures are mean ± 95 % t-interval over the repeats",
+        args.arena,
+        game.goal_radius,
+        game.attacker_distance,
+        game.max_speed,
+        game.max_acceleration,
+        if game.avoidance { "on" } else { "off" },
+        game.avoidance_margin
+    ));
+    rep.line("");
+    rep.line("Table 1: attacker's expected discounted reward against the random policy");
+    rep.line(format!(
+        "{:<8} {:>16} {:>8}",
+        "match", "E[gamma^T]", "~time"
+    ));
+    let t1 = [
+        ("L v R", col(&|x| x.l_v_r)),
+        ("R v R", col(&|x| x.r_v_r)),
+        ("R v L", col(&|x| x.r_v_l)),
+        ("L v L", col(&|x| x.l_v_l)),
+    ];
+    for (name, v) in &t1 {
+        let c = fig(name, ci(v), None);
+        rep.line(format!(
+            "{name:<8} {:>16} {:>8}",
+            c.text(1.0, 3),
+            seconds(c.mean, gamma)
+        ));
     }
-    let (lr, _) = col(&|x| x.l_v_r);
-    let (rr, _) = col(&|x| x.r_v_r);
-    let (rl, _) = col(&|x| x.r_v_l);
-    println!(
-        "learning improves on the random start: attacker {} (L v R > R v R), defender {} (R v L < R v R)",
-        if lr > rr { "yes" } else { "NO" },
-        if rl < rr { "yes" } else { "NO" }
+    let rvr_len = fig(
+        "R v R mean trial length (s)",
+        ci(&col(&|x| x.r_v_r_seconds)),
+        Some("2.7-7.2 s (Figures 2-3 range)"),
     );
-    println!();
-    println!("Table 2: worst case against a challenger trained {} trials (policies after {}/{}/{} trials, averaged)", args.trials, args.trials * 3 / 4, args.trials * 7 / 8, args.trials);
-    println!("defender worst case = challenger attacker's reward (lower is better); attacker worst case = its reward vs the challenger defender (higher is better)");
-    println!(
-        "{:<6} {:>16} {:>16}",
+    rep.line(format!(
+        "R v R trials last {} s on average (the paper's Figures 2-3 span 2.7-7.2 s)",
+        rvr_len.text(1.0, 2)
+    ));
+    let att = fig(
+        "attacker gain L v R - R v R",
+        MeanCi::paired(&t1[0].1, &t1[1].1).expect("equal lengths"),
+        Some("positive"),
+    );
+    let def = fig(
+        "defender gain R v R - R v L",
+        MeanCi::paired(&t1[1].1, &t1[2].1).expect("equal lengths"),
+        Some("positive, larger than the attacker's"),
+    );
+    let verdict = |c: &MeanCi| {
+        if c.excludes_zero() && c.mean > 0.0 {
+            "yes"
+        } else if c.excludes_zero() {
+            "NO (worse)"
+        } else {
+            "not significant"
+        }
+    };
+    rep.line(format!(
+        "learning improves on the random start (paired): attacker {} {}, defender {} {}",
+        att.text(1.0, 3),
+        verdict(&att),
+        def.text(1.0, 3),
+        verdict(&def)
+    ));
+    rep.line("");
+    rep.line(format!(
+        "Table 2: worst case against a challenger trained {} trials (policies after {:?} trials, averaged; the paper: 3/4, 7/8, all)",
+        args.trials,
+        snapshots(&args)
+    ));
+    rep.line("defender worst case = challenger attacker's reward (lower is better); attacker worst case = its reward vs the challenger defender (higher is better)");
+    rep.line(format!(
+        "{:<6} {:>18} {:>18}",
         "rate", "defender worst", "attacker worst"
-    );
-    for (m, mode) in [RateMode::Wolf, RateMode::Slow, RateMode::Fast]
-        .iter()
-        .enumerate()
-    {
-        let (dm, ds) = col(&|x| x.worst[m].0);
-        let (am, as_) = col(&|x| x.worst[m].1);
-        println!(
-            "{:<6} {dm:>9.3} +-{ds:.3} {am:>9.3} +-{as_:.3}",
-            mode.name()
+    ));
+    let worst_d: Vec<Vec<f64>> = (0..3).map(|m| col(&|x| x.worst[m].0)).collect();
+    let worst_a: Vec<Vec<f64>> = (0..3).map(|m| col(&|x| x.worst[m].1)).collect();
+    for (m, mode) in MODES.iter().enumerate() {
+        let d = fig(
+            &format!("{} defender worst", mode.name()),
+            ci(&worst_d[m]),
+            None,
         );
+        let a = fig(
+            &format!("{} attacker worst", mode.name()),
+            ci(&worst_a[m]),
+            None,
+        );
+        rep.line(format!(
+            "{:<6} {:>18} {:>18}",
+            mode.name(),
+            d.text(1.0, 3),
+            a.text(1.0, 3)
+        ));
     }
-    println!();
-    println!("Table 3: share of actor updates with the winning rate (WoLF self-play)");
-    let (wa, sa) = col(&|x| x.win_share.0);
-    let (wd, sd) = col(&|x| x.win_share.1);
-    println!(
-        "attacker {:>6.1}% +-{:.1}  (paper 92.3%)",
-        100.0 * wa,
-        100.0 * sa
+    rep.line("WoLF against each fixed rate, paired over repeats (defender: Slow/Fast - WoLF, attacker: WoLF - Slow/Fast; > 0 favours WoLF):");
+    for (m, paper_d, paper_a) in [(1, "WoLF better", "tie"), (2, "WoLF better", "WoLF better")] {
+        let name = MODES[m].name();
+        let d = fig(
+            &format!("defender WoLF advantage over {name}"),
+            MeanCi::paired(&worst_d[m], &worst_d[0]).expect("equal lengths"),
+            Some(paper_d),
+        );
+        let a = fig(
+            &format!("attacker WoLF advantage over {name}"),
+            MeanCi::paired(&worst_a[0], &worst_a[m]).expect("equal lengths"),
+            Some(paper_a),
+        );
+        rep.line(format!(
+            "  vs {name:<5} defender {:>16} ({}; paper: {paper_d})   attacker {:>16} ({}; paper: {paper_a})",
+            d.text(1.0, 3),
+            verdict(&d),
+            a.text(1.0, 3),
+            verdict(&a)
+        ));
+    }
+    if args.curve_every > 0 {
+        rep.line("");
+        rep.line(format!(
+            "Learning curves: the self-play policies after N trials against the random policy ({} evaluation trials per point)",
+            args.curve_eval_trials
+        ));
+        rep.line("L v R: the learned attacker (higher is better); R v L: the learned defender (lower is better)");
+        let mut head = format!("{:>6}", "trial");
+        for mode in MODES {
+            head += &format!(
+                " {:>15} {:>15}",
+                format!("{} L v R", mode.name()),
+                format!("{} R v L", mode.name())
+            );
+        }
+        rep.line(head);
+        let points = reps[0].curves[0].len();
+        for k in 0..points {
+            let trial = reps[0].curves[0][k].0;
+            let mut line = format!("{trial:>6}");
+            for (m, mode) in MODES.iter().enumerate() {
+                let lr = ci(&col(&|x| x.curves[m][k].1));
+                let rl = ci(&col(&|x| x.curves[m][k].2));
+                fig(&format!("curve {} L v R at {trial}", mode.name()), lr, None);
+                fig(&format!("curve {} R v L at {trial}", mode.name()), rl, None);
+                line += &format!(" {:>15} {:>15}", lr.text(1.0, 3), rl.text(1.0, 3));
+            }
+            rep.line(line);
+        }
+    }
+    rep.line("");
+    rep.line("Table 3: share of actor updates with the winning rate (WoLF self-play)");
+    let wa = fig(
+        "attacker winning share",
+        ci(&col(&|x| x.win_share.0)),
+        Some("92.3 %"),
     );
-    println!(
-        "defender {:>6.1}% +-{:.1}  (paper 84.2%)",
-        100.0 * wd,
-        100.0 * sd
+    let wd = fig(
+        "defender winning share",
+        ci(&col(&|x| x.win_share.1)),
+        Some("84.2 %"),
     );
-    println!();
-    println!(
-        "Table 4: stochasticity, mean probability of the most probable action (L v L evaluation)"
+    rep.line(format!(
+        "attacker {:>14} %  (paper 92.3 %)",
+        wa.text(100.0, 1)
+    ));
+    rep.line(format!(
+        "defender {:>14} %  (paper 84.2 %)",
+        wd.text(100.0, 1)
+    ));
+    rep.line("");
+    rep.line(
+        "Table 4: stochasticity, mean probability of the most probable action (L v L evaluation)",
     );
-    let (pa, psa) = col(&|x| x.max_prob.0);
-    let (pd, psd) = col(&|x| x.max_prob.1);
-    println!(
-        "attacker {:>6.1}% +-{:.1}  (paper ~40%)",
-        100.0 * pa,
-        100.0 * psa
+    let pa = fig(
+        "attacker most probable action",
+        ci(&col(&|x| x.max_prob.0)),
+        Some("~40 %"),
     );
-    println!(
-        "defender {:>6.1}% +-{:.1}  (paper ~70%)",
-        100.0 * pd,
-        100.0 * psd
+    let pd = fig(
+        "defender most probable action",
+        ci(&col(&|x| x.max_prob.1)),
+        Some("~70 %"),
     );
-    println!();
-    println!("Table 5: throughput (one core per repeat; {threads} thread(s))");
-    let (rt, _) = col(&|x| x.random_trials_per_s);
-    let (tt, _) = col(&|x| x.train_trials_per_s);
-    let (ts, _) = col(&|x| x.train_seconds);
-    let (dpt, _) = col(&|x| x.decisions_per_trial);
-    println!("baseline: random v random play       {rt:>9.0} trials/s");
-    println!(
+    rep.line(format!(
+        "attacker {:>14} %  (paper ~40 %)",
+        pa.text(100.0, 1)
+    ));
+    rep.line(format!(
+        "defender {:>14} %  (paper ~70 %)",
+        pd.text(100.0, 1)
+    ));
+    rep.line("");
+    rep.line(format!(
+        "Table 5: throughput (one core per repeat; {threads} thread(s), so figures share the cores)"
+    ));
+    let rt = ci(&col(&|x| x.random_trials_per_s)).mean;
+    let tt = ci(&col(&|x| x.train_trials_per_s)).mean;
+    let ts = ci(&col(&|x| x.train_seconds)).mean;
+    let dpt = ci(&col(&|x| x.decisions_per_trial)).mean;
+    rep.line(format!(
+        "baseline: random v random play       {rt:>9.0} trials/s"
+    ));
+    rep.line(format!(
         "self-play training (both learning)   {tt:>9.0} trials/s  = {:.2} x baseline",
         tt / rt
-    );
-    println!(
+    ));
+    rep.line(format!(
         "{} self-play trials of one repeat     {ts:>9.2} s (target < 60 s)",
         args.trials
-    );
-    println!("decisions per trial (both agents)    {dpt:>9.1}");
+    ));
+    rep.line(format!("decisions per trial (both agents)    {dpt:>9.1}"));
     let table = 1u64 << SessionConfig::default().tiles.table_bits;
-    let (ua, _) = col(&|x| x.used_features.0 as f64);
-    let (ud, _) = col(&|x| x.used_features.1 as f64);
-    println!(
+    let ua = ci(&col(&|x| x.used_features.0 as f64)).mean;
+    let ud = ci(&col(&|x| x.used_features.1 as f64)).mean;
+    rep.line(format!(
         "hash table occupancy after training: attacker {:.1}%, defender {:.1}% of {table}",
         100.0 * ua / table as f64,
         100.0 * ud / table as f64
-    );
-    println!("total bench time {:.1} s", t_all.elapsed().as_secs_f64());
+    ));
+    let total = t_all.elapsed().as_secs_f64();
+    rep.line(format!("total bench time {total:.1} s"));
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let md_path = args.out.join("learning.md");
+    std::fs::write(&md_path, format!("# learning_bench\n\n```\n{}```\n", rep.0))
+        .with_context(|| format!("writing {}", md_path.display()))?;
+    let doc = serde_json::json!({
+        "repeats": args.repeats, "trials": args.trials, "eval_trials": args.eval_trials,
+        "seed": args.seed, "arena": format!("{:?}", args.arena),
+        "game": {
+            "goal_radius": game.goal_radius, "attacker_distance": game.attacker_distance,
+            "max_speed": game.max_speed, "max_acceleration": game.max_acceleration,
+            "avoidance": game.avoidance, "avoidance_margin": game.avoidance_margin,
+            "trial_duration": game.trial_duration, "latency": game.latency,
+        },
+        "figures": figures,
+        "throughput": {"random_trials_per_s": rt, "train_trials_per_s": tt,
+                       "train_seconds": ts, "decisions_per_trial": dpt},
+        "total_s": total,
+    });
+    let json_path = args.out.join("learning.json");
+    let body = serde_json::to_string_pretty(&doc).context("encoding learning.json")?;
+    std::fs::write(&json_path, body + "\n")
+        .with_context(|| format!("writing {}", json_path.display()))?;
+    println!("wrote {}", md_path.display());
+    println!("wrote {}", json_path.display());
     Ok(())
 }
