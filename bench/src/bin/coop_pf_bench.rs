@@ -262,12 +262,10 @@ impl Totals {
     fn step_time(&self) -> f64 {
         self.seconds / self.steps as f64
     }
-    /// Mean and half-width of the 95 % interval of the per-run MSE (normal approximation).
+    /// Mean and half-width of the 95 % Student-t interval of the per-run MSE (0 for one run).
     fn mse_interval(&self) -> (f64, f64) {
-        let n = self.per_run.len() as f64;
-        let m = self.per_run.iter().sum::<f64>() / n;
-        let v = self.per_run.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-        (m, 1.96 * (v / n).sqrt())
+        let c = multibot_core::stats::MeanCi::of(&self.per_run).expect("finite MSEs");
+        (c.mean, if c.ci95.is_finite() { c.ci95 } else { 0.0 })
     }
     fn per_update(&self, count: usize) -> f64 {
         count as f64 / self.updates.max(1) as f64
@@ -448,8 +446,9 @@ fn calibrate(runs: &[Run], cfg: &FilterConfig, reps: usize) -> Result<f64> {
     Ok(best)
 }
 
-/// Mean and standard error of the per-run MSE differences `a - b` (paired by seed).
-fn paired(a: &Totals, b: &Totals) -> (f64, f64) {
+/// Mean, standard error and 95 % Student-t half-width of the per-run MSE differences
+/// `a - b` (paired by seed).
+fn paired(a: &Totals, b: &Totals) -> (f64, f64, f64) {
     let d: Vec<f64> = a
         .per_run
         .iter()
@@ -459,7 +458,8 @@ fn paired(a: &Totals, b: &Totals) -> (f64, f64) {
     let n = d.len() as f64;
     let m = d.iter().sum::<f64>() / n;
     let v = d.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-    (m, (v / n).sqrt())
+    let se = (v / n).sqrt();
+    (m, se, multibot_core::stats::t975(d.len().max(2) - 1) * se)
 }
 
 /// Paired differences of per-run MSE, `a - b` for each (a, b) of `pairs` (indices).
@@ -471,20 +471,18 @@ fn print_paired(
 ) {
     md.push(String::new());
     for &(a, b) in pairs {
-        let (m, se) = paired(&t[a], &t[b]);
+        let (m, se, ci) = paired(&t[a], &t[b]);
         let line = format!(
-            "MSE({}) - MSE({}) per seed: {:+.5} +- {:.5} m^2 (mean +- 95 %, {:.1} s.e.)",
+            "MSE({}) - MSE({}) per seed: {:+.5} +- {:.5} m^2 (mean +- 95 % t-interval, {:.1} s.e.)",
             t[a].name,
             t[b].name,
             m,
-            1.96 * se,
+            ci,
             m / se.max(1e-300)
         );
         println!("  {line}");
         md.push(format!("- {line}"));
-        json.push(
-            serde_json::json!({"a": t[a].name, "b": t[b].name, "mean": m, "ci95": 1.96 * se}),
-        );
+        json.push(serde_json::json!({"a": t[a].name, "b": t[b].name, "mean": m, "ci95": ci}));
     }
 }
 
