@@ -48,6 +48,8 @@ def test_trained_agents_play_live_and_report_stats(ros, tmp_path):
     # The attacker's goal commands move its robot: positions change during a trial.
     assert len({round(s.attacker_position.x, 3) for s in states}) > 3
     assert not live.exists()  # checkpoint_every 1000: nothing saved yet
+    # learning_train trains in the arena the simulator plays: no arena-mismatch warning.
+    assert "policy was trained with" not in output(att), output(att)
     ros.stop(dfn)
     assert live.exists() and "checkpoint saved" in output(dfn)
     # The saved checkpoint plays.

@@ -518,6 +518,8 @@ def test_learner_survives_bad_game_states_and_plays_again(ros, tmp_path):
           f"mean discounted reward {s.mean_discounted_reward}")
     assert finite(g.x, g.y) and goals[-1].header.frame_id == "map"
     assert s.trials == trials_before + 1, (trials_before, s.trials)
+    # These states claim a 0.5 m circle, the policy's arena has 0.25 m: said once.
+    assert output(lrn).count("the policy was trained with 0.25 m") == 1, warnings_of(output(lrn))[-5:]
     assert finite(s.mean_discounted_reward, s.winning_share) and all(finite(p) for p in s.policy)
     assert abs(sum(s.policy) - 1.0) < 1e-6
     assert lrn.poll() is None

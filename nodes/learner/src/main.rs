@@ -307,6 +307,8 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
         }
     );
     let mut warnings = Warnings::default();
+    // Said once: a live arena with another goal circle than the policy's training arena.
+    let mut arena_warned = false;
     // The trial and trial time of the last state used (None after a trial end).
     let mut current: Option<(u32, f64)> = None;
     loop {
@@ -336,6 +338,17 @@ async fn run(mut ros: RosNode<Config>) -> anyhow::Result<()> {
                     continue;
                 }
             }
+        }
+        let trained = me.session.config().game.goal_radius;
+        if !arena_warned && (m.goal_radius - trained).abs() > 1e-6 {
+            arena_warned = true;
+            log::warn!(
+                "the live goal circle is {:.2} m, the policy was trained with {:.2} m: its values \
+                 and its own-motion prediction are for another arena (train in this one with \
+                 learning_train)",
+                m.goal_radius,
+                trained
+            );
         }
         let attacker = state(&m.attacker_position, &m.attacker_velocity);
         let defender = state(&m.defender_position, &m.defender_velocity);
