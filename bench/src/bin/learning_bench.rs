@@ -508,48 +508,30 @@ fn main() -> Result<()> {
             rep.line(line);
         }
     }
-    rep.line("");
-    rep.line("Table 3: share of actor updates with the winning rate (WoLF self-play)");
-    let wa = fig(
-        "attacker winning share",
-        ci(&col(&|x| x.win_share.0)),
-        Some("92.3 %"),
-    );
-    let wd = fig(
-        "defender winning share",
-        ci(&col(&|x| x.win_share.1)),
-        Some("84.2 %"),
-    );
-    rep.line(format!(
-        "attacker {:>14} %  (paper 92.3 %)",
-        wa.text(100.0, 1)
-    ));
-    rep.line(format!(
-        "defender {:>14} %  (paper 84.2 %)",
-        wd.text(100.0, 1)
-    ));
-    rep.line("");
-    rep.line(
-        "Table 4: stochasticity, mean probability of the most probable action (L v L evaluation)",
-    );
-    let pa = fig(
-        "attacker most probable action",
-        ci(&col(&|x| x.max_prob.0)),
-        Some("~40 %"),
-    );
-    let pd = fig(
-        "defender most probable action",
-        ci(&col(&|x| x.max_prob.1)),
-        Some("~70 %"),
-    );
-    rep.line(format!(
-        "attacker {:>14} %  (paper ~40 %)",
-        pa.text(100.0, 1)
-    ));
-    rep.line(format!(
-        "defender {:>14} %  (paper ~70 %)",
-        pd.text(100.0, 1)
-    ));
+    for (title, rows) in [
+        (
+            "Table 3: share of actor updates with the winning rate (WoLF self-play)",
+            [
+                ("attacker winning share", col(&|x| x.win_share.0), "92.3 %"),
+                ("defender winning share", col(&|x| x.win_share.1), "84.2 %"),
+            ],
+        ),
+        (
+            "Table 4: stochasticity, mean probability of the most probable action (L v L evaluation)",
+            [
+                ("attacker most probable action", col(&|x| x.max_prob.0), "~40 %"),
+                ("defender most probable action", col(&|x| x.max_prob.1), "~70 %"),
+            ],
+        ),
+    ] {
+        rep.line("");
+        rep.line(title);
+        for (name, values, paper) in rows {
+            let c = fig(name, ci(&values), Some(paper));
+            let who = name.split(' ').next().expect("a role first");
+            rep.line(format!("{who} {:>14} %  (paper {paper})", c.text(100.0, 1)));
+        }
+    }
     rep.line("");
     rep.line(format!(
         "Table 5: throughput (one core per repeat; {threads} thread(s), so figures share the cores)"
